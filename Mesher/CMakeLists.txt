@@ -1,0 +1,39 @@
+# The fragmesh core: C11, GMP and libm only.
+find_path(GMP_INCLUDE_DIR gmp.h REQUIRED)
+find_library(GMP_LIBRARY gmp REQUIRED)
+
+set(FRAGMESH_CORE_SOURCES
+  src/api.c
+  src/kernel/predicates.c
+  src/kernel/exact.c
+  src/kernel/mesh.c
+  src/kernel/hilbert.c
+  src/kernel/delaunay.c
+)
+# Later stages add their files here; a missing file is an error, not a silent skip.
+foreach(extra IN ITEMS
+    src/model/model.c src/model/validate.c src/model/octree.c src/model/lattice.c
+    src/recover/constraints.c src/recover/edges.c src/recover/faces.c src/recover/classify.c
+    src/pipeline.c
+    src/improve/quality.c src/improve/smooth.c src/improve/flip.c src/improve/peel.c
+    src/improve/insert.c src/improve/schedule.c src/improve/stats.c)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra})
+    list(APPEND FRAGMESH_CORE_SOURCES ${extra})
+  endif()
+endforeach()
+
+add_library(fragmesh_core STATIC ${FRAGMESH_CORE_SOURCES})
+target_include_directories(fragmesh_core
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GMP_INCLUDE_DIR})
+target_link_libraries(fragmesh_core PUBLIC ${GMP_LIBRARY} m)
+set_target_properties(fragmesh_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(fragmesh_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+  $<$<CONFIG:Release>:-O2>)
+# The predicates' error bounds assume IEEE double arithmetic without contraction or
+# extended precision: no FMA contraction, no fast-math.
+target_compile_options(fragmesh_core PRIVATE -ffp-contract=off -fno-fast-math)
+
+add_executable(fragmesh-delaunay tools/fragmesh_delaunay.c)
+target_link_libraries(fragmesh-delaunay PRIVATE fragmesh_core)
+target_compile_options(fragmesh-delaunay PRIVATE -Wall -Wextra -Wpedantic)

@@ -1,0 +1,241 @@
+/*
+ * fragmesh.h -- the one public header of the fragmesh core.
+ *
+ * The core builds tetrahedral meshes: a plain Delaunay tetrahedralization of a point set
+ * (fm_delaunay_*), and the constrained, region-classified mesh of a fragment model
+ * (fm_model_*, fm_mesh_*). It is C11, depends on GMP and libm only, keeps no global
+ * state, and is re-entrant: separate handles may be used from separate threads at once.
+ *
+ * Every call that can fail returns an fm_status and, when the caller passes an fm_error,
+ * fills it with a message that names the offending entity (point, face, fragment,
+ * region, coordinate). The library never prints, never exits and never modifies the
+ * caller's arrays.
+ */
+#ifndef FRAGMESH_H
+#define FRAGMESH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FM_VERSION_MAJOR 0
+#define FM_VERSION_MINOR 1
+#define FM_VERSION_PATCH 0
+
+/* ------------------------------------------------------------------------------------
+ * Status codes and errors
+ * ---------------------------------------------------------------------------------- */
+typedef enum fm_status {
+    FM_OK = 0,
+    FM_ERR_ARGUMENT = 1,           /* a NULL handle, a negative count, an unknown option */
+    FM_ERR_MEMORY = 2,             /* an allocation failed */
+    FM_ERR_MEMORY_LIMIT = 3,       /* the configured memory limit would be exceeded */
+    FM_ERR_ABORTED = 4,            /* the progress callback asked to stop */
+    FM_ERR_NONFINITE = 5,          /* a NaN or infinite coordinate */
+    FM_ERR_DEGENERATE_INPUT = 6,   /* fewer than 4 distinct points, or all points coplanar */
+    FM_ERR_EMPTY_MODEL = 7,        /* a model without faces */
+    FM_ERR_INDEX_RANGE = 8,        /* a face refers to a vertex that does not exist */
+    FM_ERR_REPEATED_VERTEX = 9,    /* a face uses one vertex twice */
+    FM_ERR_ZERO_AREA = 10,         /* a face whose vertices are collinear */
+    FM_ERR_NONPLANAR = 11,         /* a polygon whose vertices are not coplanar */
+    FM_ERR_DUPLICATE_FACE = 12,    /* two faces with the same vertex set */
+    FM_ERR_COINCIDENT_VERTICES = 13, /* two vertices with the same coordinates */
+    FM_ERR_INTERSECTING_FACES = 14,  /* two faces meet other than in a shared edge/vertex */
+    FM_ERR_OPEN_REGION = 15,       /* a region's boundary is not closed */
+    FM_ERR_CONTRADICTING_LABELS = 16, /* the sides of a region's boundary disagree */
+    FM_ERR_REGION_LABEL = 17,      /* a region id out of range or a face exterior on both sides */
+    FM_ERR_RECOVERY_FAILED = 18,   /* boundary recovery could not complete (a bug: report it) */
+    FM_ERR_NOT_IMPLEMENTED = 19,   /* an option the core does not yet support */
+    FM_ERR_INTERNAL = 20,          /* an internal consistency check failed (a bug: report it) */
+    FM_STATUS_COUNT
+} fm_status;
+
+/* The message buffer is large enough for an entity name, coordinates and a hint. */
+#define FM_ERROR_MESSAGE_SIZE 512
+
+typedef struct fm_error {
+    fm_status status;
+    /* The entities involved, -1 where not applicable. */
+    int64_t face;       /* input face index */
+    int64_t other_face; /* the second face of a pair (duplicate, intersection) */
+    int64_t vertex;     /* input vertex index */
+    int64_t fragment;
+    int64_t region;
+    char message[FM_ERROR_MESSAGE_SIZE];
+} fm_error;
+
+/* A short, static, human-readable name of a status ("intersecting faces"). */
+const char *fm_status_name(fm_status status);
+
+/* ------------------------------------------------------------------------------------
+ * Exact-predicate counters (for benchmarks)
+ * ---------------------------------------------------------------------------------- */
+typedef struct fm_predicate_counts {
+    uint64_t orient3d_calls, orient3d_exact;  /* total calls, calls that took the GMP path */
+    uint64_t insphere_calls, insphere_exact;
+    uint64_t other_calls, other_exact;        /* lower-dimensional predicates */
+    uint64_t perturbed;                       /* exact zeros resolved by symbolic perturbation */
+} fm_predicate_counts;
+
+/* ------------------------------------------------------------------------------------
+ * Progress and abort
+ * ---------------------------------------------------------------------------------- */
+/* Called between and inside stages with the stage's name and its progress in [0, 1].
+ * Returning non-zero asks the core to stop: the running call then frees what it built
+ * and returns FM_ERR_ABORTED. */
+typedef int (*fm_progress_fn)(void *user, const char *stage, double fraction);
+
+/* ------------------------------------------------------------------------------------
+ * Delaunay tetrahedralization of a point set
+ * ---------------------------------------------------------------------------------- */
+typedef struct fm_delaunay fm_delaunay;
+
+typedef struct fm_delaunay_options {
+    uint64_t seed;            /* the seed of the BRIO randomisation (deterministic) */
+    fm_progress_fn progress;  /* may be NULL */
+    void *progress_user;
+} fm_delaunay_options;
+
+void fm_delaunay_options_default(fm_delaunay_options *options);
+
+/* Builds the Delaunay tetrahedralization of the n points xyz[3*i..3*i+2]. Degenerate
+ * input (cospherical, coplanar subsets) gets one deterministic answer through symbolic
+ * perturbation. Duplicate points are not inserted: fm_delaunay_duplicate_of tells which
+ * point each one repeats. The points are copied; xyz is not kept.
+ * Requires n >= 4 and at least 4 affinely independent points (FM_ERR_DEGENERATE_INPUT
+ * otherwise); finite coordinates (FM_ERR_NONFINITE). options may be NULL. */
+fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_options *options,
+                             fm_delaunay **out, fm_error *error);
+void fm_delaunay_free(fm_delaunay *d);
+
+int64_t fm_delaunay_num_points(const fm_delaunay *d);
+int64_t fm_delaunay_num_tets(const fm_delaunay *d);
+/* The number of input points that repeat another point, and for point i the index of
+ * the point with the same coordinates that is a vertex of the tetrahedralization (i
+ * itself when i is a vertex). Which copy becomes the vertex depends on the insertion
+ * order, which is deterministic. */
+int64_t fm_delaunay_num_duplicates(const fm_delaunay *d);
+int64_t fm_delaunay_duplicate_of(const fm_delaunay *d, int64_t i);
+/* Tet t (0 <= t < num_tets): its vertices, positively oriented (orient3d > 0, i.e.
+ * (v1-v0) x (v2-v0) . (v3-v0) > 0), and its neighbours: nb[i] is the tet across the face
+ * opposite vertex i, -1 on the convex hull. Either output may be NULL. */
+void fm_delaunay_tet(const fm_delaunay *d, int64_t t, int32_t v[4], int64_t nb[4]);
+/* Predicate counters of the run and its seconds per stage. */
+void fm_delaunay_predicate_counts(const fm_delaunay *d, fm_predicate_counts *counts);
+double fm_delaunay_seconds(const fm_delaunay *d);
+
+/* ------------------------------------------------------------------------------------
+ * The fragment model
+ * ---------------------------------------------------------------------------------- */
+typedef struct fm_model fm_model;
+
+#define FM_EXTERIOR (-1)      /* region id of the outside */
+#define FM_UNLABELLED (-2)    /* region arrays absent: regions are found by flood fill */
+
+fm_status fm_model_create(fm_model **out);
+void fm_model_free(fm_model *m);
+/* Appends n vertices (coordinates are copied). */
+fm_status fm_model_add_vertices(fm_model *m, const double *xyz, int64_t n);
+/* Appends one polygonal face with count >= 3 vertex indices (copied), in right-hand-rule
+ * order: its normal points to region_positive. fragment >= 0. Regions are >= 0, or
+ * FM_EXTERIOR, or FM_UNLABELLED on both sides. Indices are checked by fm_model_validate. */
+fm_status fm_model_add_face(fm_model *m, const int64_t *vertices, int count, int32_t fragment,
+                            int32_t region_positive, int32_t region_negative);
+int64_t fm_model_num_vertices(const fm_model *m);
+int64_t fm_model_num_faces(const fm_model *m);
+
+/* Checks the model as fm_mesh_build will (index range, repeated vertices, zero-area and
+ * non-planar polygons, duplicate faces, coincident vertices, intersecting faces, open
+ * regions, contradicting labels, non-finite coordinates), and reports the first problem. */
+fm_status fm_model_validate(const fm_model *m, fm_error *error);
+
+/* ------------------------------------------------------------------------------------
+ * Options of the constrained mesher
+ * ---------------------------------------------------------------------------------- */
+typedef enum fm_lattice {
+    FM_LATTICE_NONE = 0,
+    FM_LATTICE_CUBIC = 1,
+    FM_LATTICE_HEXAGONAL = 2,
+    FM_LATTICE_ADAPTIVE = 3
+} fm_lattice;
+
+typedef struct fm_options {
+    fm_lattice lattice;
+    double spacing;            /* lattice spacing; <= 0: relative_spacing is used */
+    double relative_spacing;   /* spacing as a fraction of the bounding-box diagonal */
+    int improve;               /* run mesh improvement (non-zero) */
+    double bad_min_dihedral;   /* degrees: a tet with a smaller dihedral angle is bad */
+    double bad_max_dihedral;   /* degrees: a tet with a larger dihedral angle is bad */
+    double improve_seconds;    /* time budget of the improvement, <= 0: no limit */
+    int improve_passes;        /* pass budget of the improvement */
+    uint64_t memory_limit;     /* bytes, 0: no limit */
+    uint64_t seed;             /* randomisation seed (results are deterministic per seed) */
+    fm_progress_fn progress;   /* may be NULL */
+    void *progress_user;
+} fm_options;
+
+void fm_options_default(fm_options *options);
+
+/* ------------------------------------------------------------------------------------
+ * The constrained, classified mesh
+ * ---------------------------------------------------------------------------------- */
+typedef struct fm_mesh fm_mesh;
+
+typedef enum fm_point_kind {
+    FM_POINT_INPUT = 0,        /* an input vertex */
+    FM_POINT_LATTICE = 1,      /* an auxiliary lattice point */
+    FM_POINT_EDGE = 2,         /* a Steiner point on an input edge (edge recovery) */
+    FM_POINT_FACE = 3,         /* a Steiner point on an input face (face recovery) */
+    FM_POINT_VOLUME = 4,       /* a Steiner point inside a region (recovery, improvement) */
+    FM_POINT_KIND_COUNT
+} fm_point_kind;
+
+#define FM_HISTOGRAM_BINS 18   /* 10-degree bins over [0, 180] */
+
+typedef struct fm_statistics {
+    int64_t input_vertices, input_faces, fragments, regions;
+    int64_t points, tets, constrained_triangles;
+    int64_t steiner[FM_POINT_KIND_COUNT];     /* points per kind */
+    int64_t lattice_proposed, lattice_rejected, lattice_inserted;
+    int64_t bad_before, bad_after, bad_forced;
+    fm_predicate_counts predicates;
+    double seconds_validate, seconds_lattice, seconds_delaunay, seconds_edges,
+        seconds_faces, seconds_classify, seconds_improve, seconds_total;
+    int64_t min_dihedral_before[FM_HISTOGRAM_BINS], min_dihedral_after[FM_HISTOGRAM_BINS];
+    int64_t max_dihedral_before[FM_HISTOGRAM_BINS], max_dihedral_after[FM_HISTOGRAM_BINS];
+} fm_statistics;
+
+/* Validates the model and builds its constrained tetrahedral mesh. The model is not
+ * modified and may be freed afterwards. options may be NULL (defaults). */
+fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
+                        fm_error *error);
+void fm_mesh_free(fm_mesh *mesh);
+
+/* Points: input vertices first, in input order, then Steiner points. */
+int64_t fm_mesh_num_points(const fm_mesh *mesh);
+const double *fm_mesh_points(const fm_mesh *mesh);           /* 3 per point */
+const uint8_t *fm_mesh_point_kinds(const fm_mesh *mesh);     /* fm_point_kind per point */
+/* Tets: 4 vertex indices each, positively oriented, and the region of each. */
+int64_t fm_mesh_num_tets(const fm_mesh *mesh);
+const int64_t *fm_mesh_tets(const fm_mesh *mesh);
+const int32_t *fm_mesh_tet_regions(const fm_mesh *mesh);
+/* Per tet: non-zero when the tet is bad and its bad angle is forced by the input. */
+const uint8_t *fm_mesh_tet_forced(const fm_mesh *mesh);
+/* Constrained triangles: 3 vertex indices each, ordered so that the right-hand-rule
+ * normal agrees with the input face's, and per triangle its input face, fragment and
+ * the regions on its positive and negative sides. */
+int64_t fm_mesh_num_triangles(const fm_mesh *mesh);
+const int64_t *fm_mesh_triangles(const fm_mesh *mesh);
+const int64_t *fm_mesh_triangle_faces(const fm_mesh *mesh);
+const int32_t *fm_mesh_triangle_fragments(const fm_mesh *mesh);
+const int32_t *fm_mesh_triangle_region_positive(const fm_mesh *mesh);
+const int32_t *fm_mesh_triangle_region_negative(const fm_mesh *mesh);
+void fm_mesh_statistics(const fm_mesh *mesh, fm_statistics *stats);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* FRAGMESH_H */

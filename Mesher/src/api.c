@@ -1,0 +1,73 @@
+/*
+ * api.c -- status names, error reporting, timing, and the public Delaunay handle.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "common.h"
+
+const char *fm_status_name(fm_status status)
+{
+    static const char *const names[FM_STATUS_COUNT] = {
+        [FM_OK] = "ok",
+        [FM_ERR_ARGUMENT] = "invalid argument",
+        [FM_ERR_MEMORY] = "out of memory",
+        [FM_ERR_MEMORY_LIMIT] = "memory limit exceeded",
+        [FM_ERR_ABORTED] = "aborted",
+        [FM_ERR_NONFINITE] = "non-finite coordinate",
+        [FM_ERR_DEGENERATE_INPUT] = "degenerate input",
+        [FM_ERR_EMPTY_MODEL] = "empty model",
+        [FM_ERR_INDEX_RANGE] = "vertex index out of range",
+        [FM_ERR_REPEATED_VERTEX] = "repeated vertex in a face",
+        [FM_ERR_ZERO_AREA] = "zero-area face",
+        [FM_ERR_NONPLANAR] = "non-planar polygon",
+        [FM_ERR_DUPLICATE_FACE] = "duplicate face",
+        [FM_ERR_COINCIDENT_VERTICES] = "coincident vertices",
+        [FM_ERR_INTERSECTING_FACES] = "intersecting faces",
+        [FM_ERR_OPEN_REGION] = "open region boundary",
+        [FM_ERR_CONTRADICTING_LABELS] = "contradicting region labels",
+        [FM_ERR_REGION_LABEL] = "invalid region label",
+        [FM_ERR_RECOVERY_FAILED] = "boundary recovery failed",
+        [FM_ERR_NOT_IMPLEMENTED] = "not implemented",
+        [FM_ERR_INTERNAL] = "internal error",
+    };
+    if ((int)status < 0 || status >= FM_STATUS_COUNT || !names[status])
+        return "unknown status";
+    return names[status];
+}
+
+void fm_error_clear(fm_error *error)
+{
+    if (!error)
+        return;
+    error->status = FM_OK;
+    error->face = error->other_face = error->vertex = error->fragment = error->region = -1;
+    error->message[0] = '\0';
+}
+
+fm_status fm_fail(fm_error *error, fm_status status, int64_t face, int64_t other_face,
+                  int64_t vertex, int64_t fragment, int64_t region, const char *format, ...)
+{
+    if (!error)
+        return status;
+    error->status = status;
+    error->face = face;
+    error->other_face = other_face;
+    error->vertex = vertex;
+    error->fragment = fragment;
+    error->region = region;
+    va_list args;
+    va_start(args, format);
+    vsnprintf(error->message, sizeof error->message, format, args);
+    va_end(args);
+    return status;
+}
+
+double fm_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

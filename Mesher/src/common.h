@@ -1,0 +1,28 @@
+/*
+ * common.h -- what every module of the core shares: error reporting and timing.
+ */
+#ifndef FM_COMMON_H
+#define FM_COMMON_H
+
+#include <stdarg.h>
+#include <stdint.h>
+
+#include "fragmesh.h"
+
+/* Fills *error (when not NULL) with status, the entities (-1 where not applicable) and a
+ * printf-style message, and returns status, so that a failure reads
+ *     return fm_fail(error, FM_ERR_ZERO_AREA, face, -1, -1, frag, -1, "face %lld ...", ...); */
+fm_status fm_fail(fm_error *error, fm_status status, int64_t face, int64_t other_face,
+                  int64_t vertex, int64_t fragment, int64_t region, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 8, 9)))
+#endif
+    ;
+
+/* Resets *error (when not NULL) to FM_OK with no entity. */
+void fm_error_clear(fm_error *error);
+
+/* Monotonic wall-clock seconds. */
+double fm_seconds(void);
+
+#endif

@@ -1,0 +1,609 @@
+/*
+ * delaunay.c -- incremental Delaunay tetrahedralization (see delaunay.h), and the public
+ * fm_delaunay handle of fragmesh.h.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "kernel/delaunay.h"
+#include "kernel/hilbert.h"
+
+void fm_dt_init(fm_dt *dt, fm_tetmesh *mesh)
+{
+    memset(dt, 0, sizeof *dt);
+    dt->mesh = mesh;
+    dt->hint = 0;
+    dt->rng = 0x2545F491u;
+}
+
+void fm_dt_clear(fm_dt *dt)
+{
+    free(dt->cavity);
+    free(dt->tested);
+    free(dt->bfaces);
+    free(dt->edges);
+    fm_tetmesh *m = dt->mesh;
+    fm_dt_init(dt, m);
+}
+
+static int grow(void **array, size_t *cap, size_t need, size_t elem)
+{
+    if (need <= *cap)
+        return 1;
+    size_t c = *cap ? *cap : 64;
+    while (c < need)
+        c *= 2;
+    void *a = realloc(*array, c * elem);
+    if (!a)
+        return 0;
+    *array = a;
+    *cap = c;
+    return 1;
+}
+
+/* ---------------------------------------------------------------------------------- */
+/* Conflict test                                                                       */
+/* ---------------------------------------------------------------------------------- */
+
+static int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int32_t pid)
+{
+    const double *a = fm_vertex(m, v[0]), *b = fm_vertex(m, v[1]), *c = fm_vertex(m, v[2]),
+                 *d = fm_vertex(m, v[3]);
+    int s = fm_insphere(&m->pred, a, b, c, d, p);
+    if (s == 0) {
+        const int64_t ids[5] = {v[0], v[1], v[2], v[3], pid};
+        s = fm_insphere_symbolic(&m->pred, a, b, c, d, p, ids);
+    }
+    return s > 0;
+}
+
+/* Whether point p (vertex pid) is in conflict with tet t: inside its perturbed
+ * circumsphere, or for an infinite tet, strictly beyond its hull face -- or in that
+ * face's plane and in conflict with the finite tet behind it, which keeps the two
+ * decisions consistent for cocircular points (the perturbed answer then depends only on
+ * the hull face and p). */
+static int in_conflict(fm_tetmesh *m, uint32_t t, const double *p, int32_t pid)
+{
+    const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+    int k = v[0] == FM_VINF ? 0 : v[1] == FM_VINF ? 1 : v[2] == FM_VINF ? 2 : v[3] == FM_VINF ? 3 : -1;
+    if (k < 0)
+        return finite_conflict(m, v, p, pid);
+    const double *q[4];
+    for (int i = 0; i < 4; i++)
+        q[i] = i == k ? p : fm_vertex(m, v[i]);
+    int o = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]);
+    if (o != 0)
+        return o > 0;
+    uint32_t behind = fm_ref_tet(m->tet_neighbors[4 * (size_t)t + k]);
+    return finite_conflict(m, &m->tet_vertices[4 * (size_t)behind], p, pid);
+}
+
+/* ---------------------------------------------------------------------------------- */
+/* Point location                                                                      */
+/* ---------------------------------------------------------------------------------- */
+
+static uint32_t any_live_tet(const fm_tetmesh *m)
+{
+    for (uint32_t t = 0; t < m->num_slots; t++)
+        if (!fm_tet_is_dead(m, t))
+            return t;
+    return FM_NOREF;
+}
+
+static int infinite_slot(const int32_t *v)
+{
+    for (int i = 0; i < 4; i++)
+        if (v[i] == FM_VINF)
+            return i;
+    return -1;
+}
+
+/* Whether p lies in the closed tet t (finite), or beyond the hull face of t (infinite). */
+static int contains_or_sees(fm_tetmesh *m, uint32_t t, const double *p)
+{
+    const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+    int k = infinite_slot(v);
+    const double *q[4];
+    for (int i = 0; i < 4; i++) {
+        if (k >= 0 && i != k)
+            continue;
+        for (int j = 0; j < 4; j++)
+            q[j] = j == i ? p : fm_vertex(m, v[j]);
+        int o = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]);
+        if (k >= 0)
+            return o > 0;
+        if (o < 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* Brute force over all tets. Used only if a walk ever exceeds its step bound. */
+static uint32_t locate_by_scan(fm_tetmesh *m, const double *p)
+{
+    for (uint32_t t = 0; t < m->num_slots; t++)
+        if (!fm_tet_is_dead(m, t) && contains_or_sees(m, t, p))
+            return t;
+    return FM_NOREF;
+}
+
+uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start)
+{
+    fm_tetmesh *m = dt->mesh;
+    uint32_t t = start;
+    if (t >= m->num_slots || fm_tet_is_dead(m, t))
+        t = any_live_tet(m);
+    {
+        int k = infinite_slot(&m->tet_vertices[4 * (size_t)t]);
+        if (k >= 0)
+            t = fm_ref_tet(m->tet_neighbors[4 * (size_t)t + k]);
+    }
+    int from = -1; /* the face we entered through: p is known to be on its inner side */
+    uint64_t steps = 0, max_steps = 4ull * m->num_slots + 1000;
+    for (;;) {
+        const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+        const double *q[4] = {fm_vertex(m, v[0]), fm_vertex(m, v[1]), fm_vertex(m, v[2]),
+                              fm_vertex(m, v[3])};
+        dt->rng = dt->rng * 1664525u + 1013904223u;
+        int first = (int)(dt->rng >> 30);
+        int moved = 0;
+        for (int k = 0; k < 4; k++) {
+            int i = (first + k) & 3;
+            if (i == from)
+                continue;
+            const double *saved = q[i];
+            q[i] = p;
+            int o = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]);
+            q[i] = saved;
+            if (o < 0) {
+                fm_ref r = m->tet_neighbors[4 * (size_t)t + i];
+                uint32_t n = fm_ref_tet(r);
+                if (fm_tet_is_infinite(m, n))
+                    return n;
+                t = n;
+                from = fm_ref_face(r);
+                moved = 1;
+                break;
+            }
+        }
+        if (!moved)
+            return t;
+        if (++steps > max_steps)
+            return locate_by_scan(m, p);
+    }
+}
+
+/* ---------------------------------------------------------------------------------- */
+/* Insertion                                                                           */
+/* ---------------------------------------------------------------------------------- */
+
+static uint64_t edge_key(int32_t a, int32_t b)
+{
+    uint32_t x = (uint32_t)a, y = (uint32_t)b;
+    if (x > y) {
+        uint32_t t = x;
+        x = y;
+        y = t;
+    }
+    return ((uint64_t)x << 32) | y;
+}
+
+static inline uint64_t edge_hash(uint64_t key)
+{
+    key ^= key >> 29;
+    key *= 0xBF58476D1CE4E5B9ull;
+    return key ^ (key >> 32);
+}
+
+/* Links the faces of the new tets that contain the new point: each such face is the
+ * point joined with an edge of the cavity boundary, shared by exactly two new tets. */
+static void link_new_faces(fm_dt *dt, fm_tetmesh *m, const uint32_t *tets, size_t count,
+                           const int *apex)
+{
+    size_t cap = dt->edge_cap;
+    const uint64_t empty = UINT64_MAX;
+    for (size_t i = 0; i < cap; i++)
+        dt->edges[i].key = empty;
+    for (size_t n = 0; n < count; n++) {
+        uint32_t t = tets[n];
+        const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+        for (int j = 0; j < 4; j++) {
+            if (j == apex[n])
+                continue;
+            int32_t e[2];
+            int c = 0;
+            for (int k = 0; k < 4; k++)
+                if (k != j && k != apex[n])
+                    e[c++] = v[k];
+            uint64_t key = edge_key(e[0], e[1]);
+            size_t h = edge_hash(key) & (cap - 1);
+            for (;;) {
+                fm_edge_slot *s = &dt->edges[h];
+                if (s->key == empty) {
+                    s->key = key;
+                    s->ref = fm_make_ref(t, j);
+                    break;
+                }
+                if (s->key == key) {
+                    fm_tet_link(m, s->ref, fm_make_ref(t, j));
+                    s->key = empty - 1; /* used: keeps probe chains intact */
+                    break;
+                }
+                h = (h + 1) & (cap - 1);
+            }
+        }
+    }
+}
+
+fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *error)
+{
+    fm_tetmesh *m = dt->mesh;
+    const double *p = fm_vertex(m, pid);
+    *duplicate = -1;
+    uint32_t t0 = fm_dt_locate(dt, p, dt->hint);
+    if (t0 == FM_NOREF)
+        return fm_fail(error, FM_ERR_INTERNAL, -1, -1, pid, -1, -1,
+                       "point %d at (%.17g, %.17g, %.17g) could not be located", pid, p[0],
+                       p[1], p[2]);
+    if (!fm_tet_is_infinite(m, t0)) {
+        const int32_t *v = &m->tet_vertices[4 * (size_t)t0];
+        for (int i = 0; i < 4; i++) {
+            const double *q = fm_vertex(m, v[i]);
+            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
+                *duplicate = v[i];
+                dt->hint = t0;
+                return FM_OK;
+            }
+        }
+    }
+    if (!in_conflict(m, t0, p, pid))
+        return fm_fail(error, FM_ERR_INTERNAL, -1, -1, pid, -1, -1,
+                       "point %d at (%.17g, %.17g, %.17g): the tet located for it is not in "
+                       "conflict",
+                       pid, p[0], p[1], p[2]);
+    /* Grow the cavity by breadth-first search over conflicting neighbours. */
+    dt->cavity_len = dt->tested_len = dt->bface_len = 0;
+    if (!grow((void **)&dt->cavity, &dt->cavity_cap, 1, sizeof *dt->cavity))
+        goto oom;
+    dt->cavity[dt->cavity_len++] = t0;
+    m->tet_mark[t0] = 1;
+    for (size_t c = 0; c < dt->cavity_len; c++) {
+        uint32_t t = dt->cavity[c];
+        for (int i = 0; i < 4; i++) {
+            fm_ref r = m->tet_neighbors[4 * (size_t)t + i];
+            uint32_t n = fm_ref_tet(r);
+            uint8_t mark = m->tet_mark[n];
+            if (mark == 1)
+                continue;
+            int blocked = dt->blocked && dt->blocked(dt->blocked_user, fm_make_ref(t, i));
+            if (mark == 0 && !blocked) {
+                if (in_conflict(m, n, p, pid)) {
+                    if (!grow((void **)&dt->cavity, &dt->cavity_cap, dt->cavity_len + 1,
+                              sizeof *dt->cavity))
+                        goto oom;
+                    m->tet_mark[n] = 1;
+                    dt->cavity[dt->cavity_len++] = n;
+                    continue;
+                }
+                if (!grow((void **)&dt->tested, &dt->tested_cap, dt->tested_len + 1,
+                          sizeof *dt->tested))
+                    goto oom;
+                m->tet_mark[n] = 2;
+                dt->tested[dt->tested_len++] = n;
+            }
+            if (!grow((void **)&dt->bfaces, &dt->bface_cap, dt->bface_len + 1,
+                      sizeof *dt->bfaces))
+                goto oom;
+            fm_bface *b = &dt->bfaces[dt->bface_len++];
+            memcpy(b->v, &m->tet_vertices[4 * (size_t)t], sizeof b->v);
+            b->v[i] = pid;
+            b->outer = r;
+            b->face = i;
+        }
+    }
+    for (size_t i = 0; i < dt->tested_len; i++)
+        m->tet_mark[dt->tested[i]] = 0;
+    /* Replace the cavity by the new tets; freed slots are reused first. */
+    size_t nb = dt->bface_len;
+    size_t need_edges = 1;
+    while (need_edges < 4 * nb)
+        need_edges *= 2;
+    if (need_edges > dt->edge_cap) {
+        fm_edge_slot *e = realloc(dt->edges, need_edges * sizeof *e);
+        if (!e)
+            goto oom;
+        dt->edges = e;
+        dt->edge_cap = need_edges;
+    }
+    /* The cavity array is reused for the new tets (it is at least as long: nb >= cavity). */
+    if (!grow((void **)&dt->cavity, &dt->cavity_cap, nb, sizeof *dt->cavity) ||
+        !grow((void **)&dt->tested, &dt->tested_cap, nb, sizeof *dt->tested))
+        goto oom;
+    for (size_t c = 0; c < dt->cavity_len; c++) {
+        m->tet_mark[dt->cavity[c]] = 0;
+        fm_tetmesh_free_tet(m, dt->cavity[c]);
+    }
+    int *apex = (int *)dt->tested; /* same size as uint32_t: the apex position per new tet */
+    for (size_t k = 0; k < nb; k++) {
+        uint32_t t;
+        fm_status s = fm_tetmesh_new_tet(m, &t, error);
+        if (s != FM_OK)
+            return s;
+        const fm_bface *b = &dt->bfaces[k];
+        memcpy(&m->tet_vertices[4 * (size_t)t], b->v, sizeof b->v);
+        fm_tet_link(m, fm_make_ref(t, b->face), b->outer);
+        for (int i = 0; i < 4; i++)
+            if (b->v[i] >= 0)
+                m->vertex_tet[b->v[i]] = t;
+        dt->cavity[k] = t;
+        apex[k] = b->face;
+    }
+    link_new_faces(dt, m, dt->cavity, nb, apex);
+    dt->hint = dt->cavity[nb - 1];
+    return FM_OK;
+oom:
+    return fm_fail(error, FM_ERR_MEMORY, -1, -1, pid, -1, -1,
+                   "out of memory inserting point %d", pid);
+}
+
+/* ---------------------------------------------------------------------------------- */
+/* Building                                                                            */
+/* ---------------------------------------------------------------------------------- */
+
+static int same_point(const double *a, const double *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+static int collinear(fm_predicates *p, const double *a, const double *b, const double *c)
+{
+    return fm_orient2d_axis(p, a, b, c, 0) == 0 && fm_orient2d_axis(p, a, b, c, 1) == 0 &&
+           fm_orient2d_axis(p, a, b, c, 2) == 0;
+}
+
+/* The first tet and the four infinite tets around it. v is positively oriented. */
+static fm_status make_first_tet(fm_tetmesh *m, const int32_t v[4], fm_error *error)
+{
+    uint32_t t[5];
+    for (int i = 0; i < 5; i++) {
+        fm_status s = fm_tetmesh_new_tet(m, &t[i], error);
+        if (s != FM_OK)
+            return s;
+    }
+    memcpy(&m->tet_vertices[4 * (size_t)t[0]], v, 4 * sizeof *v);
+    for (int i = 0; i < 4; i++) {
+        /* Across face i: the infinite vertex replaces v[i] (now on the outer side), and
+         * swapping two other vertices restores the positive orientation. */
+        int32_t *w = &m->tet_vertices[4 * (size_t)t[1 + i]];
+        memcpy(w, v, 4 * sizeof *v);
+        w[i] = FM_VINF;
+        int a = (i + 1) & 3, b = (i + 2) & 3;
+        int32_t tmp = w[a];
+        w[a] = w[b];
+        w[b] = tmp;
+        fm_tet_link(m, fm_make_ref(t[0], i), fm_make_ref(t[1 + i], i));
+    }
+    /* The infinite tets share their faces through the infinite vertex: match by vertex set. */
+    for (int x = 1; x < 5; x++)
+        for (int fx = 0; fx < 4; fx++) {
+            const int32_t *vx = &m->tet_vertices[4 * (size_t)t[x]];
+            if (vx[fx] == FM_VINF)
+                continue;
+            for (int y = x + 1; y < 5; y++)
+                for (int fy = 0; fy < 4; fy++) {
+                    const int32_t *vy = &m->tet_vertices[4 * (size_t)t[y]];
+                    if (vy[fy] == FM_VINF)
+                        continue;
+                    int shared = 0;
+                    for (int i = 0; i < 4; i++)
+                        for (int j = 0; j < 4; j++)
+                            if (i != fx && j != fy && vx[i] == vy[j])
+                                shared++;
+                    if (shared == 3)
+                        fm_tet_link(m, fm_make_ref(t[x], fx), fm_make_ref(t[y], fy));
+                }
+        }
+    for (int i = 0; i < 4; i++)
+        m->vertex_tet[v[i]] = t[0];
+    return FM_OK;
+}
+
+fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progress,
+                      void *progress_user, int32_t *dup_of, fm_error *error)
+{
+    fm_tetmesh *m = dt->mesh;
+    int32_t *order = malloc((size_t)(n > 0 ? n : 1) * sizeof *order);
+    if (!order)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory ordering %lld points", (long long)n);
+    fm_status s = fm_brio_hilbert_order(m->xyz, n, seed, order, error);
+    if (s != FM_OK)
+        goto done;
+    for (int64_t i = 0; i < n; i++)
+        dup_of[i] = (int32_t)i;
+    /* The first four affinely independent points in insertion order. */
+    int64_t pick[4] = {0, -1, -1, -1};
+    const double *a = fm_vertex(m, order[0]);
+    for (int64_t i = 1; i < n && pick[3] < 0; i++) {
+        const double *x = fm_vertex(m, order[i]);
+        if (pick[1] < 0) {
+            if (!same_point(a, x))
+                pick[1] = i;
+        } else if (pick[2] < 0) {
+            if (!collinear(&m->pred, a, fm_vertex(m, order[pick[1]]), x))
+                pick[2] = i;
+        } else if (fm_orient3d(&m->pred, a, fm_vertex(m, order[pick[1]]),
+                               fm_vertex(m, order[pick[2]]), x) != 0) {
+            pick[3] = i;
+        }
+    }
+    if (pick[3] < 0) {
+        s = fm_fail(error, FM_ERR_DEGENERATE_INPUT, -1, -1, -1, -1, -1,
+                    "the %lld points are %s: a 3D tetrahedralization needs 4 points that are "
+                    "not coplanar",
+                    (long long)n,
+                    pick[1] < 0 ? "all identical"
+                                : (pick[2] < 0 ? "all collinear" : "all coplanar"));
+        goto done;
+    }
+    int32_t first[4];
+    for (int k = 0; k < 4; k++)
+        first[k] = order[pick[k]];
+    if (fm_orient3d(&m->pred, fm_vertex(m, first[0]), fm_vertex(m, first[1]),
+                    fm_vertex(m, first[2]), fm_vertex(m, first[3])) < 0) {
+        int32_t tmp = first[0];
+        first[0] = first[1];
+        first[1] = tmp;
+    }
+    s = make_first_tet(m, first, error);
+    if (s != FM_OK)
+        goto done;
+    dt->hint = 0;
+    for (int64_t i = 0; i < n; i++) {
+        if (i == pick[0] || i == pick[1] || i == pick[2] || i == pick[3])
+            continue;
+        int32_t dup;
+        s = fm_dt_insert(dt, order[i], &dup, error);
+        if (s != FM_OK)
+            goto done;
+        if (dup >= 0)
+            dup_of[order[i]] = dup;
+        if (progress && (i & 0xFFFF) == 0 &&
+            progress(progress_user, "Delaunay", (double)i / (double)n)) {
+            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
+                        "aborted after inserting %lld of %lld points", (long long)i,
+                        (long long)n);
+            goto done;
+        }
+    }
+done:
+    free(order);
+    return s;
+}
+
+/* ---------------------------------------------------------------------------------- */
+/* The public handle                                                                   */
+/* ---------------------------------------------------------------------------------- */
+
+struct fm_delaunay {
+    fm_tetmesh mesh;
+    int32_t *dup_of;
+    int64_t num_points, num_duplicates;
+    double seconds;
+};
+
+void fm_delaunay_options_default(fm_delaunay_options *options)
+{
+    options->seed = 1;
+    options->progress = NULL;
+    options->progress_user = NULL;
+}
+
+fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_options *options,
+                             fm_delaunay **out, fm_error *error)
+{
+    fm_error_clear(error);
+    if (!out)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no output handle given");
+    *out = NULL;
+    if (!xyz && n > 0)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no point array given");
+    if (n < 4)
+        return fm_fail(error, FM_ERR_DEGENERATE_INPUT, -1, -1, -1, -1, -1,
+                       "%lld points given; a tetrahedralization needs at least 4",
+                       (long long)n);
+    if (n > INT32_MAX)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "%lld points given; at most %d are supported", (long long)n, INT32_MAX);
+    for (int64_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(xyz[3 * i + k]))
+                return fm_fail(error, FM_ERR_NONFINITE, -1, -1, i, -1, -1,
+                               "point %lld has a non-finite coordinate (%g, %g, %g)",
+                               (long long)i, xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    fm_delaunay_options defaults;
+    if (!options) {
+        fm_delaunay_options_default(&defaults);
+        options = &defaults;
+    }
+    double start = fm_seconds();
+    fm_delaunay *d = calloc(1, sizeof *d);
+    if (!d)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    fm_tetmesh_init(&d->mesh);
+    d->num_points = n;
+    d->dup_of = malloc((size_t)n * sizeof *d->dup_of);
+    /* About 6.6 tets per point for uniform points; growth covers the rest. */
+    fm_status s = d->dup_of ? fm_tetmesh_reserve(&d->mesh, n, 13 * n / 2 + 64, error)
+                            : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                                      "out of memory for %lld points", (long long)n);
+    if (s == FM_OK) {
+        memcpy(d->mesh.xyz, xyz, (size_t)n * 3 * sizeof *xyz);
+        for (int64_t i = 0; i < n; i++)
+            d->mesh.vertex_tet[i] = FM_NOREF;
+        d->mesh.num_vertices = n;
+        fm_dt dt;
+        fm_dt_init(&dt, &d->mesh);
+        s = fm_dt_build(&dt, n, options->seed, options->progress, options->progress_user,
+                        d->dup_of, error);
+        fm_dt_clear(&dt);
+    }
+    if (s == FM_OK) {
+        free(d->mesh.tet_mark);
+        d->mesh.tet_mark = NULL;
+        s = fm_tetmesh_compact_finite(&d->mesh, error);
+    }
+    if (s != FM_OK) {
+        fm_delaunay_free(d);
+        return s;
+    }
+    for (int64_t i = 0; i < n; i++)
+        d->num_duplicates += d->dup_of[i] != i;
+    d->seconds = fm_seconds() - start;
+    *out = d;
+    return FM_OK;
+}
+
+void fm_delaunay_free(fm_delaunay *d)
+{
+    if (!d)
+        return;
+    fm_tetmesh_clear(&d->mesh);
+    free(d->dup_of);
+    free(d);
+}
+
+int64_t fm_delaunay_num_points(const fm_delaunay *d) { return d ? d->num_points : 0; }
+int64_t fm_delaunay_num_tets(const fm_delaunay *d) { return d ? (int64_t)d->mesh.num_slots : 0; }
+int64_t fm_delaunay_num_duplicates(const fm_delaunay *d) { return d ? d->num_duplicates : 0; }
+
+int64_t fm_delaunay_duplicate_of(const fm_delaunay *d, int64_t i)
+{
+    if (!d || i < 0 || i >= d->num_points)
+        return -1;
+    return d->dup_of[i];
+}
+
+void fm_delaunay_tet(const fm_delaunay *d, int64_t t, int32_t v[4], int64_t nb[4])
+{
+    if (!d || t < 0 || t >= (int64_t)d->mesh.num_slots)
+        return;
+    for (int i = 0; i < 4; i++) {
+        if (v)
+            v[i] = d->mesh.tet_vertices[4 * (size_t)t + i];
+        if (nb) {
+            fm_ref r = d->mesh.tet_neighbors[4 * (size_t)t + i];
+            nb[i] = r == FM_NOREF ? -1 : (int64_t)fm_ref_tet(r);
+        }
+    }
+}
+
+void fm_delaunay_predicate_counts(const fm_delaunay *d, fm_predicate_counts *counts)
+{
+    if (d && counts)
+        *counts = d->mesh.pred.counts;
+}
+
+double fm_delaunay_seconds(const fm_delaunay *d) { return d ? d->seconds : 0.0; }

@@ -1,0 +1,62 @@
+/*
+ * delaunay.h -- incremental Delaunay tetrahedralization on an fm_tetmesh.
+ *
+ * Points are inserted by Bowyer-Watson cavities found from a visibility walk. Degenerate
+ * (cospherical) configurations are decided by the symbolic perturbation of
+ * fm_insphere_perturbed with the vertex indices as ids, so the result is the unique
+ * Delaunay tetrahedralization of the perturbed points: valid, deterministic, and Delaunay
+ * (empty circumsphere) for the unperturbed points too.
+ */
+#ifndef FM_DELAUNAY_H
+#define FM_DELAUNAY_H
+
+#include "kernel/mesh.h"
+
+typedef struct fm_bface {
+    int32_t v[4];   /* the new tet's vertices: the cavity tet's with the point at `face` */
+    fm_ref outer;   /* the reference across the boundary face, outside the cavity */
+    int face;
+} fm_bface;
+
+typedef struct fm_edge_slot {
+    uint64_t key;
+    fm_ref ref;
+} fm_edge_slot;
+
+/* Scratch of the insertion, kept between insertions so the hot path does not allocate. */
+typedef struct fm_dt {
+    fm_tetmesh *mesh;
+    uint32_t *cavity;
+    size_t cavity_len, cavity_cap;
+    uint32_t *tested;
+    size_t tested_len, tested_cap;
+    fm_bface *bfaces;
+    size_t bface_len, bface_cap;
+    fm_edge_slot *edges;
+    size_t edge_cap;
+    uint32_t hint;      /* where the next walk starts */
+    uint32_t rng;       /* face order of the walk */
+    /* Optional: a face the cavity must not cross (constrained faces of later stages).
+     * Returns non-zero when the face `ref` is a constraint. NULL: none. */
+    int (*blocked)(void *user, fm_ref ref);
+    void *blocked_user;
+} fm_dt;
+
+void fm_dt_init(fm_dt *dt, fm_tetmesh *mesh);
+void fm_dt_clear(fm_dt *dt);
+
+/* Builds the Delaunay tetrahedralization of the mesh's vertices 0..n-1 (already stored
+ * in mesh->xyz) in BRIO-Hilbert order. dup_of[i] receives i, or the index of the vertex
+ * that point i coincides with (then i is not in the mesh). */
+fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progress,
+                      void *progress_user, int32_t *dup_of, fm_error *error);
+
+/* Inserts vertex v (stored in the mesh, not yet in the triangulation). *duplicate is set
+ * to the vertex v coincides with (then nothing is inserted), or -1. */
+fm_status fm_dt_insert(fm_dt *dt, int32_t v, int32_t *duplicate, fm_error *error);
+
+/* The tet containing point p, or an infinite tet whose hull face sees p; walk from
+ * `start`. */
+uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start);
+
+#endif

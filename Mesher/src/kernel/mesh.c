@@ -1,0 +1,173 @@
+/*
+ * mesh.c -- storage of the tetrahedral mesh (see mesh.h).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "kernel/mesh.h"
+
+void fm_tetmesh_init(fm_tetmesh *m)
+{
+    memset(m, 0, sizeof *m);
+    m->free_head = FM_NOREF;
+    fm_predicates_init(&m->pred);
+}
+
+void fm_tetmesh_clear(fm_tetmesh *m)
+{
+    free(m->xyz);
+    free(m->vertex_tet);
+    free(m->tet_vertices);
+    free(m->tet_neighbors);
+    free(m->tet_mark);
+    fm_predicates_clear(&m->pred);
+    fm_tetmesh_init(m);
+}
+
+static uint64_t bytes_in_use(int64_t vcap, int64_t tcap)
+{
+    return (uint64_t)vcap * (3 * sizeof(double) + sizeof(uint32_t)) +
+           (uint64_t)tcap * (4 * sizeof(int32_t) + 4 * sizeof(fm_ref) + 1);
+}
+
+fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_error *error)
+{
+    if (tets > (int64_t)FM_MAX_TETS)
+        return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
+                       "the mesh would need %lld tets; at most %lld are supported",
+                       (long long)tets, (long long)FM_MAX_TETS);
+    int64_t vcap = vertices > m->vertex_capacity ? vertices : m->vertex_capacity;
+    int64_t tcap = tets > (int64_t)m->slot_capacity ? tets : (int64_t)m->slot_capacity;
+    if (m->memory_limit && bytes_in_use(vcap, tcap) > m->memory_limit)
+        return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
+                       "the mesh of %lld vertices and %lld tets needs %.1f MB, more than the "
+                       "memory limit of %.1f MB",
+                       (long long)vcap, (long long)tcap, bytes_in_use(vcap, tcap) / 1e6,
+                       m->memory_limit / 1e6);
+    if (vcap > m->vertex_capacity) {
+        double *x = realloc(m->xyz, (size_t)vcap * 3 * sizeof *x);
+        if (!x)
+            goto oom;
+        m->xyz = x;
+        uint32_t *h = realloc(m->vertex_tet, (size_t)vcap * sizeof *h);
+        if (!h)
+            goto oom;
+        m->vertex_tet = h;
+        m->vertex_capacity = vcap;
+    }
+    if (tcap > (int64_t)m->slot_capacity) {
+        int32_t *tv = realloc(m->tet_vertices, (size_t)tcap * 4 * sizeof *tv);
+        if (!tv)
+            goto oom;
+        m->tet_vertices = tv;
+        fm_ref *tn = realloc(m->tet_neighbors, (size_t)tcap * 4 * sizeof *tn);
+        if (!tn)
+            goto oom;
+        m->tet_neighbors = tn;
+        uint8_t *mk = realloc(m->tet_mark, (size_t)tcap);
+        if (!mk)
+            goto oom;
+        memset(mk + m->slot_capacity, 0, (size_t)tcap - m->slot_capacity);
+        m->tet_mark = mk;
+        m->slot_capacity = (uint32_t)tcap;
+    }
+    return FM_OK;
+oom:
+    return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                   "out of memory growing the mesh to %lld vertices and %lld tets",
+                   (long long)vcap, (long long)tcap);
+}
+
+fm_status fm_tetmesh_add_vertex(fm_tetmesh *m, const double xyz[3], int64_t *index,
+                                fm_error *error)
+{
+    if (m->num_vertices == m->vertex_capacity) {
+        int64_t grow = m->vertex_capacity + m->vertex_capacity / 2 + 16;
+        fm_status s = fm_tetmesh_reserve(m, grow, m->slot_capacity, error);
+        if (s != FM_OK)
+            return s;
+    }
+    int64_t v = m->num_vertices++;
+    memcpy(&m->xyz[3 * v], xyz, 3 * sizeof(double));
+    m->vertex_tet[v] = FM_NOREF;
+    *index = v;
+    return FM_OK;
+}
+
+fm_status fm_tetmesh_new_tet(fm_tetmesh *m, uint32_t *tet, fm_error *error)
+{
+    uint32_t t;
+    if (m->free_head != FM_NOREF) {
+        t = m->free_head;
+        m->free_head = m->tet_neighbors[4 * (size_t)t];
+        m->num_free--;
+    } else {
+        if (m->num_slots == m->slot_capacity) {
+            int64_t grow = (int64_t)m->slot_capacity + m->slot_capacity / 2 + 64;
+            if (grow > (int64_t)FM_MAX_TETS)
+                grow = FM_MAX_TETS;
+            if (grow <= (int64_t)m->slot_capacity)
+                return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
+                               "the mesh reached the maximum of %lld tets",
+                               (long long)FM_MAX_TETS);
+            fm_status s = fm_tetmesh_reserve(m, m->vertex_capacity, grow, error);
+            if (s != FM_OK)
+                return s;
+        }
+        t = m->num_slots++;
+    }
+    m->tet_mark[t] = 0;
+    *tet = t;
+    return FM_OK;
+}
+
+void fm_tetmesh_free_tet(fm_tetmesh *m, uint32_t t)
+{
+    m->tet_vertices[4 * (size_t)t] = FM_VDEAD;
+    m->tet_neighbors[4 * (size_t)t] = m->free_head;
+    m->free_head = t;
+    m->num_free++;
+}
+
+int64_t fm_tetmesh_count_finite(const fm_tetmesh *m)
+{
+    int64_t n = 0;
+    for (uint32_t t = 0; t < m->num_slots; t++)
+        if (!fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t))
+            n++;
+    return n;
+}
+
+fm_status fm_tetmesh_compact_finite(fm_tetmesh *m, fm_error *error)
+{
+    uint32_t *map = malloc((size_t)(m->num_slots ? m->num_slots : 1) * sizeof *map);
+    if (!map)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory compacting %u tets", m->num_slots);
+    uint32_t n = 0;
+    for (uint32_t t = 0; t < m->num_slots; t++)
+        map[t] = (!fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t)) ? n++ : FM_NOREF;
+    /* New indices never exceed old ones, so moving forward in slot order is safe. */
+    for (uint32_t t = 0; t < m->num_slots; t++) {
+        uint32_t nt = map[t];
+        if (nt == FM_NOREF)
+            continue;
+        for (int i = 0; i < 4; i++) {
+            fm_ref r = m->tet_neighbors[4 * (size_t)t + i];
+            uint32_t other = map[fm_ref_tet(r)];
+            m->tet_neighbors[4 * (size_t)nt + i] =
+                other == FM_NOREF ? FM_NOREF : fm_make_ref(other, fm_ref_face(r));
+            m->tet_vertices[4 * (size_t)nt + i] = m->tet_vertices[4 * (size_t)t + i];
+        }
+    }
+    for (int64_t v = 0; v < m->num_vertices; v++) {
+        uint32_t h = m->vertex_tet[v];
+        m->vertex_tet[v] = h == FM_NOREF ? FM_NOREF : map[h];
+    }
+    free(map);
+    m->num_slots = n;
+    m->free_head = FM_NOREF;
+    m->num_free = 0;
+    return FM_OK;
+}

@@ -1,0 +1,176 @@
+/*
+ * predicates.h -- exact geometric predicates on double coordinates.
+ *
+ * Each predicate first evaluates its determinant in double precision together with a
+ * proven bound on the rounding error (the "filter"); when the bound cannot certify the
+ * sign, the determinant is evaluated exactly with GMP integers (exact.c). The answer is
+ * therefore always the sign of the exact determinant of the given doubles.
+ *
+ * Conventions (used everywhere in the core):
+ *   orient3d(a,b,c,d) = det[b-a; c-a; d-a]: > 0 when d lies on the side of the plane abc
+ *       that (b-a) x (c-a) points to. A tet (v0,v1,v2,v3) is positively oriented when
+ *       orient3d(v0,v1,v2,v3) > 0.
+ *   insphere(a,b,c,d,e): for a positively oriented tet abcd, > 0 when e lies strictly
+ *       inside its circumsphere, < 0 when strictly outside, 0 when on it.
+ *   orient2d_axis(a,b,c,axis): the orientation of the triangle abc projected on the
+ *       coordinate plane that drops coordinate `axis` (0 = x, 1 = y, 2 = z), with the
+ *       remaining two coordinates taken in cyclic order (axis 0: (y,z); 1: (z,x); 2: (x,y)).
+ *       > 0 when counter-clockwise. Projection is exact, so for coplanar points it decides
+ *       the in-plane orientation: sign(orient2d_axis) = sign(n[axis]) * in-plane sign,
+ *       where n is the plane normal that defines "counter-clockwise".
+ *
+ * The context holds the counters (how often the exact path ran) and GMP scratch space,
+ * so that predicates allocate nothing in the hot path and two meshes built in two threads
+ * never share state.
+ */
+#ifndef FM_PREDICATES_H
+#define FM_PREDICATES_H
+
+#include <math.h>
+#include <stdint.h>
+
+#include "fragmesh.h"
+
+typedef struct fm_exact_scratch fm_exact_scratch;
+
+typedef struct fm_predicates {
+    fm_predicate_counts counts;
+    fm_exact_scratch *scratch; /* GMP temporaries, created lazily by the exact path */
+} fm_predicates;
+
+/* Initialises a context (no allocation) and releases its scratch. */
+void fm_predicates_init(fm_predicates *p);
+void fm_predicates_clear(fm_predicates *p);
+
+/* Exact signs (-1, 0, +1) by GMP; the filtered versions below call these. */
+int fm_orient3d_exact(fm_predicates *p, const double *a, const double *b, const double *c,
+                      const double *d);
+int fm_insphere_exact(fm_predicates *p, const double *a, const double *b, const double *c,
+                      const double *d, const double *e);
+int fm_orient2d_axis_exact(fm_predicates *p, const double *a, const double *b,
+                           const double *c, int axis);
+
+/* Error-bound constants of the filters, with eps = 2^-53 (the unit roundoff). They bound
+ * the absolute error of the double evaluation below by constant * permanent, where the
+ * permanent is the same expression with every term replaced by its absolute value.
+ * These are the "stage A" bounds of Shewchuk's analysis (Adaptive Precision
+ * Floating-Point Arithmetic and Fast Robust Geometric Predicates, 1997), which also
+ * account for the rounding of the coordinate differences. */
+#define FM_EPS (1.1102230246251565404e-16)
+#define FM_O2D_BOUND ((3.0 + 16.0 * FM_EPS) * FM_EPS)
+#define FM_O3D_BOUND ((7.0 + 56.0 * FM_EPS) * FM_EPS)
+#define FM_ISP_BOUND ((16.0 + 224.0 * FM_EPS) * FM_EPS)
+
+static inline int fm_orient3d(fm_predicates *p, const double *a, const double *b,
+                              const double *c, const double *d)
+{
+    p->counts.orient3d_calls++;
+    const double bax = b[0] - a[0], bay = b[1] - a[1], baz = b[2] - a[2];
+    const double cax = c[0] - a[0], cay = c[1] - a[1], caz = c[2] - a[2];
+    const double dax = d[0] - a[0], day = d[1] - a[1], daz = d[2] - a[2];
+    const double m1 = cay * daz, m2 = caz * day;
+    const double m3 = caz * dax, m4 = cax * daz;
+    const double m5 = cax * day, m6 = cay * dax;
+    const double det = bax * (m1 - m2) + bay * (m3 - m4) + baz * (m5 - m6);
+    const double perm = fabs(bax) * (fabs(m1) + fabs(m2)) + fabs(bay) * (fabs(m3) + fabs(m4)) +
+                        fabs(baz) * (fabs(m5) + fabs(m6));
+    const double bound = FM_O3D_BOUND * perm;
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
+    return fm_orient3d_exact(p, a, b, c, d);
+}
+
+static inline int fm_insphere(fm_predicates *p, const double *a, const double *b,
+                              const double *c, const double *d, const double *e)
+{
+    p->counts.insphere_calls++;
+    const double aex = a[0] - e[0], aey = a[1] - e[1], aez = a[2] - e[2];
+    const double bex = b[0] - e[0], bey = b[1] - e[1], bez = b[2] - e[2];
+    const double cex = c[0] - e[0], cey = c[1] - e[1], cez = c[2] - e[2];
+    const double dex = d[0] - e[0], dey = d[1] - e[1], dez = d[2] - e[2];
+    const double aexbey = aex * bey, bexaey = bex * aey;
+    const double ab = aexbey - bexaey;
+    const double bexcey = bex * cey, cexbey = cex * bey;
+    const double bc = bexcey - cexbey;
+    const double cexdey = cex * dey, dexcey = dex * cey;
+    const double cd = cexdey - dexcey;
+    const double dexaey = dex * aey, aexdey = aex * dey;
+    const double da = dexaey - aexdey;
+    const double aexcey = aex * cey, cexaey = cex * aey;
+    const double ac = aexcey - cexaey;
+    const double bexdey = bex * dey, dexbey = dex * bey;
+    const double bd = bexdey - dexbey;
+    const double abc = aez * bc - bez * ac + cez * ab;
+    const double bcd = bez * cd - cez * bd + dez * bc;
+    const double cda = cez * da + dez * ac + aez * cd;
+    const double dab = dez * ab + aez * bd + bez * da;
+    const double alift = aex * aex + aey * aey + aez * aez;
+    const double blift = bex * bex + bey * bey + bez * bez;
+    const double clift = cex * cex + cey * cey + cez * cez;
+    const double dlift = dex * dex + dey * dey + dez * dez;
+    /* Shewchuk's sign convention is the opposite of ours (his orient3d is -ours). */
+    const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
+    const double aezp = fabs(aez), bezp = fabs(bez), cezp = fabs(cez), dezp = fabs(dez);
+    const double abp = fabs(aexbey) + fabs(bexaey), bcp = fabs(bexcey) + fabs(cexbey);
+    const double cdp = fabs(cexdey) + fabs(dexcey), dap = fabs(dexaey) + fabs(aexdey);
+    const double acp = fabs(aexcey) + fabs(cexaey), bdp = fabs(bexdey) + fabs(dexbey);
+    const double perm = (cdp * bezp + bdp * cezp + bcp * dezp) * alift +
+                        (dap * cezp + acp * dezp + cdp * aezp) * blift +
+                        (abp * dezp + bdp * aezp + dap * bezp) * clift +
+                        (bcp * aezp + acp * bezp + abp * cezp) * dlift;
+    const double bound = FM_ISP_BOUND * perm;
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
+    return fm_insphere_exact(p, a, b, c, d, e);
+}
+
+static inline int fm_orient2d_axis(fm_predicates *p, const double *a, const double *b,
+                                   const double *c, int axis)
+{
+    p->counts.other_calls++;
+    const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    const double l = (a[i] - c[i]) * (b[j] - c[j]);
+    const double r = (a[j] - c[j]) * (b[i] - c[i]);
+    const double det = l - r;
+    const double bound = FM_O2D_BOUND * (fabs(l) + fabs(r));
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
+    return fm_orient2d_axis_exact(p, a, b, c, axis);
+}
+
+/* insphere with symbolic perturbation: never 0 for a non-degenerate tet abcd. The
+ * lifted coordinate |x|^2 of every point is raised by an infinitesimal that grows with
+ * the point's id (ids must be distinct), so exactly cospherical inputs get the
+ * deterministic answer of a fixed, consistent perturbation. ids[0..4] belong to a..e. */
+int fm_insphere_perturbed(fm_predicates *p, const double *a, const double *b, const double *c,
+                          const double *d, const double *e, const int64_t ids[5]);
+/* The perturbation alone: the answer of fm_insphere_perturbed for points whose exact
+ * insphere is known to be 0 (callers that already ran fm_insphere use this). */
+int fm_insphere_symbolic(fm_predicates *p, const double *a, const double *b, const double *c,
+                         const double *d, const double *e, const int64_t ids[5]);
+
+/* The axis along which the normal of triangle abc has its largest component (exact
+ * comparison of the doubles computed from the exact determinants' signs is not needed:
+ * any axis with a non-zero exact normal component works; this returns one such axis, or
+ * -1 when abc is exactly degenerate). */
+int fm_dominant_axis(fm_predicates *p, const double *a, const double *b, const double *c);
+
+/* Where segment pq meets triangle abc (exact classification). */
+typedef enum fm_seg_tri {
+    FM_ST_DISJOINT = 0,      /* no common point */
+    FM_ST_CROSS = 1,         /* the open segment crosses the open triangle at one point */
+    FM_ST_TOUCH_VERTEX = 2,  /* they share only points that are vertices of the triangle */
+    FM_ST_TOUCH_EDGE = 3,    /* the segment meets the relative interior of a triangle edge */
+    FM_ST_ENDPOINT_IN = 4,   /* an endpoint lies in the open triangle (segment not in its plane) */
+    FM_ST_COPLANAR = 5       /* the segment lies in the triangle's plane and meets it */
+} fm_seg_tri;
+fm_seg_tri fm_segment_triangle(fm_predicates *p, const double *pp, const double *q,
+                               const double *a, const double *b, const double *c);
+
+#endif /* FM_PREDICATES_H */

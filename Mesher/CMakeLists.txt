@@ -32,7 +32,8 @@ target_compile_options(fragmesh_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow
   $<$<CONFIG:Release>:-O2>)
 # The predicates' error bounds assume IEEE double arithmetic without contraction or
 # extended precision: no FMA contraction, no fast-math.
-target_compile_options(fragmesh_core PRIVATE -ffp-contract=off -fno-fast-math)
+# PUBLIC: the filters are inline in predicates.h, so every consumer compiles them too.
+target_compile_options(fragmesh_core PUBLIC -ffp-contract=off -fno-fast-math)
 
 add_executable(fragmesh-delaunay tools/fragmesh_delaunay.c)
 target_link_libraries(fragmesh-delaunay PRIVATE fragmesh_core)

@@ -21,3 +21,8 @@ foreach(src IN LISTS FRAGMESH_CORE_TESTS)
   # A test that finds ../shared/data absent prints why and exits 77: reported as skipped.
   set_tests_properties(core.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS core)
 endforeach()
+
+# fragmesh-delaunay as a black box: well-formed and malformed .node files, exit codes, output.
+add_test(NAME core.driver_check
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/driver_check.sh $<TARGET_FILE:fragmesh-delaunay>)
+set_tests_properties(core.driver_check PROPERTIES TIMEOUT 120 LABELS core)

@@ -14,6 +14,7 @@ void fm_dt_init(fm_dt *dt, fm_tetmesh *mesh)
 {
     memset(dt, 0, sizeof *dt);
     dt->mesh = mesh;
+    dt->all_hints = 1;
     dt->hint = 0;
     dt->rng = 0x2545F491u;
 }
@@ -66,7 +67,7 @@ static int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int
  * the hull face and p). */
 static int in_conflict(fm_tetmesh *m, uint32_t t, const double *p, int32_t pid)
 {
-    const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+    const int32_t *v = m->tets[t].v;
     int k = v[0] == FM_VINF ? 0 : v[1] == FM_VINF ? 1 : v[2] == FM_VINF ? 2 : v[3] == FM_VINF ? 3 : -1;
     if (k < 0)
         return finite_conflict(m, v, p, pid);
@@ -76,8 +77,8 @@ static int in_conflict(fm_tetmesh *m, uint32_t t, const double *p, int32_t pid)
     int o = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]);
     if (o != 0)
         return o > 0;
-    uint32_t behind = fm_ref_tet(m->tet_neighbors[4 * (size_t)t + k]);
-    return finite_conflict(m, &m->tet_vertices[4 * (size_t)behind], p, pid);
+    uint32_t behind = fm_ref_tet(m->tets[t].n[k]);
+    return finite_conflict(m, m->tets[behind].v, p, pid);
 }
 
 /* ---------------------------------------------------------------------------------- */
@@ -103,7 +104,7 @@ static int infinite_slot(const int32_t *v)
 /* Whether p lies in the closed tet t (finite), or beyond the hull face of t (infinite). */
 static int contains_or_sees(fm_tetmesh *m, uint32_t t, const double *p)
 {
-    const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+    const int32_t *v = m->tets[t].v;
     int k = infinite_slot(v);
     const double *q[4];
     for (int i = 0; i < 4; i++) {
@@ -136,14 +137,14 @@ uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start)
     if (t >= m->num_slots || fm_tet_is_dead(m, t))
         t = any_live_tet(m);
     {
-        int k = infinite_slot(&m->tet_vertices[4 * (size_t)t]);
+        int k = infinite_slot(m->tets[t].v);
         if (k >= 0)
-            t = fm_ref_tet(m->tet_neighbors[4 * (size_t)t + k]);
+            t = fm_ref_tet(m->tets[t].n[k]);
     }
     int from = -1; /* the face we entered through: p is known to be on its inner side */
     uint64_t steps = 0, max_steps = 4ull * m->num_slots + 1000;
     for (;;) {
-        const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+        const int32_t *v = m->tets[t].v;
         const double *q[4] = {fm_vertex(m, v[0]), fm_vertex(m, v[1]), fm_vertex(m, v[2]),
                               fm_vertex(m, v[3])};
         dt->rng = dt->rng * 1664525u + 1013904223u;
@@ -158,7 +159,7 @@ uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start)
             int o = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]);
             q[i] = saved;
             if (o < 0) {
-                fm_ref r = m->tet_neighbors[4 * (size_t)t + i];
+                fm_ref r = m->tets[t].n[i];
                 uint32_t n = fm_ref_tet(r);
                 if (fm_tet_is_infinite(m, n))
                     return n;
@@ -208,7 +209,7 @@ static void link_new_faces(fm_dt *dt, fm_tetmesh *m, const uint32_t *tets, size_
         dt->edges[i].key = empty;
     for (size_t n = 0; n < count; n++) {
         uint32_t t = tets[n];
-        const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+        const int32_t *v = m->tets[t].v;
         for (int j = 0; j < 4; j++) {
             if (j == apex[n])
                 continue;
@@ -248,7 +249,7 @@ fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *err
                        "point %d at (%.17g, %.17g, %.17g) could not be located", pid, p[0],
                        p[1], p[2]);
     if (!fm_tet_is_infinite(m, t0)) {
-        const int32_t *v = &m->tet_vertices[4 * (size_t)t0];
+        const int32_t *v = m->tets[t0].v;
         for (int i = 0; i < 4; i++) {
             const double *q = fm_vertex(m, v[i]);
             if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
@@ -272,7 +273,7 @@ fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *err
     for (size_t c = 0; c < dt->cavity_len; c++) {
         uint32_t t = dt->cavity[c];
         for (int i = 0; i < 4; i++) {
-            fm_ref r = m->tet_neighbors[4 * (size_t)t + i];
+            fm_ref r = m->tets[t].n[i];
             uint32_t n = fm_ref_tet(r);
             uint8_t mark = m->tet_mark[n];
             if (mark == 1)
@@ -297,7 +298,7 @@ fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *err
                       sizeof *dt->bfaces))
                 goto oom;
             fm_bface *b = &dt->bfaces[dt->bface_len++];
-            memcpy(b->v, &m->tet_vertices[4 * (size_t)t], sizeof b->v);
+            memcpy(b->v, m->tets[t].v, sizeof b->v);
             b->v[i] = pid;
             b->outer = r;
             b->face = i;
@@ -332,11 +333,15 @@ fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *err
         if (s != FM_OK)
             return s;
         const fm_bface *b = &dt->bfaces[k];
-        memcpy(&m->tet_vertices[4 * (size_t)t], b->v, sizeof b->v);
+        memcpy(m->tets[t].v, b->v, sizeof b->v);
         fm_tet_link(m, fm_make_ref(t, b->face), b->outer);
-        for (int i = 0; i < 4; i++)
-            if (b->v[i] >= 0)
-                m->vertex_tet[b->v[i]] = t;
+        if (dt->all_hints) {
+            for (int i = 0; i < 4; i++)
+                if (b->v[i] >= 0)
+                    m->vertex_tet[b->v[i]] = t;
+        } else {
+            m->vertex_tet[pid] = t;
+        }
         dt->cavity[k] = t;
         apex[k] = b->face;
     }
@@ -372,11 +377,11 @@ static fm_status make_first_tet(fm_tetmesh *m, const int32_t v[4], fm_error *err
         if (s != FM_OK)
             return s;
     }
-    memcpy(&m->tet_vertices[4 * (size_t)t[0]], v, 4 * sizeof *v);
+    memcpy(m->tets[t[0]].v, v, 4 * sizeof *v);
     for (int i = 0; i < 4; i++) {
         /* Across face i: the infinite vertex replaces v[i] (now on the outer side), and
          * swapping two other vertices restores the positive orientation. */
-        int32_t *w = &m->tet_vertices[4 * (size_t)t[1 + i]];
+        int32_t *w = m->tets[t[1 + i]].v;
         memcpy(w, v, 4 * sizeof *v);
         w[i] = FM_VINF;
         int a = (i + 1) & 3, b = (i + 2) & 3;
@@ -388,12 +393,12 @@ static fm_status make_first_tet(fm_tetmesh *m, const int32_t v[4], fm_error *err
     /* The infinite tets share their faces through the infinite vertex: match by vertex set. */
     for (int x = 1; x < 5; x++)
         for (int fx = 0; fx < 4; fx++) {
-            const int32_t *vx = &m->tet_vertices[4 * (size_t)t[x]];
+            const int32_t *vx = m->tets[t[x]].v;
             if (vx[fx] == FM_VINF)
                 continue;
             for (int y = x + 1; y < 5; y++)
                 for (int fy = 0; fy < 4; fy++) {
-                    const int32_t *vy = &m->tet_vertices[4 * (size_t)t[y]];
+                    const int32_t *vy = m->tets[t[y]].v;
                     if (vy[fy] == FM_VINF)
                         continue;
                     int shared = 0;
@@ -461,6 +466,10 @@ fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progre
     if (s != FM_OK)
         goto done;
     dt->hint = 0;
+    /* While building, only the new point's hint is kept (the others would be random
+     * writes per new tet); all hints are recomputed in one pass at the end. */
+    int saved_hints = dt->all_hints;
+    dt->all_hints = 0;
     for (int64_t i = 0; i < n; i++) {
         if (i == pick[0] || i == pick[1] || i == pick[2] || i == pick[3])
             continue;
@@ -478,6 +487,8 @@ fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progre
             goto done;
         }
     }
+    dt->all_hints = saved_hints;
+    fm_tetmesh_rebuild_hints(m);
 done:
     free(order);
     return s;
@@ -592,9 +603,9 @@ void fm_delaunay_tet(const fm_delaunay *d, int64_t t, int32_t v[4], int64_t nb[4
         return;
     for (int i = 0; i < 4; i++) {
         if (v)
-            v[i] = d->mesh.tet_vertices[4 * (size_t)t + i];
+            v[i] = d->mesh.tets[t].v[i];
         if (nb) {
-            fm_ref r = d->mesh.tet_neighbors[4 * (size_t)t + i];
+            fm_ref r = d->mesh.tets[t].n[i];
             nb[i] = r == FM_NOREF ? -1 : (int64_t)fm_ref_tet(r);
         }
     }

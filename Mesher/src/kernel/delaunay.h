@@ -36,6 +36,7 @@ typedef struct fm_dt {
     size_t edge_cap;
     uint32_t hint;      /* where the next walk starts */
     uint32_t rng;       /* face order of the walk */
+    int all_hints;      /* keep every vertex's hint up to date on insertion (default) */
     /* Optional: a face the cavity must not cross (constrained faces of later stages).
      * Returns non-zero when the face `ref` is a constraint. NULL: none. */
     int (*blocked)(void *user, fm_ref ref);

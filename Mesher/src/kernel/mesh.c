@@ -18,8 +18,7 @@ void fm_tetmesh_clear(fm_tetmesh *m)
 {
     free(m->xyz);
     free(m->vertex_tet);
-    free(m->tet_vertices);
-    free(m->tet_neighbors);
+    free(m->tets);
     free(m->tet_mark);
     fm_predicates_clear(&m->pred);
     fm_tetmesh_init(m);
@@ -28,7 +27,7 @@ void fm_tetmesh_clear(fm_tetmesh *m)
 static uint64_t bytes_in_use(int64_t vcap, int64_t tcap)
 {
     return (uint64_t)vcap * (3 * sizeof(double) + sizeof(uint32_t)) +
-           (uint64_t)tcap * (4 * sizeof(int32_t) + 4 * sizeof(fm_ref) + 1);
+           (uint64_t)tcap * (sizeof(fm_tet) + 1);
 }
 
 fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_error *error)
@@ -57,14 +56,10 @@ fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_e
         m->vertex_capacity = vcap;
     }
     if (tcap > (int64_t)m->slot_capacity) {
-        int32_t *tv = realloc(m->tet_vertices, (size_t)tcap * 4 * sizeof *tv);
-        if (!tv)
+        fm_tet *t = realloc(m->tets, (size_t)tcap * sizeof *t);
+        if (!t)
             goto oom;
-        m->tet_vertices = tv;
-        fm_ref *tn = realloc(m->tet_neighbors, (size_t)tcap * 4 * sizeof *tn);
-        if (!tn)
-            goto oom;
-        m->tet_neighbors = tn;
+        m->tets = t;
         uint8_t *mk = realloc(m->tet_mark, (size_t)tcap);
         if (!mk)
             goto oom;
@@ -100,7 +95,7 @@ fm_status fm_tetmesh_new_tet(fm_tetmesh *m, uint32_t *tet, fm_error *error)
     uint32_t t;
     if (m->free_head != FM_NOREF) {
         t = m->free_head;
-        m->free_head = m->tet_neighbors[4 * (size_t)t];
+        m->free_head = m->tets[t].n[0];
         m->num_free--;
     } else {
         if (m->num_slots == m->slot_capacity) {
@@ -124,10 +119,23 @@ fm_status fm_tetmesh_new_tet(fm_tetmesh *m, uint32_t *tet, fm_error *error)
 
 void fm_tetmesh_free_tet(fm_tetmesh *m, uint32_t t)
 {
-    m->tet_vertices[4 * (size_t)t] = FM_VDEAD;
-    m->tet_neighbors[4 * (size_t)t] = m->free_head;
+    m->tets[t].v[0] = FM_VDEAD;
+    m->tets[t].n[0] = m->free_head;
     m->free_head = t;
     m->num_free++;
+}
+
+void fm_tetmesh_rebuild_hints(fm_tetmesh *m)
+{
+    for (int64_t v = 0; v < m->num_vertices; v++)
+        m->vertex_tet[v] = FM_NOREF;
+    for (uint32_t t = 0; t < m->num_slots; t++) {
+        if (fm_tet_is_dead(m, t))
+            continue;
+        for (int i = 0; i < 4; i++)
+            if (m->tets[t].v[i] >= 0)
+                m->vertex_tet[m->tets[t].v[i]] = t;
+    }
 }
 
 int64_t fm_tetmesh_count_finite(const fm_tetmesh *m)
@@ -154,11 +162,11 @@ fm_status fm_tetmesh_compact_finite(fm_tetmesh *m, fm_error *error)
         if (nt == FM_NOREF)
             continue;
         for (int i = 0; i < 4; i++) {
-            fm_ref r = m->tet_neighbors[4 * (size_t)t + i];
+            fm_ref r = m->tets[t].n[i];
             uint32_t other = map[fm_ref_tet(r)];
-            m->tet_neighbors[4 * (size_t)nt + i] =
+            m->tets[nt].n[i] =
                 other == FM_NOREF ? FM_NOREF : fm_make_ref(other, fm_ref_face(r));
-            m->tet_vertices[4 * (size_t)nt + i] = m->tet_vertices[4 * (size_t)t + i];
+            m->tets[nt].v[i] = m->tets[t].v[i];
         }
     }
     for (int64_t v = 0; v < m->num_vertices; v++) {

@@ -1,7 +1,7 @@
 /*
  * mesh.h -- the tetrahedral mesh as flat arrays.
  *
- * Per tet: 4 vertex indices (int32) and 4 neighbour references (uint32). A reference is
+ * Per tet: 4 vertex indices (int32) and 4 neighbour references (uint32), in one record. A reference is
  * tet * 4 + face, where face i of a tet is the one opposite its vertex i, so one word says
  * both which tet is across and which of its faces is shared. 32-bit references address
  * 2^30 (over a billion) tets; the per-tet cost is 32 bytes plus 1 byte of marks.
@@ -28,14 +28,20 @@ static inline uint32_t fm_ref_tet(fm_ref r) { return r >> 2; }
 static inline int fm_ref_face(fm_ref r) { return (int)(r & 3u); }
 static inline fm_ref fm_make_ref(uint32_t t, int face) { return (t << 2) | (uint32_t)face; }
 
+/* One tet: its vertices and, per face i (opposite v[i]), the reference across it. The
+ * two halves share a 32-byte record so that a visit touches one cache line. */
+typedef struct fm_tet {
+    int32_t v[4];
+    fm_ref n[4];
+} fm_tet;
+
 typedef struct fm_tetmesh {
     /* vertices */
     double *xyz;          /* 3 per vertex */
     uint32_t *vertex_tet; /* a tet containing the vertex (a hint), FM_NOREF if none */
     int64_t num_vertices, vertex_capacity;
     /* tets: slots [0, num_slots) are in use or on the free list */
-    int32_t *tet_vertices;  /* 4 per slot */
-    fm_ref *tet_neighbors;  /* 4 per slot */
+    fm_tet *tets;
     uint8_t *tet_mark;      /* scratch marks, 0 outside of an operation */
     uint32_t num_slots, slot_capacity;
     uint32_t free_head;     /* first free slot, FM_NOREF when none */
@@ -61,23 +67,25 @@ void fm_tetmesh_free_tet(fm_tetmesh *m, uint32_t t);
 
 static inline int fm_tet_is_dead(const fm_tetmesh *m, uint32_t t)
 {
-    return m->tet_vertices[4 * (size_t)t] == FM_VDEAD;
+    return m->tets[t].v[0] == FM_VDEAD;
 }
 static inline int fm_tet_is_infinite(const fm_tetmesh *m, uint32_t t)
 {
-    const int32_t *v = &m->tet_vertices[4 * (size_t)t];
+    const int32_t *v = m->tets[t].v;
     return v[0] == FM_VINF || v[1] == FM_VINF || v[2] == FM_VINF || v[3] == FM_VINF;
 }
 /* Links face fa of one tet with face fb of another, both ways. */
 static inline void fm_tet_link(fm_tetmesh *m, fm_ref a, fm_ref b)
 {
-    m->tet_neighbors[a] = b;
-    m->tet_neighbors[b] = a;
+    m->tets[fm_ref_tet(a)].n[fm_ref_face(a)] = b;
+    m->tets[fm_ref_tet(b)].n[fm_ref_face(b)] = a;
 }
 static inline const double *fm_vertex(const fm_tetmesh *m, int32_t v)
 {
     return &m->xyz[3 * (size_t)v];
 }
+/* Sets every vertex's hint to a live tet containing it, FM_NOREF for vertices in none. */
+void fm_tetmesh_rebuild_hints(fm_tetmesh *m);
 /* Number of live finite tets (a full scan). */
 int64_t fm_tetmesh_count_finite(const fm_tetmesh *m);
 

@@ -61,6 +61,21 @@ int fm_orient2d_axis_exact(fm_predicates *p, const double *a, const double *b,
 #define FM_O3D_BOUND ((7.0 + 56.0 * FM_EPS) * FM_EPS)
 #define FM_ISP_BOUND ((16.0 + 224.0 * FM_EPS) * FM_EPS)
 
+/* The bounds hold when no product underflows (sums and differences of doubles are exact
+ * when their result is subnormal, products are not). A product of k factors cannot
+ * underflow when every non-zero factor is at least 2^-1022/k in magnitude, so a filter
+ * certifies a sign only when every non-zero coordinate difference is at least
+ * FM_O3D_TINY (orient3d: 3 factors) or FM_ISP_TINY (insphere: 5 factors, the lifts
+ * being squares); otherwise the exact path decides. Overflow needs no guard: it makes
+ * the determinant or the bound infinite or NaN, and no comparison then certifies. */
+#define FM_O3D_TINY 0x1p-340
+#define FM_ISP_TINY 0x1p-204
+
+static inline int fm_tiny_(double x, double tiny)
+{
+    return (fabs(x) < tiny) & (x != 0.0);
+}
+
 static inline int fm_orient3d(fm_predicates *p, const double *a, const double *b,
                               const double *c, const double *d)
 {
@@ -75,10 +90,17 @@ static inline int fm_orient3d(fm_predicates *p, const double *a, const double *b
     const double perm = fabs(bax) * (fabs(m1) + fabs(m2)) + fabs(bay) * (fabs(m3) + fabs(m4)) +
                         fabs(baz) * (fabs(m5) + fabs(m6));
     const double bound = FM_O3D_BOUND * perm;
-    if (det > bound)
-        return 1;
-    if (-det > bound)
-        return -1;
+    const int tiny = fm_tiny_(bax, FM_O3D_TINY) | fm_tiny_(bay, FM_O3D_TINY) |
+                     fm_tiny_(baz, FM_O3D_TINY) | fm_tiny_(cax, FM_O3D_TINY) |
+                     fm_tiny_(cay, FM_O3D_TINY) | fm_tiny_(caz, FM_O3D_TINY) |
+                     fm_tiny_(dax, FM_O3D_TINY) | fm_tiny_(day, FM_O3D_TINY) |
+                     fm_tiny_(daz, FM_O3D_TINY);
+    if (!tiny) {
+        if (det > bound)
+            return 1;
+        if (-det > bound)
+            return -1;
+    }
     return fm_orient3d_exact(p, a, b, c, d);
 }
 
@@ -121,10 +143,17 @@ static inline int fm_insphere(fm_predicates *p, const double *a, const double *b
                         (abp * dezp + bdp * aezp + dap * bezp) * clift +
                         (bcp * aezp + acp * bezp + abp * cezp) * dlift;
     const double bound = FM_ISP_BOUND * perm;
-    if (det > bound)
-        return 1;
-    if (-det > bound)
-        return -1;
+    const int tiny =
+        fm_tiny_(aex, FM_ISP_TINY) | fm_tiny_(aey, FM_ISP_TINY) | fm_tiny_(aez, FM_ISP_TINY) |
+        fm_tiny_(bex, FM_ISP_TINY) | fm_tiny_(bey, FM_ISP_TINY) | fm_tiny_(bez, FM_ISP_TINY) |
+        fm_tiny_(cex, FM_ISP_TINY) | fm_tiny_(cey, FM_ISP_TINY) | fm_tiny_(cez, FM_ISP_TINY) |
+        fm_tiny_(dex, FM_ISP_TINY) | fm_tiny_(dey, FM_ISP_TINY) | fm_tiny_(dez, FM_ISP_TINY);
+    if (!tiny) {
+        if (det > bound)
+            return 1;
+        if (-det > bound)
+            return -1;
+    }
     return fm_insphere_exact(p, a, b, c, d, e);
 }
 

@@ -1,0 +1,390 @@
+/*
+ * pipeline.c -- fm_mesh_build: the stages in order (validate, Delaunay, recover edges and
+ * faces, classify), the progress/abort plumbing, and the result arrays.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "kernel/delaunay.h"
+#include "model/model.h"
+#include "recover/classify.h"
+
+struct fm_mesh {
+    int64_t num_points;
+    double *points;
+    uint8_t *kinds;
+    int64_t num_tets;
+    int64_t *tets;
+    int32_t *tet_regions;
+    uint8_t *tet_forced;
+    int64_t num_triangles;
+    int64_t *triangles, *triangle_faces;
+    int32_t *triangle_fragments, *triangle_positive, *triangle_negative;
+    fm_statistics stats;
+};
+
+void fm_options_default(fm_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->lattice = FM_LATTICE_NONE;
+    o->spacing = 0.0;
+    o->relative_spacing = 0.05;
+    o->improve = 0;
+    o->bad_min_dihedral = 10.0;
+    o->bad_max_dihedral = 165.0;
+    o->improve_seconds = 0.0;
+    o->improve_passes = 20;
+    o->memory_limit = 0;
+    o->seed = 1;
+}
+
+void fm_mesh_free(fm_mesh *mesh)
+{
+    if (!mesh)
+        return;
+    free(mesh->points);
+    free(mesh->kinds);
+    free(mesh->tets);
+    free(mesh->tet_regions);
+    free(mesh->tet_forced);
+    free(mesh->triangles);
+    free(mesh->triangle_faces);
+    free(mesh->triangle_fragments);
+    free(mesh->triangle_positive);
+    free(mesh->triangle_negative);
+    free(mesh);
+}
+
+/* The dihedral-angle histograms of the result (10-degree bins). */
+static void dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_hist)
+{
+    for (int64_t t = 0; t < r->num_tets; t++) {
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &r->points[3 * r->tets[4 * t + i]];
+        double lo = 180, hi = 0;
+        /* the dihedral angle at edge (i, j) between faces opposite k and l */
+        static const int E[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                                    {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+        for (int e = 0; e < 6; e++) {
+            const double *a = p[E[e][0]], *b = p[E[e][1]], *c = p[E[e][2]], *d = p[E[e][3]];
+            double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+            double n1[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                            u[0] * v[1] - u[1] * v[0]};
+            double n2[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                            u[0] * w[1] - u[1] * w[0]};
+            double l = sqrt((n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]) *
+                            (n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2]));
+            double cosang = l > 0 ? (n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]) / l : 1;
+            if (cosang > 1)
+                cosang = 1;
+            if (cosang < -1)
+                cosang = -1;
+            double ang = acos(cosang) * (180.0 / 3.14159265358979323846);
+            if (ang < lo)
+                lo = ang;
+            if (ang > hi)
+                hi = ang;
+        }
+        int bl = (int)(lo / 10), bh = (int)(hi / 10);
+        min_hist[bl < 0 ? 0 : (bl >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bl)]++;
+        max_hist[bh < 0 ? 0 : (bh >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bh)]++;
+    }
+}
+
+typedef struct {
+    const fm_options *options;
+    const char *stage;
+} progress_ctx;
+
+static int stage_progress(void *user, const char *stage, double fraction)
+{
+    const progress_ctx *p = user;
+    return p->options->progress ? p->options->progress(p->options->progress_user, stage, fraction)
+                                : 0;
+}
+
+static int report(const fm_options *o, const char *stage, double fraction)
+{
+    return o->progress ? o->progress(o->progress_user, stage, fraction) : 0;
+}
+
+/* Copies the classified mesh into the result arrays. */
+static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm_model *model,
+                             const int32_t *region, fm_mesh *out, fm_error *error)
+{
+    fm_tetmesh *m = r->mesh;
+    out->num_points = m->num_vertices;
+    out->points = malloc((size_t)(m->num_vertices ? m->num_vertices : 1) * 3 * sizeof(double));
+    out->kinds = malloc((size_t)(m->num_vertices ? m->num_vertices : 1));
+    int64_t nt = 0;
+    for (uint32_t t = 0; t < m->num_slots; t++)
+        nt += region[t] >= 0 && !fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t);
+    out->num_tets = nt;
+    out->tets = malloc((size_t)(nt ? nt : 1) * 4 * sizeof *out->tets);
+    out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
+    out->tet_forced = calloc((size_t)(nt ? nt : 1), 1);
+    int64_t nc = con->count;
+    out->num_triangles = nc;
+    out->triangles = malloc((size_t)(nc ? nc : 1) * 3 * sizeof *out->triangles);
+    out->triangle_faces = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_faces);
+    out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
+        !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
+        !out->triangle_positive || !out->triangle_negative)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory writing the result (%lld tets)", (long long)nt);
+    memcpy(out->points, m->xyz, (size_t)m->num_vertices * 3 * sizeof(double));
+    memcpy(out->kinds, r->con->kind, (size_t)m->num_vertices);
+    int64_t k = 0;
+    for (uint32_t t = 0; t < m->num_slots; t++) {
+        if (region[t] < 0 || fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t))
+            continue;
+        for (int i = 0; i < 4; i++)
+            out->tets[4 * k + i] = m->tets[t].v[i];
+        out->tet_regions[k++] = region[t];
+    }
+    for (int64_t i = 0; i < nc; i++) {
+        int64_t tri = con->triangle[i];
+        int64_t face = r->con->tri_face[tri];
+        const int64_t *v = &con->vertices[3 * i];
+        const int64_t *iv = &r->con->tri_vertices[3 * tri];
+        const double *A = fm_vertex(m, (int32_t)iv[0]), *B = fm_vertex(m, (int32_t)iv[1]),
+                     *C = fm_vertex(m, (int32_t)iv[2]);
+        int axis = fm_dominant_axis(&m->pred, A, B, C);
+        int ref = fm_orient2d_axis(&m->pred, A, B, C, axis);
+        int o = fm_orient2d_axis(&m->pred, fm_vertex(m, (int32_t)v[0]),
+                                 fm_vertex(m, (int32_t)v[1]), fm_vertex(m, (int32_t)v[2]), axis);
+        int64_t *w = &out->triangles[3 * i];
+        w[0] = v[0];
+        w[1] = o * ref > 0 ? v[1] : v[2];
+        w[2] = o * ref > 0 ? v[2] : v[1];
+        out->triangle_faces[i] = face;
+        out->triangle_fragments[i] = model->fragment[face];
+        out->triangle_positive[i] = model->region_positive[face];
+        out->triangle_negative[i] = model->region_negative[face];
+    }
+    return FM_OK;
+}
+
+fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
+                        fm_error *error)
+{
+    fm_error_clear(error);
+    if (!out)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no output handle given");
+    *out = NULL;
+    if (!model)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no model given");
+    fm_options defaults;
+    if (!options) {
+        fm_options_default(&defaults);
+        options = &defaults;
+    }
+    if (options->lattice != FM_LATTICE_NONE)
+        return fm_fail(error, FM_ERR_NOT_IMPLEMENTED, -1, -1, -1, -1, -1,
+                       "auxiliary lattices are not implemented yet: use lattice none");
+    if (options->improve)
+        return fm_fail(error, FM_ERR_NOT_IMPLEMENTED, -1, -1, -1, -1, -1,
+                       "mesh improvement is not implemented yet: switch it off");
+    double t_start = fm_seconds();
+    fm_statistics st;
+    memset(&st, 0, sizeof st);
+    st.input_vertices = model->num_vertices;
+    st.input_faces = model->num_faces;
+
+    if (report(options, "Validating", 0))
+        return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+    fm_status s = fm_model_validate(model, error);
+    if (s != FM_OK)
+        return s;
+    double t_valid = fm_seconds();
+    st.seconds_validate = t_valid - t_start;
+
+    fm_tetmesh mesh;
+    fm_tetmesh_init(&mesh);
+    mesh.memory_limit = options->memory_limit;
+    fm_dt dt;
+    fm_dt_init(&dt, &mesh);
+    fm_model_triangles tris = {0};
+    fm_constraints con;
+    memset(&con, 0, sizeof con);
+    fm_constrained cons;
+    memset(&cons, 0, sizeof cons);
+    int32_t *dup_of = NULL, *region = NULL;
+    fm_mesh *result = NULL;
+    fm_recovery rec;
+    memset(&rec, 0, sizeof rec);
+    progress_ctx pc = {options, NULL};
+
+    s = fm_model_triangulate(model, &mesh.pred, &tris, error);
+    if (s != FM_OK)
+        goto done;
+    int64_t nv = model->num_vertices;
+    if (nv > INT32_MAX / 2) {
+        s = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                    "the model has %lld vertices; at most %d are supported", (long long)nv,
+                    INT32_MAX / 2);
+        goto done;
+    }
+    s = fm_tetmesh_reserve(&mesh, nv + nv / 2 + 64, 7 * nv + 64, error);
+    if (s != FM_OK)
+        goto done;
+    memcpy(mesh.xyz, model->xyz, (size_t)nv * 3 * sizeof(double));
+    mesh.num_vertices = nv;
+    dup_of = malloc((size_t)(nv ? nv : 1) * sizeof *dup_of);
+    if (!dup_of) {
+        s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
+    s = fm_dt_build(&dt, nv, options->seed, stage_progress, &pc, dup_of, error);
+    if (s != FM_OK)
+        goto done;
+    for (int64_t i = 0; i < nv; i++)
+        if (dup_of[i] != i) {
+            const double *x = &model->xyz[3 * i];
+            s = fm_fail(error, FM_ERR_COINCIDENT_VERTICES, -1, -1, i, -1, -1,
+                        "vertices %lld and %d have the same coordinates (%.17g, %.17g, %.17g)",
+                        (long long)i, dup_of[i], x[0], x[1], x[2]);
+            goto done;
+        }
+    double t_delaunay = fm_seconds();
+    st.seconds_delaunay = t_delaunay - t_valid;
+
+    s = fm_constraints_init(&con, tris.count, tris.vertices, tris.face, nv, error);
+    if (s != FM_OK)
+        goto done;
+    rec.mesh = &mesh;
+    rec.dt = &dt;
+    rec.con = &con;
+    rec.max_steiner = 50 * (nv + tris.count) + 100000;
+    rec.progress = stage_progress;
+    rec.progress_user = &pc;
+    double t_edges_total = 0, t_faces_total = 0;
+    for (int round = 0;; round++) {
+        double t0 = fm_seconds();
+        int64_t splits = 1;
+        while (splits > 0 && s == FM_OK)
+            s = fm_recover_edges_pass(&rec, &splits, error);
+        double t1 = fm_seconds();
+        t_edges_total += t1 - t0;
+        if (s != FM_OK)
+            goto done;
+        int64_t added = 0;
+        s = fm_recover_faces_pass(&rec, &added, error);
+        t_faces_total += fm_seconds() - t1;
+        if (s != FM_OK)
+            goto done;
+        if (added == 0)
+            break;
+        if (report(options, "Recovering faces", 0.5)) {
+            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+            goto done;
+        }
+    }
+    st.seconds_edges = t_edges_total;
+    st.seconds_faces = t_faces_total;
+
+    double t_classify = fm_seconds();
+    if (report(options, "Classifying regions", 0)) {
+        s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+        goto done;
+    }
+    s = fm_collect_constrained(&rec, &cons, error);
+    if (s != FM_OK)
+        goto done;
+    region = malloc((size_t)(mesh.num_slots ? mesh.num_slots : 1) * sizeof *region);
+    if (!region) {
+        s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
+    int labelled = model->num_faces > 0 && model->region_positive[0] != FM_UNLABELLED;
+    fm_face_labels labels = {model->region_positive, model->region_negative, labelled};
+    int32_t num_regions = 0;
+    s = fm_classify(&rec, &cons, &labels, region, &num_regions, error);
+    if (s != FM_OK)
+        goto done;
+    result = calloc(1, sizeof *result);
+    if (!result) {
+        s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
+    s = make_result(&rec, &cons, model, region, result, error);
+    if (s != FM_OK)
+        goto done;
+    if (!labelled) /* report the regions found by flood fill on the triangles too */
+        for (int64_t i = 0; i < result->num_triangles; i++) {
+            result->triangle_positive[i] = FM_UNLABELLED;
+            result->triangle_negative[i] = FM_UNLABELLED;
+        }
+    st.seconds_classify = fm_seconds() - t_classify;
+    int32_t max_fragment = -1;
+    for (int64_t f = 0; f < model->num_faces; f++)
+        if (model->fragment[f] > max_fragment)
+            max_fragment = model->fragment[f];
+    st.fragments = max_fragment + 1;
+    st.regions = num_regions;
+    st.points = result->num_points;
+    st.tets = result->num_tets;
+    st.constrained_triangles = result->num_triangles;
+    st.steiner[FM_POINT_INPUT] = nv;
+    for (int k = FM_POINT_LATTICE; k < FM_POINT_KIND_COUNT; k++)
+        st.steiner[k] = rec.steiner[k];
+    st.predicates = mesh.pred.counts;
+    dihedral_histograms(result, st.min_dihedral_before, st.max_dihedral_before);
+    memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
+    memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
+    st.seconds_total = fm_seconds() - t_start;
+    result->stats = st;
+    report(options, "Done", 1);
+done:
+    if (s != FM_OK) {
+        fm_mesh_free(result);
+        result = NULL;
+    }
+    free(region);
+    free(dup_of);
+    free(rec.chain);
+    free(rec.star);
+    fm_constrained_free(&cons);
+    fm_constraints_clear(&con);
+    fm_model_triangles_free(&tris);
+    fm_dt_clear(&dt);
+    fm_tetmesh_clear(&mesh);
+    *out = result;
+    return s;
+}
+
+int64_t fm_mesh_num_points(const fm_mesh *m) { return m ? m->num_points : 0; }
+const double *fm_mesh_points(const fm_mesh *m) { return m ? m->points : NULL; }
+const uint8_t *fm_mesh_point_kinds(const fm_mesh *m) { return m ? m->kinds : NULL; }
+int64_t fm_mesh_num_tets(const fm_mesh *m) { return m ? m->num_tets : 0; }
+const int64_t *fm_mesh_tets(const fm_mesh *m) { return m ? m->tets : NULL; }
+const int32_t *fm_mesh_tet_regions(const fm_mesh *m) { return m ? m->tet_regions : NULL; }
+const uint8_t *fm_mesh_tet_forced(const fm_mesh *m) { return m ? m->tet_forced : NULL; }
+int64_t fm_mesh_num_triangles(const fm_mesh *m) { return m ? m->num_triangles : 0; }
+const int64_t *fm_mesh_triangles(const fm_mesh *m) { return m ? m->triangles : NULL; }
+const int64_t *fm_mesh_triangle_faces(const fm_mesh *m) { return m ? m->triangle_faces : NULL; }
+const int32_t *fm_mesh_triangle_fragments(const fm_mesh *m)
+{
+    return m ? m->triangle_fragments : NULL;
+}
+const int32_t *fm_mesh_triangle_region_positive(const fm_mesh *m)
+{
+    return m ? m->triangle_positive : NULL;
+}
+const int32_t *fm_mesh_triangle_region_negative(const fm_mesh *m)
+{
+    return m ? m->triangle_negative : NULL;
+}
+void fm_mesh_statistics(const fm_mesh *m, fm_statistics *stats)
+{
+    if (m && stats)
+        *stats = m->stats;
+}

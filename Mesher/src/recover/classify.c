@@ -1,0 +1,254 @@
+/*
+ * classify.c -- the constrained faces, and region classification by flood fill.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "recover/classify.h"
+
+static uint64_t triple_hash(int64_t a, int64_t b, int64_t c)
+{
+    uint64_t h = (uint64_t)a * 0x9E3779B97F4A7C15ull;
+    h ^= (uint64_t)b * 0xC2B2AE3D27D4EB4Full + (h >> 29);
+    h ^= (uint64_t)c * 0x165667B19E3779F9ull + (h >> 31);
+    return h ^ (h >> 33);
+}
+
+static void sort3(int64_t *v)
+{
+    if (v[0] > v[1]) { int64_t t = v[0]; v[0] = v[1]; v[1] = t; }
+    if (v[1] > v[2]) { int64_t t = v[1]; v[1] = v[2]; v[2] = t; }
+    if (v[0] > v[1]) { int64_t t = v[0]; v[0] = v[1]; v[1] = t; }
+}
+
+int64_t fm_constrained_find(const fm_constrained *c, int64_t a, int64_t b, int64_t d)
+{
+    if (!c->slot_count)
+        return -1;
+    int64_t v[3] = {a, b, d};
+    sort3(v);
+    uint64_t mask = (uint64_t)c->slot_count - 1;
+    for (uint64_t h = triple_hash(v[0], v[1], v[2]) & mask;; h = (h + 1) & mask) {
+        int64_t i = c->slots[h];
+        if (i < 0)
+            return -1;
+        const int64_t *w = &c->vertices[3 * i];
+        if (w[0] == v[0] && w[1] == v[1] && w[2] == v[2])
+            return i;
+    }
+}
+
+void fm_constrained_free(fm_constrained *c)
+{
+    free(c->vertices);
+    free(c->triangle);
+    free(c->slots);
+    memset(c, 0, sizeof *c);
+}
+
+fm_status fm_collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *error)
+{
+    memset(out, 0, sizeof *out);
+    int64_t *cover = NULL, cap = 0;
+    for (int64_t t = 0; t < r->con->num_triangles; t++) {
+        int64_t n = fm_triangle_cover(r, t, &cover, &cap);
+        if (n == -2)
+            goto oom;
+        if (n < 0) {
+            free(cover);
+            int64_t face = r->con->tri_face[t];
+            const int64_t *tv = &r->con->tri_vertices[3 * t];
+            fm_constrained_free(out);
+            return fm_fail(error, FM_ERR_RECOVERY_FAILED, face, -1, tv[0], -1, -1,
+                           "face %lld (triangle %lld-%lld-%lld) is not covered by mesh "
+                           "triangles after recovery",
+                           (long long)face, (long long)tv[0], (long long)tv[1],
+                           (long long)tv[2]);
+        }
+        if (out->count + n > out->capacity) {
+            int64_t c = (out->count + n) * 2 + 64;
+            int64_t *v = realloc(out->vertices, (size_t)c * 3 * sizeof *v);
+            if (!v)
+                goto oom;
+            out->vertices = v;
+            int64_t *tr = realloc(out->triangle, (size_t)c * sizeof *tr);
+            if (!tr)
+                goto oom;
+            out->triangle = tr;
+            out->capacity = c;
+        }
+        memcpy(&out->vertices[3 * out->count], cover, (size_t)(3 * n) * sizeof *cover);
+        for (int64_t i = 0; i < n; i++)
+            out->triangle[out->count + i] = t;
+        out->count += n;
+    }
+    free(cover);
+    cover = NULL;
+    int64_t slots = 16;
+    while (slots < 2 * out->count + 16)
+        slots *= 2;
+    out->slots = malloc((size_t)slots * sizeof *out->slots);
+    if (!out->slots)
+        goto oom;
+    out->slot_count = slots;
+    for (int64_t i = 0; i < slots; i++)
+        out->slots[i] = -1;
+    uint64_t mask = (uint64_t)slots - 1;
+    for (int64_t i = 0; i < out->count; i++) {
+        const int64_t *v = &out->vertices[3 * i];
+        uint64_t h = triple_hash(v[0], v[1], v[2]) & mask;
+        int dup = 0;
+        while (out->slots[h] >= 0) {
+            const int64_t *w = &out->vertices[3 * out->slots[h]];
+            if (w[0] == v[0] && w[1] == v[1] && w[2] == v[2])
+                dup = 1;
+            h = (h + 1) & mask;
+        }
+        if (dup) {
+            int64_t other = fm_constrained_find(out, v[0], v[1], v[2]);
+            int64_t fa = r->con->tri_face[out->triangle[other]];
+            int64_t fb = r->con->tri_face[out->triangle[i]];
+            fm_constrained_free(out);
+            return fm_fail(error, FM_ERR_INTERSECTING_FACES, fa, fb, v[0], -1, -1,
+                           "faces %lld and %lld overlap: both contain mesh triangle "
+                           "%lld-%lld-%lld",
+                           (long long)fa, (long long)fb, (long long)v[0], (long long)v[1],
+                           (long long)v[2]);
+        }
+        out->slots[h] = i;
+    }
+    return FM_OK;
+oom:
+    free(cover);
+    fm_constrained_free(out);
+    return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                   "out of memory collecting the constrained triangles");
+}
+
+int fm_side_of_triangle(fm_recovery *r, uint32_t t, int f, int64_t tri)
+{
+    fm_tetmesh *m = r->mesh;
+    const int32_t *tv = m->tets[t].v;
+    const int64_t *iv = &r->con->tri_vertices[3 * tri];
+    const double *A = fm_vertex(m, (int32_t)iv[0]), *B = fm_vertex(m, (int32_t)iv[1]),
+                 *C = fm_vertex(m, (int32_t)iv[2]);
+    int axis = fm_dominant_axis(&m->pred, A, B, C);
+    int ref = fm_orient2d_axis(&m->pred, A, B, C, axis);
+    /* The face in the order whose normal points into the tet: the tet is on the side of
+     * the input triangle that this normal points to. */
+    const double *p = fm_vertex(m, tv[fm_inward_face[f][0]]),
+                 *q = fm_vertex(m, tv[fm_inward_face[f][1]]),
+                 *s = fm_vertex(m, tv[fm_inward_face[f][2]]);
+    int o = fm_orient2d_axis(&m->pred, p, q, s, axis);
+    return o * ref > 0 ? 1 : -1;
+}
+
+typedef struct {
+    int32_t label;       /* region, FM_EXTERIOR, or FM_UNLABELLED while unknown */
+    int infinite;        /* contains infinite tets */
+    int64_t face;        /* an input face that gave the label, -1 */
+} component;
+
+fm_status fm_classify(fm_recovery *r, const fm_constrained *con, const fm_face_labels *labels,
+                      int32_t *region, int32_t *num_regions, fm_error *error)
+{
+    fm_tetmesh *m = r->mesh;
+    uint32_t n = m->num_slots;
+    int32_t *comp = malloc((size_t)(n ? n : 1) * sizeof *comp);
+    uint32_t *stack = malloc((size_t)(n ? n : 1) * sizeof *stack);
+    component *cs = NULL;
+    int64_t ncomp = 0, ccap = 0;
+    fm_status st = FM_OK;
+    if (!comp || !stack)
+        goto oom;
+    for (uint32_t t = 0; t < n; t++)
+        comp[t] = -1;
+    for (uint32_t seed = 0; seed < n && st == FM_OK; seed++) {
+        if (comp[seed] >= 0 || fm_tet_is_dead(m, seed))
+            continue;
+        if (ncomp == ccap) {
+            ccap = ccap * 2 + 16;
+            component *c = realloc(cs, (size_t)ccap * sizeof *c);
+            if (!c)
+                goto oom;
+            cs = c;
+        }
+        component *c = &cs[ncomp];
+        *c = (component){FM_UNLABELLED, 0, -1};
+        int64_t top = 0;
+        stack[top++] = seed;
+        comp[seed] = (int32_t)ncomp;
+        while (top > 0 && st == FM_OK) {
+            uint32_t t = stack[--top];
+            const int32_t *tv = m->tets[t].v;
+            int inf = tv[0] < 0 || tv[1] < 0 || tv[2] < 0 || tv[3] < 0;
+            if (inf)
+                c->infinite = 1;
+            for (int f = 0; f < 4; f++) {
+                int64_t k = -1;
+                int32_t a = tv[(f + 1) & 3], b = tv[(f + 2) & 3], d = tv[(f + 3) & 3];
+                if (a >= 0 && b >= 0 && d >= 0) /* faces through the infinite vertex are free */
+                    k = fm_constrained_find(con, a, b, d);
+                if (k < 0) {
+                    uint32_t nb = fm_ref_tet(m->tets[t].n[f]);
+                    if (comp[nb] < 0) {
+                        comp[nb] = (int32_t)ncomp;
+                        stack[top++] = nb;
+                    }
+                    continue;
+                }
+                if (!labels->labelled)
+                    continue;
+                int64_t tri = con->triangle[k];
+                int64_t face = r->con->tri_face[tri];
+                int side = fm_side_of_triangle(r, t, f, tri);
+                int32_t lab = side > 0 ? labels->region_positive[face]
+                                       : labels->region_negative[face];
+                if (c->label == FM_UNLABELLED) {
+                    c->label = lab;
+                    c->face = face;
+                } else if (c->label != lab) {
+                    st = fm_fail(error, FM_ERR_CONTRADICTING_LABELS, c->face, face, -1, -1,
+                                 lab,
+                                 "faces %lld and %lld bound the same part of space but say it "
+                                 "is region %d and region %d",
+                                 (long long)c->face, (long long)face, c->label, lab);
+                    break;
+                }
+            }
+        }
+        ncomp++;
+    }
+    if (st != FM_OK)
+        goto done;
+    int32_t next = 0;
+    for (int64_t i = 0; i < ncomp && st == FM_OK; i++) {
+        component *c = &cs[i];
+        if (!labels->labelled) {
+            c->label = c->infinite ? FM_EXTERIOR : next++;
+        } else if (c->infinite && c->label >= 0) {
+            st = fm_fail(error, FM_ERR_OPEN_REGION, c->face, -1, -1, -1, c->label,
+                         "region %d is not closed: it reaches the outside of the model "
+                         "(seen from face %lld)",
+                         c->label, (long long)c->face);
+        } else if (c->label == FM_UNLABELLED) {
+            c->label = FM_EXTERIOR; /* a pocket bounded by nothing labelled */
+        }
+        if (c->label >= next)
+            next = c->label + 1;
+    }
+    if (st != FM_OK)
+        goto done;
+    for (uint32_t t = 0; t < n; t++)
+        region[t] = comp[t] >= 0 && !fm_tet_is_infinite(m, t) ? cs[comp[t]].label : FM_EXTERIOR;
+    *num_regions = next;
+    goto done;
+oom:
+    st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory classifying regions");
+done:
+    free(comp);
+    free(stack);
+    free(cs);
+    return st;
+}

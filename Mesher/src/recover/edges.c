@@ -1,0 +1,123 @@
+/*
+ * edges.c -- edge recovery by stitching: split each missing subsegment of an input edge
+ * until the edge is a chain of mesh edges.
+ */
+#include <math.h>
+
+#include "common.h"
+#include "recover/recover.h"
+
+fm_status fm_recovery_insert(fm_recovery *r, const double xyz[3], fm_point_kind kind,
+                             int64_t owner, int *inserted, fm_error *error)
+{
+    *inserted = 0;
+    int64_t total = 0;
+    for (int k = 0; k < FM_POINT_KIND_COUNT; k++)
+        total += k == FM_POINT_INPUT || k == FM_POINT_LATTICE ? 0 : r->steiner[k];
+    if (total >= r->max_steiner)
+        return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, -1, -1, -1,
+                       "boundary recovery needed more than %lld Steiner points; the model "
+                       "probably has features far smaller than its size (near "
+                       "(%.17g, %.17g, %.17g))",
+                       (long long)r->max_steiner, xyz[0], xyz[1], xyz[2]);
+    if (r->mesh->num_vertices >= INT32_MAX)
+        return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
+                       "the mesh reached the maximum of %d vertices", INT32_MAX);
+    int64_t v;
+    fm_status s = fm_tetmesh_add_vertex(r->mesh, xyz, &v, error);
+    if (s != FM_OK)
+        return s;
+    int32_t dup;
+    s = fm_dt_insert(r->dt, (int32_t)v, &dup, error);
+    if (s != FM_OK)
+        return s;
+    if (dup >= 0) {
+        r->mesh->num_vertices--; /* not in the mesh: forget it */
+        return FM_OK;
+    }
+    s = fm_constraints_add_vertex(r->con, v, kind, owner, error);
+    if (s != FM_OK)
+        return s;
+    r->steiner[kind]++;
+    *inserted = 1;
+    return FM_OK;
+}
+
+fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
+                              int *inserted, fm_error *error)
+{
+    const fm_constraints *c = r->con;
+    int64_t a = c->edge_vertices[2 * e], b = c->edge_vertices[2 * e + 1];
+    /* Split at a power-of-two distance from an input endpoint: segments that share that
+     * vertex are then split on the same spheres around it, which keeps their
+     * subsegments from encroaching on each other however small the angle between them. */
+    int64_t from = -1, to = -1;
+    if (u == a || u == b) {
+        from = u;
+        to = v;
+    } else if (v == a || v == b) {
+        from = v;
+        to = u;
+    }
+    const double *p = fm_vertex(r->mesh, (int32_t)(from >= 0 ? from : u));
+    const double *q = fm_vertex(r->mesh, (int32_t)(from >= 0 ? to : v));
+    double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double t = 0.5;
+    if (from >= 0 && len > 0) {
+        double shell = exp2(round(log2(0.5 * len)));
+        t = shell / len; /* within [0.35, 0.71] */
+    }
+    double x[3];
+    for (int k = 0; k < 3; k++)
+        x[k] = p[k] + t * d[k];
+    int inside = 0;
+    for (int k = 0; k < 3; k++)
+        if (x[k] != p[k] || x[k] != q[k])
+            inside = 1;
+    if ((x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) ||
+        (x[0] == q[0] && x[1] == q[1] && x[2] == q[2]) || !inside)
+        return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, a, -1, -1,
+                       "input edge %lld-%lld cannot be split further between "
+                       "(%.17g, %.17g, %.17g) and (%.17g, %.17g, %.17g): the model has a "
+                       "feature below the resolution of double precision there",
+                       (long long)a, (long long)b, p[0], p[1], p[2], q[0], q[1], q[2]);
+    return fm_recovery_insert(r, x, FM_POINT_EDGE, e, inserted, error);
+}
+
+fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error)
+{
+    *splits = 0;
+    for (int64_t e = 0; e < r->con->num_edges; e++) {
+        for (;;) { /* split this edge's first missing subsegment until none is missing */
+            int64_t n = fm_edge_chain(r->con, r->mesh, e, &r->chain, &r->chain_cap);
+            if (n < 0)
+                return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            int64_t i = 0;
+            while (i + 1 < n &&
+                   fm_mesh_has_edge(r->mesh, (int32_t)r->chain[i], (int32_t)r->chain[i + 1]))
+                i++;
+            if (i + 1 >= n)
+                break;
+            int64_t u = r->chain[i], v = r->chain[i + 1];
+            int inserted;
+            fm_status s = fm_split_subsegment(r, e, u, v, &inserted, error);
+            if (s != FM_OK)
+                return s;
+            if (!inserted)
+                return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, u, -1, -1,
+                               "the split point of subsegment %lld-%lld of input edge "
+                               "%lld-%lld coincides with a mesh vertex",
+                               (long long)u, (long long)v,
+                               (long long)r->con->edge_vertices[2 * e],
+                               (long long)r->con->edge_vertices[2 * e + 1]);
+            (*splits)++;
+        }
+        if (r->progress && (e & 0x3FFF) == 0 &&
+            r->progress(r->progress_user, "Recovering edges",
+                        (double)e / (double)(r->con->num_edges + 1)))
+            return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
+                           "aborted during edge recovery");
+    }
+    return FM_OK;
+}

@@ -1,0 +1,56 @@
+/*
+ * recover.h -- boundary recovery by conforming refinement, and classification.
+ *
+ * Recovery works on the Delaunay tetrahedralization of the model's vertices and inserts
+ * Steiner points until every input edge is a chain of mesh edges (edges.c) and every
+ * input triangle is the union of mesh triangles (faces.c). Steiner points are inserted
+ * with the Delaunay kernel, recorded in the constraint record as lying on the edge or
+ * triangle they were created on, and placed so that insertion cannot cycle: on an input
+ * edge at a power-of-two distance from an input vertex (concentric protecting shells,
+ * so that segments meeting at a small angle stop encroaching on each other), inside an
+ * input triangle at the circumcentre of a missing triangle of its vertices unless that
+ * encroaches on the triangle's boundary, which is split instead. A bound on the number
+ * of Steiner points turns any remaining pathology into a clear error.
+ */
+#ifndef FM_RECOVER_H
+#define FM_RECOVER_H
+
+#include "recover/constraints.h"
+
+typedef struct fm_recovery {
+    fm_tetmesh *mesh;
+    fm_dt *dt;
+    fm_constraints *con;
+    int64_t max_steiner;     /* refuse to insert more Steiner points than this */
+    int64_t steiner[FM_POINT_KIND_COUNT];
+    fm_progress_fn progress;
+    void *progress_user;
+    /* scratch */
+    int64_t *chain;
+    int64_t chain_cap;
+    uint32_t *star;
+    int64_t star_cap;
+} fm_recovery;
+
+/* Inserts point xyz as a Steiner point of the given kind and owner (edge or triangle).
+ * *inserted is 0 when the point coincides with an existing vertex (nothing changes). */
+fm_status fm_recovery_insert(fm_recovery *r, const double xyz[3], fm_point_kind kind,
+                             int64_t owner, int *inserted, fm_error *error);
+
+/* One pass over the input edges: every subsegment missing from the mesh is split once.
+ * *splits receives the number of Steiner points inserted. */
+fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error);
+
+/* Splits subsegment (u, v) of edge e (the protecting-shell rule). */
+fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
+                              int *inserted, fm_error *error);
+
+/* One pass over the input triangles: each one not yet covered by mesh triangles gets one
+ * Steiner point (on it or on its boundary). *insertions receives how many were added. */
+fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error);
+
+/* The mesh triangles covering input triangle t (sorted vertex triples, 3 per triangle,
+ * written to *out), or -1 when t is not covered; -2 on allocation failure. */
+int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *capacity);
+
+#endif

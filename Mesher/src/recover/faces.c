@@ -227,8 +227,45 @@ static void scratch_free(cover_scratch *s)
     free(s->boundary);
 }
 
+/* Whether the mesh has the face abc: a tet of a's star has b and c. */
+static int mesh_has_face(fm_recovery *r, int64_t a, int64_t b, int64_t c)
+{
+    int64_t n = fm_vertex_star(r->mesh, (int32_t)a, &r->star, &r->star_cap);
+    for (int64_t k = 0; k < n; k++) {
+        const int32_t *tv = r->mesh->tets[r->star[k]].v;
+        int hb = tv[0] == b || tv[1] == b || tv[2] == b || tv[3] == b;
+        int hc = tv[0] == c || tv[1] == c || tv[2] == c || tv[3] == c;
+        if (hb && hc)
+            return 1;
+    }
+    return 0;
+}
+
+/* A triangle with no Steiner point is covered exactly when it is a mesh face. */
+static int is_plain(const fm_recovery *r, int64_t t)
+{
+    const fm_constraints *c = r->con;
+    if (c->tri_first[t] >= 0)
+        return 0;
+    for (int k = 0; k < 3; k++)
+        if (c->edge_first[c->tri_edges[3 * t + k]] >= 0)
+            return 0;
+    return 1;
+}
+
 int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *capacity)
 {
+    if (is_plain(r, t)) {
+        const int64_t *v = &r->con->tri_vertices[3 * t];
+        if (!mesh_has_face(r, v[0], v[1], v[2]))
+            return -1;
+        if (!reserve((void **)out, capacity, 3, sizeof **out))
+            return -2;
+        int64_t w[3] = {v[0], v[1], v[2]};
+        sort3(w);
+        memcpy(*out, w, sizeof w);
+        return 1;
+    }
     cover_scratch s = {0};
     int64_t result = -2;
     if (gather(r, &s, t) && collect(r, &s)) {
@@ -433,6 +470,11 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
     cover_scratch s = {0};
     fm_status st = FM_OK;
     for (int64_t t = 0; t < r->con->num_triangles && st == FM_OK; t++) {
+        if (is_plain(r, t)) {
+            const int64_t *v = &r->con->tri_vertices[3 * t];
+            if (mesh_has_face(r, v[0], v[1], v[2]))
+                continue;
+        }
         if (!gather(r, &s, t) || !collect(r, &s)) {
             st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
             break;

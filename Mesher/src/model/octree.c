@@ -1,0 +1,255 @@
+/*
+ * octree.c -- see octree.h.
+ *
+ * Items that fit a child cell are assigned by their box centre, so a cell's items all
+ * lie within its cube grown by half a cell on every side (the "loose" cell); no item is
+ * ever copied. Queries do not use the loose cells but the exact bounds of each subtree.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "model/octree.h"
+
+typedef struct octree_node {
+    double lo[3];       /* the cell's cube: lo + [0, size]^3 */
+    double size;
+    double blo[3], bhi[3]; /* the bounding box of every item in the subtree */
+    int64_t child[8];   /* -1 when absent */
+    int64_t first, count; /* the node's own items: items[first .. first + count) */
+} octree_node;
+
+struct fm_octree {
+    int64_t num_items;
+    double *boxes;
+    octree_node *nodes;
+    int64_t num_nodes, cap_nodes;
+    int64_t *items;   /* a permutation of 0..n-1, grouped by node */
+    int64_t *scratch; /* build only */
+    int leaf_size, max_depth;
+};
+
+static int64_t new_node(fm_octree *t, const double lo[3], double size)
+{
+    if (t->num_nodes == t->cap_nodes) {
+        int64_t c = t->cap_nodes ? 2 * t->cap_nodes : 64;
+        octree_node *q = realloc(t->nodes, (size_t)c * sizeof *q);
+        if (!q)
+            return -1;
+        t->nodes = q;
+        t->cap_nodes = c;
+    }
+    octree_node *nd = &t->nodes[t->num_nodes];
+    memcpy(nd->lo, lo, sizeof nd->lo);
+    nd->size = size;
+    for (int k = 0; k < 8; k++)
+        nd->child[k] = -1;
+    nd->first = nd->count = 0;
+    return t->num_nodes++;
+}
+
+static double extent(const double *box)
+{
+    double e = box[3] - box[0];
+    if (box[4] - box[1] > e)
+        e = box[4] - box[1];
+    if (box[5] - box[2] > e)
+        e = box[5] - box[2];
+    return e;
+}
+
+/* Which child of the cell (lo, half = size / 2) holds the centre of box; centres on
+ * the middle plane go to the upper child, which is consistent and all that matters. */
+static int child_of(const double *box, const double *lo, double half)
+{
+    int k = 0;
+    for (int a = 0; a < 3; a++)
+        if (0.5 * (box[a] + box[3 + a]) >= lo[a] + half)
+            k |= 1 << a;
+    return k;
+}
+
+/* Node `at` owns items[first .. first + n); splits it when it holds too many. */
+static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, int depth)
+{
+    octree_node *nd = &t->nodes[at];
+    nd->first = first;
+    nd->count = n;
+    for (int a = 0; a < 3; a++) {
+        nd->blo[a] = n ? t->boxes[6 * t->items[first] + a] : 0.0;
+        nd->bhi[a] = n ? t->boxes[6 * t->items[first] + 3 + a] : 0.0;
+    }
+    for (int64_t i = first; i < first + n; i++)
+        for (int a = 0; a < 3; a++) {
+            const double *box = t->boxes + 6 * t->items[i];
+            if (box[a] < nd->blo[a])
+                nd->blo[a] = box[a];
+            if (box[3 + a] > nd->bhi[a])
+                nd->bhi[a] = box[3 + a];
+        }
+    const double half = 0.5 * nd->size;
+    /* A cell too small to halve exactly (or empty in size) cannot be split usefully. */
+    if (n <= t->leaf_size || depth >= t->max_depth || !(half > 0) ||
+        nd->lo[0] + half == nd->lo[0])
+        return FM_OK;
+    /* Partition into [stay | child 0 | ... | child 7] through the scratch buffer. */
+    int64_t count[9] = {0}, start[9];
+    double lo[3];
+    memcpy(lo, nd->lo, sizeof lo);
+    for (int64_t i = first; i < first + n; i++) {
+        const double *box = t->boxes + 6 * t->items[i];
+        const int slot = extent(box) <= half ? 1 + child_of(box, lo, half) : 0;
+        count[slot]++;
+    }
+    if (count[0] == n)
+        return FM_OK; /* every item is too big for the children */
+    start[0] = first;
+    for (int s = 1; s < 9; s++)
+        start[s] = start[s - 1] + count[s - 1];
+    int64_t fill[9];
+    memcpy(fill, start, sizeof fill);
+    for (int64_t i = first; i < first + n; i++) {
+        const int64_t item = t->items[i];
+        const double *box = t->boxes + 6 * item;
+        const int slot = extent(box) <= half ? 1 + child_of(box, lo, half) : 0;
+        t->scratch[fill[slot]++] = item;
+    }
+    memcpy(t->items + first, t->scratch + first, (size_t)n * sizeof(int64_t));
+    nd->count = count[0];
+    for (int k = 0; k < 8; k++) {
+        if (count[k + 1] == 0)
+            continue;
+        double clo[3];
+        for (int a = 0; a < 3; a++)
+            clo[a] = lo[a] + (((k >> a) & 1) ? half : 0.0);
+        const int64_t c = new_node(t, clo, half);
+        if (c < 0)
+            return FM_ERR_MEMORY;
+        t->nodes[at].child[k] = c; /* `nd` may have moved with the realloc */
+        fm_status st = build_node(t, c, start[k + 1], count[k + 1], depth + 1);
+        if (st != FM_OK)
+            return st;
+    }
+    return FM_OK;
+}
+
+fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max_depth,
+                          fm_octree **out)
+{
+    if (!out)
+        return FM_ERR_ARGUMENT;
+    *out = NULL;
+    if (n < 0 || (n > 0 && !boxes) || leaf_size < 1 || max_depth < 0 ||
+        max_depth > FM_OCTREE_MAX_DEPTH)
+        return FM_ERR_ARGUMENT;
+    fm_octree *t = calloc(1, sizeof *t);
+    if (!t)
+        return FM_ERR_MEMORY;
+    t->leaf_size = leaf_size;
+    t->max_depth = max_depth;
+    t->num_items = n;
+    t->boxes = malloc((size_t)(6 * n + 1) * sizeof(double));
+    t->items = malloc((size_t)(n + 1) * sizeof(int64_t));
+    t->scratch = malloc((size_t)(n + 1) * sizeof(int64_t));
+    fm_status st = FM_OK;
+    if (!t->boxes || !t->items || !t->scratch) {
+        st = FM_ERR_MEMORY;
+        goto done;
+    }
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    if (n > 0) {
+        memcpy(t->boxes, boxes, (size_t)(6 * n) * sizeof(double));
+        memcpy(lo, boxes, sizeof lo);
+        memcpy(hi, boxes + 3, sizeof hi);
+    }
+    for (int64_t i = 0; i < n; i++) {
+        t->items[i] = i;
+        for (int a = 0; a < 3; a++) {
+            if (boxes[6 * i + a] < lo[a])
+                lo[a] = boxes[6 * i + a];
+            if (boxes[6 * i + 3 + a] > hi[a])
+                hi[a] = boxes[6 * i + 3 + a];
+        }
+    }
+    double size = 0;
+    for (int a = 0; a < 3; a++)
+        if (hi[a] - lo[a] > size)
+            size = hi[a] - lo[a];
+    if (new_node(t, lo, size) < 0) {
+        st = FM_ERR_MEMORY;
+        goto done;
+    }
+    st = build_node(t, 0, 0, n, 0);
+done:
+    free(t->scratch);
+    t->scratch = NULL;
+    if (st != FM_OK) {
+        fm_octree_free(t);
+        return st;
+    }
+    *out = t;
+    return FM_OK;
+}
+
+void fm_octree_free(fm_octree *t)
+{
+    if (!t)
+        return;
+    free(t->boxes);
+    free(t->nodes);
+    free(t->items);
+    free(t->scratch);
+    free(t);
+}
+
+static int touches(const double *blo, const double *bhi, const double *lo, const double *hi)
+{
+    return blo[0] <= hi[0] && bhi[0] >= lo[0] && blo[1] <= hi[1] && bhi[1] >= lo[1] &&
+           blo[2] <= hi[2] && bhi[2] >= lo[2];
+}
+
+int fm_octree_query(const fm_octree *t, const double lo[3], const double hi[3],
+                    fm_octree_visit_fn visit, void *user)
+{
+    if (!t || t->num_items == 0)
+        return 0;
+    /* Depth-first; a node pushes at most 8 children, so 7 per level plus 8 suffices. */
+    int64_t stack[8 * (FM_OCTREE_MAX_DEPTH + 1) + 1];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const octree_node *nd = &t->nodes[stack[--top]];
+        if (!touches(nd->blo, nd->bhi, lo, hi))
+            continue;
+        for (int64_t s = nd->first; s < nd->first + nd->count; s++) {
+            const int64_t item = t->items[s];
+            const double *box = t->boxes + 6 * item;
+            if (!touches(box, box + 3, lo, hi))
+                continue;
+            const int r = visit(user, item);
+            if (r)
+                return r;
+        }
+        for (int k = 7; k >= 0; k--)
+            if (nd->child[k] >= 0)
+                stack[top++] = nd->child[k];
+    }
+    return 0;
+}
+
+int64_t fm_octree_num_items(const fm_octree *t)
+{
+    return t ? t->num_items : 0;
+}
+
+const double *fm_octree_item_box(const fm_octree *t, int64_t i)
+{
+    return t->boxes + 6 * i;
+}
+
+void fm_octree_bounds(const fm_octree *t, double lo[3], double hi[3])
+{
+    for (int a = 0; a < 3; a++) {
+        lo[a] = t->num_items > 0 ? t->nodes[0].blo[a] : 0.0;
+        hi[a] = t->num_items > 0 ? t->nodes[0].bhi[a] : 0.0;
+    }
+}

@@ -243,7 +243,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
-    s = fm_dt_build(&dt, nv, options->seed, stage_progress, &pc, dup_of, error);
+    s = fm_dt_build(&dt, nv, options->seed, 0, stage_progress, &pc, dup_of, error);
     if (s != FM_OK)
         goto done;
     for (int64_t i = 0; i < nv; i++)

@@ -54,7 +54,9 @@ static int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int
                  *d = fm_vertex(m, v[3]);
     int s = fm_insphere(&m->pred, a, b, c, d, p);
     if (s == 0) {
-        const int64_t ids[5] = {v[0], v[1], v[2], v[3], pid};
+        const int64_t ids[5] = {fm_vertex_id(m, v[0]), fm_vertex_id(m, v[1]),
+                                fm_vertex_id(m, v[2]), fm_vertex_id(m, v[3]),
+                                fm_vertex_id(m, pid)};
         s = fm_insphere_symbolic(&m->pred, a, b, c, d, p, ids);
     }
     return s > 0;
@@ -198,38 +200,48 @@ static inline uint64_t edge_hash(uint64_t key)
     return key ^ (key >> 32);
 }
 
+/* For a new tet whose apex (the new point) is at position a, its face j != a contains
+ * the apex and the edge of the cavity boundary at the two positions other than a and j. */
+static const int8_t boundary_edge[4][4][2] = {
+    {{-1, -1}, {2, 3}, {1, 3}, {1, 2}},
+    {{2, 3}, {-1, -1}, {0, 3}, {0, 2}},
+    {{1, 3}, {0, 3}, {-1, -1}, {0, 1}},
+    {{1, 2}, {0, 2}, {0, 1}, {-1, -1}},
+};
+
 /* Links the faces of the new tets that contain the new point: each such face is the
- * point joined with an edge of the cavity boundary, shared by exactly two new tets. */
+ * point joined with an edge of the cavity boundary, shared by exactly two new tets.
+ * The slots of the edge table are valid only with the current stamp, so the table is
+ * never cleared between insertions. */
 static void link_new_faces(fm_dt *dt, fm_tetmesh *m, const uint32_t *tets, size_t count,
                            const int *apex)
 {
     size_t cap = dt->edge_cap;
-    const uint64_t empty = UINT64_MAX;
-    for (size_t i = 0; i < cap; i++)
-        dt->edges[i].key = empty;
+    if (++dt->edge_stamp == 0) { /* wrapped: forget every old stamp */
+        for (size_t i = 0; i < cap; i++)
+            dt->edges[i].stamp = 0;
+        dt->edge_stamp = 1;
+    }
+    const uint32_t stamp = dt->edge_stamp;
     for (size_t n = 0; n < count; n++) {
         uint32_t t = tets[n];
         const int32_t *v = m->tets[t].v;
+        const int a = apex[n];
         for (int j = 0; j < 4; j++) {
-            if (j == apex[n])
+            if (j == a)
                 continue;
-            int32_t e[2];
-            int c = 0;
-            for (int k = 0; k < 4; k++)
-                if (k != j && k != apex[n])
-                    e[c++] = v[k];
-            uint64_t key = edge_key(e[0], e[1]);
+            uint64_t key = edge_key(v[boundary_edge[a][j][0]], v[boundary_edge[a][j][1]]);
             size_t h = edge_hash(key) & (cap - 1);
             for (;;) {
                 fm_edge_slot *s = &dt->edges[h];
-                if (s->key == empty) {
+                if (s->stamp != stamp) {
+                    s->stamp = stamp;
                     s->key = key;
                     s->ref = fm_make_ref(t, j);
                     break;
                 }
                 if (s->key == key) {
                     fm_tet_link(m, s->ref, fm_make_ref(t, j));
-                    s->key = empty - 1; /* used: keeps probe chains intact */
                     break;
                 }
                 h = (h + 1) & (cap - 1);
@@ -312,11 +324,13 @@ fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *err
     while (need_edges < 4 * nb)
         need_edges *= 2;
     if (need_edges > dt->edge_cap) {
-        fm_edge_slot *e = realloc(dt->edges, need_edges * sizeof *e);
+        fm_edge_slot *e = calloc(need_edges, sizeof *e); /* stamps 0: all free */
         if (!e)
             goto oom;
+        free(dt->edges);
         dt->edges = e;
         dt->edge_cap = need_edges;
+        dt->edge_stamp = 0;
     }
     /* The cavity array is reused for the new tets (it is at least as long: nb >= cavity). */
     if (!grow((void **)&dt->cavity, &dt->cavity_cap, nb, sizeof *dt->cavity) ||
@@ -415,7 +429,30 @@ static fm_status make_first_tet(fm_tetmesh *m, const int32_t v[4], fm_error *err
     return FM_OK;
 }
 
-fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progress,
+/* Stores the vertices in insertion order (so that the coordinates of nearby tets are
+ * nearby in memory) and remembers each one's caller index as its id. */
+static fm_status renumber_vertices(fm_tetmesh *m, int64_t n, int32_t *order, fm_error *error)
+{
+    double *xyz = malloc((size_t)n * 3 * sizeof *xyz);
+    int32_t *id = malloc((size_t)n * sizeof *id);
+    if (!xyz || !id) {
+        free(xyz);
+        free(id);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory renumbering %lld points", (long long)n);
+    }
+    for (int64_t i = 0; i < n; i++) {
+        memcpy(&xyz[3 * i], &m->xyz[3 * (size_t)order[i]], 3 * sizeof *xyz);
+        id[i] = order[i];
+        order[i] = (int32_t)i;
+    }
+    memcpy(m->xyz, xyz, (size_t)n * 3 * sizeof *xyz);
+    free(xyz);
+    m->vertex_id = id;
+    return FM_OK;
+}
+
+fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_progress_fn progress,
                       void *progress_user, int32_t *dup_of, fm_error *error)
 {
     fm_tetmesh *m = dt->mesh;
@@ -424,6 +461,8 @@ fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progre
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory ordering %lld points", (long long)n);
     fm_status s = fm_brio_hilbert_order(m->xyz, n, seed, order, error);
+    if (s == FM_OK && renumber)
+        s = renumber_vertices(m, n, order, error);
     if (s != FM_OK)
         goto done;
     for (int64_t i = 0; i < n; i++)
@@ -557,8 +596,14 @@ fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_opt
         d->mesh.num_vertices = n;
         fm_dt dt;
         fm_dt_init(&dt, &d->mesh);
-        s = fm_dt_build(&dt, n, options->seed, options->progress, options->progress_user,
-                        d->dup_of, error);
+        int32_t *dup_internal = malloc((size_t)n * sizeof *dup_internal);
+        s = dup_internal ? fm_dt_build(&dt, n, options->seed, 1, options->progress,
+                                       options->progress_user, dup_internal, error)
+                         : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        if (s == FM_OK) /* back to the caller's numbering */
+            for (int64_t i = 0; i < n; i++)
+                d->dup_of[d->mesh.vertex_id[i]] = d->mesh.vertex_id[dup_internal[i]];
+        free(dup_internal);
         fm_dt_clear(&dt);
     }
     if (s == FM_OK) {
@@ -603,7 +648,7 @@ void fm_delaunay_tet(const fm_delaunay *d, int64_t t, int32_t v[4], int64_t nb[4
         return;
     for (int i = 0; i < 4; i++) {
         if (v)
-            v[i] = d->mesh.tets[t].v[i];
+            v[i] = (int32_t)fm_vertex_id(&d->mesh, d->mesh.tets[t].v[i]);
         if (nb) {
             fm_ref r = d->mesh.tets[t].n[i];
             nb[i] = r == FM_NOREF ? -1 : (int64_t)fm_ref_tet(r);

@@ -21,6 +21,7 @@ typedef struct fm_bface {
 typedef struct fm_edge_slot {
     uint64_t key;
     fm_ref ref;
+    uint32_t stamp; /* the slot is in use when stamp == fm_dt.edge_stamp */
 } fm_edge_slot;
 
 /* Scratch of the insertion, kept between insertions so the hot path does not allocate. */
@@ -34,6 +35,7 @@ typedef struct fm_dt {
     size_t bface_len, bface_cap;
     fm_edge_slot *edges;
     size_t edge_cap;
+    uint32_t edge_stamp;
     uint32_t hint;      /* where the next walk starts */
     uint32_t rng;       /* face order of the walk */
     int all_hints;      /* keep every vertex's hint up to date on insertion (default) */
@@ -48,8 +50,11 @@ void fm_dt_clear(fm_dt *dt);
 
 /* Builds the Delaunay tetrahedralization of the mesh's vertices 0..n-1 (already stored
  * in mesh->xyz) in BRIO-Hilbert order. dup_of[i] receives i, or the index of the vertex
- * that point i coincides with (then i is not in the mesh). */
-fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, fm_progress_fn progress,
+ * that point i coincides with (then i is not in the mesh). With `renumber`, the vertices
+ * are first stored in insertion order (much better memory locality) and
+ * mesh->vertex_id[i] keeps the caller's index of vertex i, which is also its id for the
+ * symbolic perturbation; dup_of then uses the new indices. */
+fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_progress_fn progress,
                       void *progress_user, int32_t *dup_of, fm_error *error);
 
 /* Inserts vertex v (stored in the mesh, not yet in the triangulation). *duplicate is set

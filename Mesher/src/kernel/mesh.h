@@ -39,6 +39,9 @@ typedef struct fm_tetmesh {
     /* vertices */
     double *xyz;          /* 3 per vertex */
     uint32_t *vertex_tet; /* a tet containing the vertex (a hint), FM_NOREF if none */
+    /* The id of each vertex for symbolic perturbation and for the caller, when vertices
+     * are stored in another order than the caller's (NULL: the index is the id). */
+    int32_t *vertex_id;
     int64_t num_vertices, vertex_capacity;
     /* tets: slots [0, num_slots) are in use or on the free list */
     fm_tet *tets;
@@ -79,6 +82,10 @@ static inline void fm_tet_link(fm_tetmesh *m, fm_ref a, fm_ref b)
 {
     m->tets[fm_ref_tet(a)].n[fm_ref_face(a)] = b;
     m->tets[fm_ref_tet(b)].n[fm_ref_face(b)] = a;
+}
+static inline int64_t fm_vertex_id(const fm_tetmesh *m, int32_t v)
+{
+    return m->vertex_id ? m->vertex_id[v] : v;
 }
 static inline const double *fm_vertex(const fm_tetmesh *m, int32_t v)
 {

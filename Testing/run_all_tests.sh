@@ -1,0 +1,50 @@
+#!/bin/bash
+# Runs every test of fragmesh on a Debian 12 machine, installing what is missing:
+#   1. the C core and its tests (Release), with the fragmesh-delaunay driver check;
+#   2. the C tests again under AddressSanitizer + UndefinedBehaviorSanitizer;
+#   3. the VTK 9.1 flavour: the VTK module, Python package, CLI and their tests (.ci/vtk.sh);
+#   4. the ParaView 5.11 flavour: the plugin and its pvbatch tests (.ci/paraview.sh).
+# python3-vtk9 and python3-paraview conflict in Debian, so step 4 swaps the packages.
+# Build folders: build-tests/{core,asan,vtk,paraview} beside the sources (or $FRAGMESH_BUILD_ROOT).
+# Usage: Testing/run_all_tests.sh [core|asan|vtk|paraview ...]   (default: all four, in order)
+set -euo pipefail
+src=$(cd "$(dirname "$0")/.." && pwd)
+root=${FRAGMESH_BUILD_ROOT:-$src/build-tests}
+steps=("$@")
+[ ${#steps[@]} -gt 0 ] || steps=(core asan vtk paraview)
+export DEBIAN_FRONTEND=noninteractive
+
+need() {
+  local missing=()
+  for p in "$@"; do
+    dpkg -s "$p" 2>/dev/null | grep -q '^Status: install ok installed' || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "run_all_tests: installing ${missing[*]}"
+    apt-get update -q
+    apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+}
+
+jobs=$(nproc)
+for step in "${steps[@]}"; do
+  echo "=== fragmesh tests: $step ==="
+  case "$step" in
+    core)
+      need build-essential cmake libgmp-dev
+      cmake -S "$src" -B "$root/core" -DCMAKE_BUILD_TYPE=Release
+      cmake --build "$root/core" -j"$jobs"
+      (cd "$root/core" && ctest --output-on-failure -j"$jobs")
+      ;;
+    asan)
+      need build-essential cmake libgmp-dev
+      cmake -S "$src" -B "$root/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFRAGMESH_SANITIZE=ON
+      cmake --build "$root/asan" -j"$jobs"
+      (cd "$root/asan" && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j"$jobs" -L core)
+      ;;
+    vtk) bash "$src/.ci/vtk.sh" "$root/vtk" ;;
+    paraview) bash "$src/.ci/paraview.sh" "$root/paraview" ;;
+    *) echo "unknown step: $step" >&2; exit 2 ;;
+  esac
+done
+echo "=== fragmesh tests: all steps passed (${steps[*]}) ==="

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "common.h"
+#include "recover/classify.h"
 #include "recover/recover.h"
 
 typedef struct {
@@ -37,6 +38,7 @@ typedef struct {
     int64_t edge_len, edge_cap;
     int64_t *boundary; /* 2 per boundary subsegment */
     int64_t boundary_len, boundary_cap;
+    int64_t triangle;  /* the input triangle gathered */
 } cover_scratch;
 
 static int cmp_member(const void *x, const void *y)
@@ -95,6 +97,7 @@ static int gather(fm_recovery *r, cover_scratch *s, int64_t t)
 {
     const fm_constraints *c = r->con;
     s->set_len = s->boundary_len = 0;
+    s->triangle = t;
     for (int k = 0; k < 3; k++) {
         int64_t e = c->tri_edges[3 * t + k];
         int64_t n = fm_edge_chain(c, r->mesh, e, &r->chain, &r->chain_cap);
@@ -156,6 +159,17 @@ static int collect(fm_recovery *r, cover_scratch *s)
                 int a = (f + 1) & 3, b = (f + 2) & 3, d = (f + 3) & 3;
                 if (mask[a] & mask[b] & mask[d])
                     continue; /* three points of one edge's chain */
+                /* A tet with all four vertices on the triangle is flattened onto it (its
+                 * vertices were rounded onto the plane). It counts as lying on the
+                 * positive side, so of its faces only those with a tet below them (on
+                 * the negative side) belong to the tiling. */
+                uint32_t nb = fm_ref_tet(m->tets[r->star[k]].n[f]);
+                const int32_t *nv = m->tets[nb].v;
+                int ncount = 0;
+                for (int j = 0; j < 4; j++)
+                    ncount += nv[j] >= 0 && find_member(s, nv[j]) != NULL;
+                if (ncount == 4 && fm_side_of_triangle(r, r->star[k], f, s->triangle) > 0)
+                    continue;
                 if (!reserve((void **)&s->tris, &s->tri_cap, 3 * (s->tri_len + 1),
                              sizeof *s->tris))
                     return 0;

@@ -169,8 +169,8 @@ static int minor2(const diff2 *p, const diff2 *q, const diff2 *r, const diff2 *s
     return fm_compress(fm_expansion_sum(n1, pq, n2, rs, h), h);
 }
 
-/* h = x0 m0 - x1 m1 + x2 m2 for minors m (at most 16 components each), compressed (at
- * most 192 components). */
+/* h = x0 m0 - x1 m1 + x2 m2 for minors m (at most 16 components each), compressed when
+ * long (at most 192 components). */
 static int combine3(const diff2 *x0, int n0, const double *m0, const diff2 *x1, int n1,
                     const double *m1, const diff2 *x2, int n2, const double *m2, double *h)
 {
@@ -180,7 +180,8 @@ static int combine3(const diff2 *x0, int n0, const double *m0, const diff2 *x1, 
     negate(k1, t1);
     const int k2 = mul_short(n2, m2, x2, t2, tmp);
     const int k01 = fm_expansion_sum(k0, t0, k1, t1, t01);
-    return fm_compress(fm_expansion_sum(k01, t01, k2, t2, h), h);
+    const int n = fm_expansion_sum(k01, t01, k2, t2, h);
+    return n > 4 ? fm_compress(n, h) : n; /* short ones would not get shorter */
 }
 
 static int orient2d_expansion(const double *a, const double *b, const double *c, int i,

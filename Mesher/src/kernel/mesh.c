@@ -1,33 +1,11 @@
 /*
  * mesh.c -- storage of the tetrahedral mesh (see mesh.h).
  */
-#define _DEFAULT_SOURCE /* madvise */
 #include <stdlib.h>
 #include <string.h>
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
 
 #include "common.h"
 #include "kernel/mesh.h"
-
-/* Asks for transparent huge pages on a large array: first touching fresh memory costs a
- * page fault per 4 KiB otherwise, a large part of building a big mesh on some machines.
- * Only advice: nothing changes if the kernel declines. */
-static void advise_huge_pages(void *p, size_t bytes)
-{
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (bytes < ((size_t)4 << 20))
-        return;
-    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095;
-    uintptr_t e = ((uintptr_t)p + bytes) & ~(uintptr_t)4095;
-    if (e > a)
-        madvise((void *)a, e - a, MADV_HUGEPAGE);
-#else
-    (void)p;
-    (void)bytes;
-#endif
-}
 
 void fm_tetmesh_init(fm_tetmesh *m)
 {
@@ -72,7 +50,6 @@ fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_e
         if (!x)
             goto oom;
         m->xyz = x;
-        advise_huge_pages(x, (size_t)vcap * 3 * sizeof *x);
         uint32_t *h = realloc(m->vertex_tet, (size_t)vcap * sizeof *h);
         if (!h)
             goto oom;
@@ -84,7 +61,6 @@ fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_e
         if (!t)
             goto oom;
         m->tets = t;
-        advise_huge_pages(t, (size_t)tcap * sizeof *t);
         uint8_t *mk = realloc(m->tet_mark, (size_t)tcap);
         if (!mk)
             goto oom;

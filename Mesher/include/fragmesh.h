@@ -166,6 +166,9 @@ typedef struct fm_options {
     fm_lattice lattice;
     double spacing;            /* lattice spacing; <= 0: relative_spacing is used */
     double relative_spacing;   /* spacing as a fraction of the bounding-box diagonal */
+    double lattice_coarse;     /* adaptive lattice: largest spacing; <= 0: 8 x spacing */
+    double lattice_guard;      /* lattice points closer to a face than this fraction of the
+                                  local spacing are not inserted; <= 0: 0.5 */
     int improve;               /* run mesh improvement (non-zero) */
     double bad_min_dihedral;   /* degrees: a tet with a smaller dihedral angle is bad */
     double bad_max_dihedral;   /* degrees: a tet with a larger dihedral angle is bad */

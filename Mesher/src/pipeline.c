@@ -8,6 +8,7 @@
 
 #include "common.h"
 #include "kernel/delaunay.h"
+#include "model/lattice.h"
 #include "model/model.h"
 #include "recover/classify.h"
 
@@ -187,9 +188,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         fm_options_default(&defaults);
         options = &defaults;
     }
-    if (options->lattice != FM_LATTICE_NONE)
-        return fm_fail(error, FM_ERR_NOT_IMPLEMENTED, -1, -1, -1, -1, -1,
-                       "auxiliary lattices are not implemented yet: use lattice none");
     if (options->improve)
         return fm_fail(error, FM_ERR_NOT_IMPLEMENTED, -1, -1, -1, -1, -1,
                        "mesh improvement is not implemented yet: switch it off");
@@ -218,6 +216,8 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     fm_constrained cons;
     memset(&cons, 0, sizeof cons);
     int32_t *dup_of = NULL, *region = NULL;
+    double *lattice_xyz = NULL;
+    int64_t nl = 0;
     fm_mesh *result = NULL;
     fm_recovery rec;
     memset(&rec, 0, sizeof rec);
@@ -227,27 +227,48 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     if (s != FM_OK)
         goto done;
     int64_t nv = model->num_vertices;
-    if (nv > INT32_MAX / 2) {
+    double t_lattice = fm_seconds();
+    if (options->lattice != FM_LATTICE_NONE) {
+        fm_lattice_stats ls;
+        memset(&ls, 0, sizeof ls);
+        s = fm_lattice_generate(model, &tris, options, &mesh.pred, &lattice_xyz, &nl, &ls, error);
+        if (s != FM_OK)
+            goto done;
+        st.lattice_proposed = ls.proposed;
+        st.lattice_rejected = ls.proposed - ls.inserted;
+        st.lattice_inserted = ls.inserted;
+    }
+    st.seconds_lattice = fm_seconds() - t_lattice;
+    if (nv + nl > INT32_MAX / 2) {
         s = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                     "the model has %lld vertices; at most %d are supported", (long long)nv,
                     INT32_MAX / 2);
         goto done;
     }
-    s = fm_tetmesh_reserve(&mesh, nv + nv / 2 + 64, 7 * nv + 64, error);
+    int64_t np = nv + nl; /* model vertices, then lattice points */
+    s = fm_tetmesh_reserve(&mesh, np + np / 2 + 64, 7 * np + 64, error);
     if (s != FM_OK)
         goto done;
     memcpy(mesh.xyz, model->xyz, (size_t)nv * 3 * sizeof(double));
-    mesh.num_vertices = nv;
-    dup_of = malloc((size_t)(nv ? nv : 1) * sizeof *dup_of);
+    if (nl)
+        memcpy(mesh.xyz + 3 * nv, lattice_xyz, (size_t)nl * 3 * sizeof(double));
+    mesh.num_vertices = np;
+    dup_of = malloc((size_t)(np ? np : 1) * sizeof *dup_of);
     if (!dup_of) {
         s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
-    s = fm_dt_build(&dt, nv, options->seed, 0, stage_progress, &pc, dup_of, error);
+    s = fm_dt_build(&dt, np, options->seed, 0, stage_progress, &pc, dup_of, error);
     if (s != FM_OK)
         goto done;
-    for (int64_t i = 0; i < nv; i++)
+    for (int64_t i = 0; i < np; i++)
         if (dup_of[i] != i) {
+            if (i >= nv || dup_of[i] >= nv) {
+                s = fm_fail(error, FM_ERR_INTERNAL, -1, -1, i, -1, -1,
+                            "lattice point %lld coincides with point %d", (long long)i,
+                            dup_of[i]);
+                goto done;
+            }
             const double *x = &model->xyz[3 * i];
             s = fm_fail(error, FM_ERR_COINCIDENT_VERTICES, -1, -1, i, -1, -1,
                         "vertices %lld and %d have the same coordinates (%.17g, %.17g, %.17g)",
@@ -257,9 +278,11 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     double t_delaunay = fm_seconds();
     st.seconds_delaunay = t_delaunay - t_valid;
 
-    s = fm_constraints_init(&con, tris.count, tris.vertices, tris.face, nv, error);
+    s = fm_constraints_init(&con, tris.count, tris.vertices, tris.face, np, error);
     if (s != FM_OK)
         goto done;
+    for (int64_t i = nv; i < np; i++)
+        con.kind[i] = FM_POINT_LATTICE;
     rec.mesh = &mesh;
     rec.dt = &dt;
     rec.con = &con;
@@ -334,7 +357,8 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     st.tets = result->num_tets;
     st.constrained_triangles = result->num_triangles;
     st.steiner[FM_POINT_INPUT] = nv;
-    for (int k = FM_POINT_LATTICE; k < FM_POINT_KIND_COUNT; k++)
+    st.steiner[FM_POINT_LATTICE] = nl;
+    for (int k = FM_POINT_EDGE; k < FM_POINT_KIND_COUNT; k++)
         st.steiner[k] = rec.steiner[k];
     st.predicates = mesh.pred.counts;
     dihedral_histograms(result, st.min_dihedral_before, st.max_dihedral_before);
@@ -350,6 +374,7 @@ done:
     }
     free(region);
     free(dup_of);
+    free(lattice_xyz);
     free(rec.chain);
     free(rec.star);
     fm_constrained_free(&cons);

@@ -26,3 +26,12 @@ endforeach()
 add_test(NAME core.driver_check
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/driver_check.sh $<TARGET_FILE:fragmesh-delaunay>)
 set_tests_properties(core.driver_check PROPERTIES TIMEOUT 120 LABELS core)
+
+# The constrained-mesh properties again with each auxiliary lattice inserted.
+foreach(kind 1 2 3)
+  add_test(NAME core.test_recovery_shared_data.lattice${kind}
+    COMMAND test_recovery_shared_data --lattice ${kind} elephant fandisk polyhedral_complex
+            layers_fault baffles t16)
+  set_tests_properties(core.test_recovery_shared_data.lattice${kind} PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS core)
+endforeach()

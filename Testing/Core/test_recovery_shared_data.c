@@ -229,6 +229,33 @@ static double now(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* --lattice K (0 none, 1 cubic, 2 hexagonal, 3 adaptive): lattice points are inserted and
+ * the same properties must hold (with every lattice point inside a region: a point in no
+ * tet of the result would be an exterior point that was inserted). */
+static int lattice_kind = FM_LATTICE_NONE;
+
+static void check_lattice_points(const char *name, const fm_mesh *mesh)
+{
+    const int64_t np = fm_mesh_num_points(mesh), nt = fm_mesh_num_tets(mesh);
+    const uint8_t *kind = fm_mesh_point_kinds(mesh);
+    const int64_t *tets = fm_mesh_tets(mesh);
+    char *used = calloc((size_t)(np ? np : 1), 1);
+    for (int64_t i = 0; i < 4 * nt; i++)
+        used[tets[i]] = 1;
+    int64_t lattice = 0, unused = 0;
+    for (int64_t v = 0; v < np; v++)
+        if (kind[v] == FM_POINT_LATTICE) {
+            lattice++;
+            unused += !used[v];
+        }
+    if (unused)
+        fprintf(stderr, "%s: %lld of %lld lattice points are in no tet (exterior)\n", name,
+                (long long)unused, (long long)lattice);
+    CHECK(unused == 0);
+    CHECK(lattice > 0);
+    free(used);
+}
+
 static void run_model(const char *dir, const char *name)
 {
     char vtp[1024], json[1024], err[512];
@@ -256,7 +283,7 @@ static void run_model(const char *dir, const char *name)
     }
     fm_options opt;
     fm_options_default(&opt);
-    opt.lattice = FM_LATTICE_NONE;
+    opt.lattice = (fm_lattice)lattice_kind;
     opt.improve = 0;
     fm_mesh *mesh = NULL;
     fm_error e;
@@ -302,6 +329,8 @@ static void run_model(const char *dir, const char *name)
     if (nfail != 0)
         fprintf(stderr, "%s:\n%s", name, report);
     CHECK(nfail == 0);
+    if (mesh && lattice_kind != FM_LATTICE_NONE)
+        check_lattice_points(name, mesh);
     fm_mesh_free(mesh);
     rec_free(rm);
 }
@@ -329,10 +358,15 @@ int main(int argc, char **argv)
     closedir(d);
     qsort(names, (size_t)n, sizeof names[0], name_cmp);
     CHECK(n > 0);
+    int first = 1;
+    if (argc > 2 && strcmp(argv[1], "--lattice") == 0) {
+        lattice_kind = atoi(argv[2]);
+        first = 3;
+    }
     for (int i = 0; i < n; i++) {
         /* optional arguments: only the models named */
-        int wanted = argc < 2;
-        for (int a = 1; a < argc; a++)
+        int wanted = argc <= first;
+        for (int a = first; a < argc; a++)
             wanted |= strcmp(argv[a], names[i]) == 0;
         if (wanted)
             run_model(dir, names[i]);

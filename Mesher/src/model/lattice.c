@@ -1,0 +1,1022 @@
+/*
+ * lattice.c -- see lattice.h.
+ *
+ * Three steps, each over integer lattice coordinates (I, J, K), world point
+ * origin + unit * (I, J, K):
+ *   1. candidates: the chosen lattice inside the model's bounding box (for adaptive, the
+ *      corners and centres of the leaves of a 2:1-balanced octree), each with its local
+ *      spacing s;
+ *   2. the guard: a candidate closer than guard_factor * s to an input triangle is
+ *      dropped. The octree over the triangles gives the triangles whose boxes meet the
+ *      threshold ball's box; the distance to each is computed in double. That is safe
+ *      here: the threshold is a quality margin, not a topological decision, so a point
+ *      whose distance is within rounding (~1e-15 of the model size) of the threshold may
+ *      go either way without harm, while a point on or near a face (computed distance
+ *      ~1e-15 of the model size, far below any threshold we allow, see
+ *      LATTICE_MIN_RELATIVE) is always dropped. The computation is the same sequence of
+ *      IEEE operations on every run (no contraction, see Mesher/CMakeLists.txt), so the
+ *      decision is deterministic;
+ *   3. the exterior test: which region the candidate lies in, from the first triangle a
+ *      ray from it meets (labelled models: the label on the candidate's side, exact
+ *      orient3d; a dangling face gives its one region), or from the parity of the
+ *      crossings (unlabelled). Hits are found exactly (fm_segment_triangle). Rays run
+ *      along +x, one per lattice line (all candidates with the same J, K share it), so
+ *      the work is per line, not per point; only the order of the crossings along the
+ *      ray is taken from doubles, and any case where that order is within the rounding
+ *      slack, or where the ray meets an edge, a vertex or a face's plane, is cast again
+ *      from the point itself in slightly tilted directions. A point no ray resolves is
+ *      dropped: leaving a lattice point out is always safe.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model/lattice.h"
+#include "model/octree.h"
+
+/* The smallest spacing accepted, relative to the bounding-box diagonal: it keeps the
+ * threshold (>= 0.5e-6 diagonal) far above both the distance rounding (~1e-15) and the
+ * ray slack below, which is what makes the double decisions safe. */
+#define LATTICE_MIN_RELATIVE 1e-6
+/* Crossings along a ray closer than this (relative to the diagonal) to the point or to
+ * each other are "too close to call". The crossing abscissae computed in double are
+ * accurate to ~1e-9 of the diagonal once grazing hits are excluded (below). */
+#define LATTICE_RAY_SLACK 1e-7
+/* A crossing whose triangle normal makes |cos| < this with the ray is grazing: its
+ * abscissa is ill-conditioned, so it counts as an uncertain event. */
+#define LATTICE_GRAZING 1e-6
+/* Integer coordinates stay below 2^20 in magnitude (21-bit fields of a sort key). */
+#define LATTICE_COORD_LIMIT (1 << 20)
+#define LATTICE_MAX_DEPTH 19
+/* Octree over the triangles: at most 3 per cell, as the issue asks. */
+#define LATTICE_OCTREE_LEAF 3
+/* Tilted re-casts: the far end is offset sideways by these fractions of the local
+ * spacing (irrational-looking, so that structured models do not line up with them). */
+#define LATTICE_RECASTS 4
+static const double recast_offset[LATTICE_RECASTS][2] = {
+    {0.2718281828, 0.3141592654}, {-0.4142135624, 0.1732050808},
+    {0.1618033989, -0.3316624790}, {-0.2236067977, -0.2645751311}};
+
+/* The bcc lattice of cube edge a has 2 points per a^3; a = 2^(1/3) h gives one point per
+ * h^3 like the cubic lattice of spacing h, so that equal spacings mean equal densities
+ * (and the adaptive lattice's near-surface spacing compares with the others'). Its
+ * nearest-neighbour distance is then 0.866 a = 1.09 h. A literal, not cbrt(), so that
+ * every libm gives the same points. */
+#define LATTICE_CBRT2 1.2599210498948731648
+#define REGION_AMBIGUOUS (-3)
+
+typedef struct candidate {
+    int32_t ijk[3];
+    double s; /* local spacing */
+} candidate;
+
+typedef struct cand_buf {
+    candidate *v;
+    int64_t n, cap;
+} cand_buf;
+
+typedef struct lattice_ctx {
+    const fm_model *m;
+    const fm_model_triangles *tris;
+    fm_predicates *pred;
+    const fm_lattice_params *par;
+    fm_octree *tree;
+    double lo[3], hi[3], diag, origin[3], unit, h, coarse, factor, slack;
+    double cell_scale; /* cube edge of the lattice / spacing: 1 cubic, 2^(1/3) bcc */
+    double *target; /* adaptive: per triangle, the cell size wanted near it */
+    int64_t leaves; /* adaptive: leaves of the balanced octree */
+    int labelled;
+} lattice_ctx;
+
+static const double *tri_vertex(const lattice_ctx *c, int64_t t, int k)
+{
+    return fm_model_vertex(c->m, c->tris->vertices[3 * t + k]);
+}
+
+static void world(const lattice_ctx *c, const int32_t ijk[3], double p[3])
+{
+    for (int a = 0; a < 3; a++)
+        p[a] = c->origin[a] + c->unit * (double)ijk[a];
+}
+
+static int in_bbox(const lattice_ctx *c, const double p[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (p[a] < c->lo[a] || p[a] > c->hi[a])
+            return 0;
+    return 1;
+}
+
+static int progress(const lattice_ctx *c, double fraction)
+{
+    return c->par->progress ? c->par->progress(c->par->progress_user, "Lattice", fraction) : 0;
+}
+
+static fm_status aborted(fm_error *e)
+{
+    return fm_fail(e, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted while generating the lattice");
+}
+
+static int push_candidate(cand_buf *b, const int32_t ijk[3], double s)
+{
+    if (b->n == b->cap) {
+        int64_t cap = b->cap ? 2 * b->cap : 1024;
+        candidate *v = realloc(b->v, (size_t)cap * sizeof *v);
+        if (!v)
+            return -1;
+        b->v = v;
+        b->cap = cap;
+    }
+    memcpy(b->v[b->n].ijk, ijk, sizeof b->v[b->n].ijk);
+    b->v[b->n++].s = s;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------------------
+ * Point-triangle distance
+ * ---------------------------------------------------------------------------------- */
+static double dot3(const double *u, const double *v)
+{
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+static double dist2_to(const double *p, const double *a, const double *ab, double u,
+                       const double *ac, double w)
+{
+    double d[3];
+    for (int k = 0; k < 3; k++)
+        d[k] = p[k] - (a[k] + u * ab[k] + w * ac[k]);
+    return dot3(d, d);
+}
+
+/* The closest point is found by the Voronoi region of p among the triangle's vertices,
+ * edges and interior, from the signs of dot products (the barycentric formulation). */
+double fm_point_triangle_distance2(const double *p, const double *a, const double *b,
+                                   const double *c)
+{
+    double ab[3], ac[3], ap[3], bp[3], cp[3];
+    for (int k = 0; k < 3; k++) {
+        ab[k] = b[k] - a[k];
+        ac[k] = c[k] - a[k];
+        ap[k] = p[k] - a[k];
+        bp[k] = p[k] - b[k];
+        cp[k] = p[k] - c[k];
+    }
+    const double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
+    if (d1 <= 0 && d2 <= 0)
+        return dot3(ap, ap);
+    const double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
+    if (d3 >= 0 && d4 <= d3)
+        return dot3(bp, bp);
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0)
+        return dist2_to(p, a, ab, d1 / (d1 - d3), ac, 0.0);
+    const double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
+    if (d6 >= 0 && d5 <= d6)
+        return dot3(cp, cp);
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0)
+        return dist2_to(p, a, ab, 0.0, ac, d2 / (d2 - d6));
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return dist2_to(p, a, ab, 1.0 - w, ac, w);
+    }
+    const double den = va + vb + vc;
+    if (!(den > 0)) /* degenerate triangle (validated models have none): nearest vertex */
+        return fmin(dot3(ap, ap), fmin(dot3(bp, bp), dot3(cp, cp)));
+    return dist2_to(p, a, ab, vb / den, ac, vc / den);
+}
+
+/* ------------------------------------------------------------------------------------
+ * Uniform lattices
+ * ---------------------------------------------------------------------------------- */
+/* The index range [-n, n] along axis a that covers the box (points outside are filtered
+ * by coordinates afterwards). */
+static int64_t half_range(const lattice_ctx *c, int a)
+{
+    double half = 0.5 * (c->hi[a] - c->lo[a]);
+    double n = floor(half / c->unit) + 1;
+    return n < (double)LATTICE_COORD_LIMIT ? (int64_t)n : LATTICE_COORD_LIMIT;
+}
+
+static fm_status uniform_candidates(lattice_ctx *c, int bcc, cand_buf *out, fm_error *e)
+{
+    int64_t n[3];
+    double total = 1;
+    for (int a = 0; a < 3; a++) {
+        n[a] = half_range(c, a);
+        if (n[a] >= LATTICE_COORD_LIMIT - 1)
+            return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "lattice spacing %g is too small for the model's extent %g along "
+                           "axis %d", c->h, c->hi[a] - c->lo[a], a);
+        total *= (double)(2 * n[a] + 1);
+    }
+    if (bcc)
+        total /= 4; /* a quarter of the half-unit grid: all even or all odd */
+    if (total > (double)FM_LATTICE_MAX_CANDIDATES)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "lattice spacing %g gives about %.3g candidate points (at most %lld "
+                       "are supported): use a larger spacing",
+                       c->h, total, (long long)FM_LATTICE_MAX_CANDIDATES);
+    if (c->par->memory_limit && total * sizeof(candidate) > (double)c->par->memory_limit)
+        return fm_fail(e, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
+                       "the lattice of spacing %g (about %.3g candidates) exceeds the memory "
+                       "limit of %llu bytes", c->h, total,
+                       (unsigned long long)c->par->memory_limit);
+    int32_t ijk[3];
+    double p[3];
+    for (int64_t k = -n[2]; k <= n[2]; k++)
+        for (int64_t j = -n[1]; j <= n[1]; j++) {
+            if (bcc && ((j ^ k) & 1))
+                continue;
+            int64_t i0 = -n[0], step = 1;
+            if (bcc) {
+                step = 2;
+                if (((i0 ^ k) & 1) != 0)
+                    i0++;
+            }
+            for (int64_t i = i0; i <= n[0]; i += step) {
+                ijk[0] = (int32_t)i;
+                ijk[1] = (int32_t)j;
+                ijk[2] = (int32_t)k;
+                world(c, ijk, p);
+                if (in_bbox(c, p) && push_candidate(out, ijk, c->h) < 0)
+                    return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                                   "out of memory for the lattice candidates");
+            }
+        }
+    return FM_OK;
+}
+
+/* ------------------------------------------------------------------------------------
+ * Adaptive lattice: a 2:1-balanced octree of cubic cells in lattice units
+ * ---------------------------------------------------------------------------------- */
+typedef struct cell {
+    int32_t lo[3];
+    int32_t size;  /* in units; the finest cells have size 2 (so centres are integer) */
+    int64_t child; /* the first of 8 consecutive children, -1 for a leaf */
+} cell;
+
+typedef struct cell_tree {
+    cell *v;
+    int64_t n, cap;
+    int64_t *work;
+    int64_t nwork, capwork;
+} cell_tree;
+
+static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size)
+{
+    if (t->n == t->cap) {
+        int64_t cap = t->cap ? 2 * t->cap : 4096;
+        cell *v = realloc(t->v, (size_t)cap * sizeof *v);
+        if (!v)
+            return -1;
+        t->v = v;
+        t->cap = cap;
+    }
+    memcpy(t->v[t->n].lo, lo, sizeof t->v[t->n].lo);
+    t->v[t->n].size = size;
+    t->v[t->n].child = -1;
+    t->n++;
+    return 0;
+}
+
+static int push_work(cell_tree *t, int64_t id)
+{
+    if (t->nwork == t->capwork) {
+        int64_t cap = t->capwork ? 2 * t->capwork : 4096;
+        int64_t *w = realloc(t->work, (size_t)cap * sizeof *w);
+        if (!w)
+            return -1;
+        t->work = w;
+        t->capwork = cap;
+    }
+    t->work[t->nwork++] = id;
+    return 0;
+}
+
+/* Splits leaf id into 8 children (bit 0 of the child index: x, bit 1: y, bit 2: z). */
+static int split_cell(cell_tree *t, int64_t id)
+{
+    const int32_t half = t->v[id].size / 2;
+    int32_t base[3];
+    memcpy(base, t->v[id].lo, sizeof base);
+    const int64_t first = t->n;
+    for (int k = 0; k < 8; k++) {
+        int32_t lo[3];
+        for (int a = 0; a < 3; a++)
+            lo[a] = base[a] + (((k >> a) & 1) ? half : 0);
+        if (add_cell(t, lo, half) < 0)
+            return -1;
+    }
+    t->v[id].child = first; /* after the reallocs */
+    return 0;
+}
+
+typedef struct cell_query {
+    const lattice_ctx *c;
+    double lo[3], hi[3], size;
+} cell_query;
+
+/* Whether triangle t may meet the box (conservative: box against the triangle's plane;
+ * the caller's octree query already checked the bounding boxes). Only sizing depends
+ * on it, so a false "yes" merely refines a cell more than needed. */
+static int tri_meets_box(const lattice_ctx *c, int64_t t, const double lo[3], const double hi[3])
+{
+    const double *a = tri_vertex(c, t, 0), *b = tri_vertex(c, t, 1), *d = tri_vertex(c, t, 2);
+    double u[3], v[3], n[3], ctr[3], ext[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = d[k] - a[k];
+        ctr[k] = 0.5 * (lo[k] + hi[k]);
+        ext[k] = 0.5 * (hi[k] - lo[k]);
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    const double r = ext[0] * fabs(n[0]) + ext[1] * fabs(n[1]) + ext[2] * fabs(n[2]);
+    const double s = n[0] * (ctr[0] - a[0]) + n[1] * (ctr[1] - a[1]) + n[2] * (ctr[2] - a[2]);
+    return fabs(s) <= r * (1 + 1e-9);
+}
+
+static int wants_finer(void *user, int64_t t)
+{
+    const cell_query *q = user;
+    return q->c->target[t] < q->size && tri_meets_box(q->c, t, q->lo, q->hi);
+}
+
+static void cell_box(const lattice_ctx *c, const cell *cl, double lo[3], double hi[3])
+{
+    for (int a = 0; a < 3; a++) {
+        lo[a] = c->origin[a] + c->unit * (double)cl->lo[a];
+        hi[a] = c->origin[a] + c->unit * (double)(cl->lo[a] + cl->size);
+    }
+}
+
+static int box_meets_bbox(const lattice_ctx *c, const double lo[3], const double hi[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (hi[a] < c->lo[a] || lo[a] > c->hi[a])
+            return 0;
+    return 1;
+}
+
+/* Refinement: a cell is split while it is larger than the target of a triangle it
+ * meets, or (when it meets the bounding box) larger than the coarse limit. */
+static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
+{
+    for (int64_t id = 0; id < t->n; id++) {
+        const cell cl = t->v[id];
+        if (cl.size <= 2)
+            continue;
+        cell_query q;
+        q.c = c;
+        q.size = c->unit * (double)cl.size;
+        cell_box(c, &cl, q.lo, q.hi);
+        if (!box_meets_bbox(c, q.lo, q.hi))
+            continue;
+        int split = q.size > c->cell_scale * c->coarse * (1 + 1e-12);
+        if (!split)
+            split = fm_octree_query(c->tree, q.lo, q.hi, wants_finer, &q) != 0;
+        if (split && (split_cell(t, id) < 0 || t->n > FM_LATTICE_MAX_CANDIDATES / 8))
+            return fm_fail(e, t->n > FM_LATTICE_MAX_CANDIDATES / 8 ? FM_ERR_ARGUMENT : FM_ERR_MEMORY,
+                           -1, -1, -1, -1, -1,
+                           "the adaptive lattice of fine size %g needs too many cells (%lld)",
+                           c->h, (long long)t->n);
+    }
+    return FM_OK;
+}
+
+/* 2:1 balance over all 26 neighbours: the leaf holding a neighbour position of leaf L
+ * is split while it is more than twice L's size. Splits only ever refine, and each is
+ * forced, so the result is the unique coarsest balanced refinement. */
+static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
+{
+    const int32_t rootlo = t->v[0].lo[0], roothi = t->v[0].lo[0] + t->v[0].size;
+    for (int64_t id = 0; id < t->n; id++)
+        if (t->v[id].child < 0 && push_work(t, id) < 0)
+            return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    while (t->nwork > 0) {
+        const int64_t id = t->work[--t->nwork];
+        const cell L = t->v[id];
+        if (L.child >= 0)
+            continue;
+        for (int d = 0; d < 27; d++) {
+            if (d == 13)
+                continue;
+            int32_t probe[3];
+            int outside = 0;
+            for (int a = 0; a < 3; a++) {
+                const int off = (a == 0 ? d % 3 : (a == 1 ? (d / 3) % 3 : d / 9)) - 1;
+                probe[a] = L.lo[a] + off * L.size + L.size / 2;
+                outside |= probe[a] <= rootlo || probe[a] >= roothi;
+            }
+            if (outside)
+                continue;
+            int64_t node = 0;
+            while (t->v[node].size > 2 * L.size) {
+                if (t->v[node].child < 0) {
+                    if (split_cell(t, node) < 0)
+                        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                    const int64_t first = t->v[node].child;
+                    for (int k = 0; k < 8; k++)
+                        if (push_work(t, first + k) < 0)
+                            return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                                           "out of memory");
+                }
+                const cell *nd = &t->v[node];
+                const int32_t half = nd->size / 2;
+                int k = 0;
+                for (int a = 0; a < 3; a++)
+                    if (probe[a] >= nd->lo[a] + half)
+                        k |= 1 << a;
+                node = nd->child + k;
+            }
+        }
+        if (t->n > FM_LATTICE_MAX_CANDIDATES / 8)
+            return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "the adaptive lattice of fine size %g needs too many cells (%lld)",
+                           c->h, (long long)t->n);
+    }
+    return FM_OK;
+}
+
+typedef struct keyed {
+    uint64_t key;
+    int32_t size;
+} keyed;
+
+static uint64_t pack_key(const int32_t ijk[3])
+{
+    const uint64_t off = LATTICE_COORD_LIMIT;
+    return ((uint64_t)(ijk[2] + (int64_t)off) << 42) | ((uint64_t)(ijk[1] + (int64_t)off) << 21) |
+           (uint64_t)(ijk[0] + (int64_t)off);
+}
+
+static void unpack_key(uint64_t key, int32_t ijk[3])
+{
+    const int64_t off = LATTICE_COORD_LIMIT, mask = (1 << 21) - 1;
+    ijk[0] = (int32_t)((int64_t)(key & mask) - off);
+    ijk[1] = (int32_t)((int64_t)((key >> 21) & mask) - off);
+    ijk[2] = (int32_t)((int64_t)(key >> 42) - off);
+}
+
+static int cmp_keyed(const void *x, const void *y)
+{
+    const keyed *a = x, *b = y;
+    if (a->key != b->key)
+        return a->key < b->key ? -1 : 1;
+    return (a->size > b->size) - (a->size < b->size);
+}
+
+static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_points *pts,
+                                     fm_error *e)
+{
+    /* Targets: the mean edge length of each triangle, within [fine, coarse]. */
+    const int64_t nt = c->tris->count;
+    c->target = malloc((size_t)(nt ? nt : 1) * sizeof *c->target);
+    if (!c->target)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < nt; t++) {
+        double len = 0;
+        for (int k = 0; k < 3; k++) {
+            const double *a = tri_vertex(c, t, k), *b = tri_vertex(c, t, (k + 1) % 3);
+            len += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
+                        (b[2] - a[2]) * (b[2] - a[2]));
+        }
+        c->target[t] = c->cell_scale * fmin(fmax(len / 3, c->h), c->coarse);
+    }
+    /* The root: the cube of side fine * 2^D centred at the origin that holds the box. */
+    double ext = 0;
+    for (int a = 0; a < 3; a++)
+        ext = fmax(ext, c->hi[a] - c->lo[a]);
+    int depth = 0;
+    while (depth <= LATTICE_MAX_DEPTH && c->cell_scale * c->h * ldexp(1.0, depth) < ext)
+        depth++;
+    if (depth > LATTICE_MAX_DEPTH)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "adaptive lattice fine size %g is too small for the model's extent %g "
+                       "(at most 2^%d cells per side)", c->h, ext, LATTICE_MAX_DEPTH);
+    cell_tree t = {0};
+    fm_status s = FM_OK;
+    const int32_t root_half = (int32_t)1 << depth;
+    const int32_t root_lo[3] = {-root_half, -root_half, -root_half};
+    keyed *keys = NULL;
+    if (add_cell(&t, root_lo, 2 * root_half) < 0) {
+        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
+    s = refine_tree(c, &t, e);
+    if (s == FM_OK)
+        s = balance_tree(c, &t, e);
+    if (s != FM_OK)
+        goto done;
+    int64_t leaves = 0;
+    for (int64_t id = 0; id < t.n; id++)
+        leaves += t.v[id].child < 0;
+    keys = malloc((size_t)(9 * leaves + 1) * sizeof *keys);
+    if (!keys) {
+        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
+    if (c->par->keep_cells) {
+        pts->cells = malloc((size_t)(4 * leaves + 1) * sizeof *pts->cells);
+        if (!pts->cells) {
+            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            goto done;
+        }
+    }
+    int64_t nk = 0, nl = 0;
+    for (int64_t id = 0; id < t.n; id++) {
+        const cell *cl = &t.v[id];
+        if (cl->child >= 0)
+            continue;
+        if (pts->cells) {
+            double lo[3], hi[3];
+            cell_box(c, cl, lo, hi);
+            memcpy(pts->cells + 4 * nl, lo, sizeof lo);
+            pts->cells[4 * nl + 3] = c->unit * (double)cl->size;
+        }
+        nl++;
+        for (int k = 0; k < 9; k++) {
+            int32_t ijk[3];
+            for (int a = 0; a < 3; a++)
+                ijk[a] = cl->lo[a] + (k == 8 ? cl->size / 2 : (((k >> a) & 1) ? cl->size : 0));
+            double p[3];
+            world(c, ijk, p);
+            if (!in_bbox(c, p))
+                continue;
+            keys[nk].key = pack_key(ijk);
+            keys[nk++].size = cl->size;
+        }
+    }
+    pts->num_cells = pts->cells ? nl : 0;
+    c->leaves = nl;
+    qsort(keys, (size_t)nk, sizeof *keys, cmp_keyed);
+    for (int64_t i = 0; i < nk; i++) {
+        if (i > 0 && keys[i].key == keys[i - 1].key)
+            continue; /* the first of a key has the smallest size */
+        int32_t ijk[3];
+        unpack_key(keys[i].key, ijk);
+        if (push_candidate(out, ijk, c->unit * (double)keys[i].size / c->cell_scale) < 0) {
+            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            goto done;
+        }
+    }
+done:
+    free(keys);
+    free(t.v);
+    free(t.work);
+    return s;
+}
+
+/* ------------------------------------------------------------------------------------
+ * The guard
+ * ---------------------------------------------------------------------------------- */
+typedef struct guard_query {
+    const lattice_ctx *c;
+    const double *p;
+    double r2;
+} guard_query;
+
+static int too_close(void *user, int64_t t)
+{
+    const guard_query *g = user;
+    return fm_point_triangle_distance2(g->p, tri_vertex(g->c, t, 0), tri_vertex(g->c, t, 1),
+                                       tri_vertex(g->c, t, 2)) < g->r2;
+}
+
+/* ------------------------------------------------------------------------------------
+ * The exterior test
+ * ---------------------------------------------------------------------------------- */
+typedef struct ray_event {
+    double x, xlo, xhi; /* sharp: the crossing's abscissa; uncertain: an abscissa range */
+    int64_t tri;
+} ray_event;
+
+typedef struct ray {
+    const lattice_ctx *c;
+    double p0[3], q[3];
+    ray_event *sharp, *fuzzy;
+    int64_t nsharp, nfuzzy, capsharp, capfuzzy;
+    int oom;
+} ray;
+
+static int push_event(ray_event **v, int64_t *n, int64_t *cap, ray_event ev)
+{
+    if (*n == *cap) {
+        int64_t nc = *cap ? 2 * *cap : 64;
+        ray_event *w = realloc(*v, (size_t)nc * sizeof *w);
+        if (!w)
+            return -1;
+        *v = w;
+        *cap = nc;
+    }
+    (*v)[(*n)++] = ev;
+    return 0;
+}
+
+static int ray_visit(void *user, int64_t t)
+{
+    ray *r = user;
+    const lattice_ctx *c = r->c;
+    const double *a = tri_vertex(c, t, 0), *b = tri_vertex(c, t, 1), *d = tri_vertex(c, t, 2);
+    const fm_seg_tri hit = fm_segment_triangle(c->pred, r->p0, r->q, a, b, d);
+    if (hit == FM_ST_DISJOINT)
+        return 0;
+    ray_event ev;
+    ev.tri = t;
+    ev.xlo = fmin(a[0], fmin(b[0], d[0]));
+    ev.xhi = fmax(a[0], fmax(b[0], d[0]));
+    ev.x = ev.xlo;
+    int sharp = 0;
+    if (hit == FM_ST_CROSS) {
+        double u[3], v[3], n[3], dir[3], ap[3];
+        for (int k = 0; k < 3; k++) {
+            u[k] = b[k] - a[k];
+            v[k] = d[k] - a[k];
+            dir[k] = r->q[k] - r->p0[k];
+            ap[k] = a[k] - r->p0[k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        const double nd = dot3(n, dir);
+        if (fabs(nd) >= LATTICE_GRAZING * sqrt(dot3(n, n) * dot3(dir, dir))) {
+            double tt = dot3(n, ap) / nd;
+            tt = fmin(fmax(tt, 0.0), 1.0);
+            ev.x = r->p0[0] + tt * dir[0];
+            sharp = 1;
+        }
+    }
+    int bad = sharp ? push_event(&r->sharp, &r->nsharp, &r->capsharp, ev)
+                    : push_event(&r->fuzzy, &r->nfuzzy, &r->capfuzzy, ev);
+    if (bad) {
+        r->oom = 1;
+        return 1;
+    }
+    return 0;
+}
+
+static int cmp_event(const void *x, const void *y)
+{
+    const ray_event *a = x, *b = y;
+    if (a->x != b->x)
+        return a->x < b->x ? -1 : 1;
+    return (a->tri > b->tri) - (a->tri < b->tri);
+}
+
+/* Collects the triangles the segment p0 q meets, sharp crossings sorted along x. */
+static int cast(ray *r)
+{
+    r->nsharp = r->nfuzzy = 0;
+    r->oom = 0;
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = fmin(r->p0[a], r->q[a]);
+        hi[a] = fmax(r->p0[a], r->q[a]);
+    }
+    fm_octree_query(r->c->tree, lo, hi, ray_visit, r);
+    if (r->oom)
+        return -1;
+    qsort(r->sharp, (size_t)r->nsharp, sizeof *r->sharp, cmp_event);
+    return 0;
+}
+
+/* The region of point p (abscissa p[0]) on the ray r, which runs along +x through p:
+ * a region id, FM_EXTERIOR, or REGION_AMBIGUOUS when the doubles cannot tell. */
+static int32_t region_on_ray(const ray *r, const double *p)
+{
+    const lattice_ctx *c = r->c;
+    const double px = p[0], slack = c->slack;
+    /* the first sharp crossing beyond px - slack */
+    int64_t lo = 0, hi = r->nsharp;
+    while (lo < hi) {
+        const int64_t mid = lo + (hi - lo) / 2;
+        if (r->sharp[mid].x > px - slack)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    const int64_t first = lo;
+    if (first < r->nsharp && r->sharp[first].x <= px + slack)
+        return REGION_AMBIGUOUS;
+    if (!c->labelled) {
+        for (int64_t i = 0; i < r->nfuzzy; i++)
+            if (r->fuzzy[i].xhi + slack >= px)
+                return REGION_AMBIGUOUS;
+        return ((r->nsharp - first) & 1) ? 0 : FM_EXTERIOR;
+    }
+    double xend = INFINITY;
+    if (first < r->nsharp) {
+        xend = r->sharp[first].x + slack;
+        if (first + 1 < r->nsharp && r->sharp[first + 1].x < xend)
+            return REGION_AMBIGUOUS;
+    }
+    for (int64_t i = 0; i < r->nfuzzy; i++)
+        if (r->fuzzy[i].xhi + slack >= px && r->fuzzy[i].xlo - slack <= xend)
+            return REGION_AMBIGUOUS;
+    if (first == r->nsharp)
+        return FM_EXTERIOR;
+    const int64_t t = r->sharp[first].tri;
+    const int o = fm_orient3d(c->pred, tri_vertex(c, t, 0), tri_vertex(c, t, 1),
+                              tri_vertex(c, t, 2), p);
+    if (o == 0)
+        return REGION_AMBIGUOUS;
+    const int64_t f = c->tris->face[t];
+    return o > 0 ? c->m->region_positive[f] : c->m->region_negative[f];
+}
+
+/* Re-casts from p itself in tilted directions until one decides. */
+static int32_t region_by_recast(ray *r, const double *p, double s, double xfar)
+{
+    for (int k = 0; k < LATTICE_RECASTS; k++) {
+        memcpy(r->p0, p, sizeof r->p0);
+        r->q[0] = xfar;
+        r->q[1] = p[1] + recast_offset[k][0] * s;
+        r->q[2] = p[2] + recast_offset[k][1] * s;
+        if (cast(r) < 0)
+            return INT32_MIN;
+        const int32_t reg = region_on_ray(r, p);
+        if (reg != REGION_AMBIGUOUS)
+            return reg;
+    }
+    return REGION_AMBIGUOUS;
+}
+
+/* ------------------------------------------------------------------------------------
+ * Driver
+ * ---------------------------------------------------------------------------------- */
+void fm_lattice_params_from_options(const fm_options *options, fm_lattice_params *params)
+{
+    fm_options defaults;
+    if (!options) {
+        fm_options_default(&defaults);
+        options = &defaults;
+    }
+    memset(params, 0, sizeof *params);
+    params->kind = options->lattice;
+    params->spacing = options->spacing;
+    params->relative_spacing = options->relative_spacing;
+    params->coarse = options->lattice_coarse > 0 ? options->lattice_coarse : 0;
+    params->guard_factor = options->lattice_guard > 0 ? options->lattice_guard
+                                                      : FM_LATTICE_GUARD_FACTOR;
+    params->progress = options->progress;
+    params->progress_user = options->progress_user;
+    params->memory_limit = options->memory_limit;
+}
+
+void fm_lattice_points_free(fm_lattice_points *pts)
+{
+    if (!pts)
+        return;
+    free(pts->xyz);
+    free(pts->spacing);
+    free(pts->region);
+    free(pts->cells);
+    memset(pts, 0, sizeof *pts);
+}
+
+static fm_status setup(lattice_ctx *c, fm_error *e)
+{
+    const fm_model_triangles *tris = c->tris;
+    const fm_lattice_params *par = c->par;
+    if (tris->count == 0)
+        return fm_fail(e, FM_ERR_EMPTY_MODEL, -1, -1, -1, -1, -1,
+                       "the model has no triangles to fill with a lattice");
+    for (int a = 0; a < 3; a++) {
+        c->lo[a] = INFINITY;
+        c->hi[a] = -INFINITY;
+    }
+    double *boxes = malloc((size_t)tris->count * 6 * sizeof *boxes);
+    if (!boxes)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < tris->count; t++)
+        for (int a = 0; a < 3; a++) {
+            double l = INFINITY, h = -INFINITY;
+            for (int k = 0; k < 3; k++) {
+                const double x = tri_vertex(c, t, k)[a];
+                l = fmin(l, x);
+                h = fmax(h, x);
+            }
+            boxes[6 * t + a] = l;
+            boxes[6 * t + 3 + a] = h;
+            c->lo[a] = fmin(c->lo[a], l);
+            c->hi[a] = fmax(c->hi[a], h);
+        }
+    fm_status s = fm_octree_build(boxes, tris->count, LATTICE_OCTREE_LEAF, FM_OCTREE_MAX_DEPTH,
+                                  &c->tree);
+    free(boxes);
+    if (s != FM_OK)
+        return fm_fail(e, s, -1, -1, -1, -1, -1, "could not build the triangle octree");
+    double d2 = 0;
+    for (int a = 0; a < 3; a++) {
+        d2 += (c->hi[a] - c->lo[a]) * (c->hi[a] - c->lo[a]);
+        c->origin[a] = 0.5 * (c->lo[a] + c->hi[a]);
+    }
+    c->diag = sqrt(d2);
+    const double rel = par->relative_spacing > 0 ? par->relative_spacing
+                                                 : FM_LATTICE_RELATIVE_DEFAULT;
+    c->h = par->spacing > 0 ? par->spacing : rel * c->diag;
+    if (!isfinite(c->h) || !isfinite(c->diag) || !(c->diag > 0) ||
+        c->h < LATTICE_MIN_RELATIVE * c->diag)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "lattice spacing %g is unusable for a model of bounding-box diagonal %g "
+                       "(it must be finite and at least %g of the diagonal)",
+                       c->h, c->diag, LATTICE_MIN_RELATIVE);
+    c->factor = par->guard_factor > 0 ? par->guard_factor : FM_LATTICE_GUARD_FACTOR;
+    c->coarse = par->coarse > 0 ? fmax(par->coarse, c->h) : FM_LATTICE_COARSE_FACTOR * c->h;
+    c->cell_scale = par->kind == FM_LATTICE_CUBIC ? 1.0 : LATTICE_CBRT2;
+    c->unit = par->kind == FM_LATTICE_CUBIC ? c->h : 0.5 * LATTICE_CBRT2 * c->h;
+    c->slack = LATTICE_RAY_SLACK * c->diag;
+    c->labelled = c->m->num_faces > 0 && c->m->region_positive[0] != FM_UNLABELLED;
+    return FM_OK;
+}
+
+/* Drops the candidates the guard rejects (in place, order kept). */
+static fm_status run_guard(lattice_ctx *c, cand_buf *b, fm_lattice_stats *st, fm_error *e)
+{
+    int64_t kept = 0;
+    guard_query g;
+    g.c = c;
+    for (int64_t i = 0; i < b->n; i++) {
+        if ((i & 16383) == 16383 && progress(c, 0.2 + 0.4 * (double)i / (double)b->n))
+            return aborted(e);
+        double p[3], lo[3], hi[3];
+        world(c, b->v[i].ijk, p);
+        const double r = c->factor * b->v[i].s;
+        for (int a = 0; a < 3; a++) {
+            lo[a] = p[a] - r;
+            hi[a] = p[a] + r;
+        }
+        g.p = p;
+        g.r2 = r * r;
+        if (fm_octree_query(c->tree, lo, hi, too_close, &g)) {
+            st->rejected_guard++;
+            continue;
+        }
+        b->v[kept++] = b->v[i];
+    }
+    b->n = kept;
+    return FM_OK;
+}
+
+static fm_status run_exterior(lattice_ctx *c, const cand_buf *b, fm_lattice_points *out,
+                              fm_lattice_stats *st, fm_error *e)
+{
+    const int64_t n = b->n;
+    out->xyz = malloc((size_t)(n ? n : 1) * 3 * sizeof *out->xyz);
+    out->spacing = malloc((size_t)(n ? n : 1) * sizeof *out->spacing);
+    out->region = malloc((size_t)(n ? n : 1) * sizeof *out->region);
+    if (!out->xyz || !out->spacing || !out->region)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    ray r;
+    memset(&r, 0, sizeof r);
+    r.c = c;
+    fm_status s = FM_OK;
+    const double margin = 0.125 * c->diag + c->h;
+    const double xfar = c->hi[0] + margin;
+    int64_t kept = 0, lines = 0;
+    for (int64_t i0 = 0; i0 < n;) {
+        int64_t i1 = i0 + 1;
+        while (i1 < n && b->v[i1].ijk[1] == b->v[i0].ijk[1] && b->v[i1].ijk[2] == b->v[i0].ijk[2])
+            i1++;
+        if ((++lines & 255) == 0 && progress(c, 0.6 + 0.4 * (double)i0 / (double)n)) {
+            s = aborted(e);
+            goto done;
+        }
+        double p[3];
+        world(c, b->v[i0].ijk, p);
+        ray line; /* one cast per lattice line; r itself is reused for re-casts */
+        memset(&line, 0, sizeof line);
+        line.c = c;
+        line.p0[0] = c->lo[0] - margin;
+        line.q[0] = xfar;
+        line.p0[1] = line.q[1] = p[1];
+        line.p0[2] = line.q[2] = p[2];
+        int oom = cast(&line) < 0;
+        for (int64_t i = i0; i < i1 && !oom; i++) {
+            world(c, b->v[i].ijk, p);
+            int32_t reg = region_on_ray(&line, p);
+            if (reg == REGION_AMBIGUOUS) {
+                st->recast++;
+                reg = region_by_recast(&r, p, b->v[i].s, xfar);
+            }
+            if (reg == INT32_MIN) {
+                oom = 1;
+                break;
+            }
+            if (reg == REGION_AMBIGUOUS) {
+                st->rejected_unresolved++;
+                continue;
+            }
+            if (reg < 0) {
+                st->rejected_exterior++;
+                continue;
+            }
+            memcpy(out->xyz + 3 * kept, p, sizeof p);
+            out->spacing[kept] = b->v[i].s;
+            out->region[kept++] = reg;
+        }
+        free(line.sharp);
+        free(line.fuzzy);
+        if (oom) {
+            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory casting rays");
+            goto done;
+        }
+        i0 = i1;
+    }
+done:
+    free(r.sharp);
+    free(r.fuzzy);
+    out->count = kept;
+    return s;
+}
+
+fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
+                           const fm_lattice_params *params, fm_predicates *pred,
+                           fm_lattice_points *out, fm_lattice_stats *stats, fm_error *e)
+{
+    const double t0 = fm_seconds();
+    fm_lattice_stats st;
+    memset(&st, 0, sizeof st);
+    if (stats)
+        *stats = st;
+    if (!out)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no lattice output given");
+    memset(out, 0, sizeof *out);
+    if (!m || !tris || !params || !pred)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "fm_lattice_build needs a model, its triangles, parameters and predicates");
+    if (params->kind == FM_LATTICE_NONE)
+        return FM_OK;
+    if (params->kind != FM_LATTICE_CUBIC && params->kind != FM_LATTICE_HEXAGONAL &&
+        params->kind != FM_LATTICE_ADAPTIVE)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "unknown lattice kind %d",
+                       (int)params->kind);
+    lattice_ctx c;
+    memset(&c, 0, sizeof c);
+    c.m = m;
+    c.tris = tris;
+    c.pred = pred;
+    c.par = params;
+    cand_buf cand = {0};
+    fm_status s = setup(&c, e);
+    if (s == FM_OK && progress(&c, 0))
+        s = aborted(e);
+    if (s == FM_OK)
+        s = params->kind == FM_LATTICE_ADAPTIVE
+                ? adaptive_candidates(&c, &cand, out, e)
+                : uniform_candidates(&c, params->kind == FM_LATTICE_HEXAGONAL, &cand, e);
+    st.proposed = cand.n;
+    if (s == FM_OK && progress(&c, 0.2))
+        s = aborted(e);
+    if (s == FM_OK)
+        s = run_guard(&c, &cand, &st, e);
+    if (s == FM_OK)
+        s = run_exterior(&c, &cand, out, &st, e);
+    if (s == FM_OK && progress(&c, 1))
+        s = aborted(e);
+    free(cand.v);
+    free(c.target);
+    fm_octree_free(c.tree);
+    if (s != FM_OK) {
+        fm_lattice_points_free(out);
+        return s;
+    }
+    st.inserted = out->count;
+    st.spacing = c.h;
+    st.threshold = c.factor * c.h;
+    memcpy(st.origin, c.origin, sizeof st.origin);
+    st.unit = c.unit;
+    st.cells = c.leaves;
+    st.seconds = fm_seconds() - t0;
+    if (stats)
+        *stats = st;
+    return FM_OK;
+}
+
+fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
+                              const fm_options *options, fm_predicates *pred, double **xyz,
+                              int64_t *count, fm_lattice_stats *stats, fm_error *e)
+{
+    if (!xyz || !count)
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no lattice output given");
+    *xyz = NULL;
+    *count = 0;
+    fm_lattice_params par;
+    fm_lattice_params_from_options(options, &par);
+    fm_lattice_points pts;
+    fm_status s = fm_lattice_build(m, tris, &par, pred, &pts, stats, e);
+    if (s != FM_OK)
+        return s;
+    if (pts.count > 0) {
+        *xyz = pts.xyz;
+        pts.xyz = NULL;
+    }
+    *count = pts.count;
+    fm_lattice_points_free(&pts);
+    return FM_OK;
+}

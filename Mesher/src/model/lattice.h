@@ -1,0 +1,124 @@
+/*
+ * lattice.h -- auxiliary (Steiner) lattice points of a fragment model (private).
+ *
+ * The lattice fills the model's bounding box with well-spaced candidate points, then
+ * keeps only those that
+ *   - are at least the guard threshold away from every input triangle (an octree over
+ *     the triangles finds the few near each candidate), so that no lattice point makes
+ *     a sliver against a constrained face, and
+ *   - lie inside some region (a ray from the point to beyond the bounding box, tested
+ *     against the triangles with exact segment-triangle predicates).
+ *
+ * Every point is origin + unit * (I, J, K) for integers I, J, K, where origin is the
+ * centre of the model's bounding box and
+ *   cubic:      unit = h, every (I, J, K);
+ *   hexagonal:  body-centred cubic (bcc) of cube edge a = 2^(1/3) h, i.e. one point per
+ *               h^3 as the cubic lattice: unit = a / 2 and I, J, K all even (cube
+ *               corners) or all odd (cube centres). Its Delaunay tets are congruent
+ *               (edges 0.87 a and a, dihedral angles 60 and 90 degrees) and no five of
+ *               its points are cospherical, unlike the cubic and close-packed lattices;
+ *   adaptive:   the same bcc pattern in the leaves of a 2:1-graded octree: the corners
+ *               and centres of every leaf; unit = 2^(1/3) fine / 2. A leaf has edge
+ *               2^(1/3) s for a local spacing s = fine x 2^k: s is the fine size near the
+ *               surfaces (or the local input edge length when larger) and grows by 2:1
+ *               levels up to `coarse` away from them.
+ * The output is in lexicographic (K, J, I) order and bit-identical between runs.
+ */
+#ifndef FM_LATTICE_H
+#define FM_LATTICE_H
+
+#include <stdint.h>
+
+#include "common.h"
+#include "kernel/predicates.h"
+#include "model/model.h"
+
+/* Defaults, with the reasons:
+ * - FM_LATTICE_GUARD_FACTOR: the threshold is 0.5 x the local spacing. The first layer of
+ *   kept points then lies between 0.5 h and 1.5 h from a face (the lattice phase relative
+ *   to the face is arbitrary), i.e. on average one spacing away, as inside the lattice;
+ *   a point at 0.5 h over a face triangle of edge ~h still makes a tet whose height is
+ *   ~0.6 x that of a regular one, while points much closer (0.2 h) are what makes
+ *   slivers and needles against the face. Larger factors (0.8) leave gaps up to 1.8 h
+ *   that the Delaunay step fills with long tets.
+ * - FM_LATTICE_COARSE_FACTOR: adaptive leaves grow to at most 8 x the fine size (three
+ *   2:1 levels): beyond that the interior tets dwarf the boundary layer for little gain.
+ * - The spacing default (options->relative_spacing = 0.05 of the bounding-box diagonal)
+ *   is set in fm_options_default; a non-positive relative spacing also falls back to
+ *   FM_LATTICE_RELATIVE_DEFAULT here. */
+#define FM_LATTICE_GUARD_FACTOR 0.5
+#define FM_LATTICE_COARSE_FACTOR 8.0
+#define FM_LATTICE_RELATIVE_DEFAULT 0.05
+/* Refuse more candidates than this (the spacing is then far too small for the model). */
+#define FM_LATTICE_MAX_CANDIDATES ((int64_t)1 << 27)
+
+typedef struct fm_lattice_stats {
+    int64_t proposed;           /* candidates inside the bounding box */
+    int64_t rejected_guard;     /* closer to an input triangle than the threshold */
+    int64_t rejected_exterior;  /* in no region */
+    int64_t rejected_unresolved; /* every ray cast hit an edge/vertex or was too close to
+                                  * call; dropped, which is always safe (0 in practice) */
+    int64_t inserted;           /* returned */
+    int64_t recast;             /* points whose lattice-line ray was inconclusive and that
+                                 * were cast again on their own (a cost figure) */
+    double seconds;             /* wall time of the whole generation */
+    double spacing;             /* h (cubic, hexagonal) or the fine size (adaptive) */
+    /* h is the spacing of equal density: one point per h^3 in every lattice */
+    double threshold;           /* the guard threshold at that spacing */
+    double origin[3], unit;     /* every point is origin + unit * integer vector */
+    int64_t cells;              /* adaptive: leaves of the graded octree */
+} fm_lattice_stats;
+
+/* The parameters that fm_options does not (yet) carry; see fm_lattice_params_default. */
+typedef struct fm_lattice_params {
+    fm_lattice kind;
+    double spacing;          /* > 0: absolute h (the fine size for adaptive) */
+    double relative_spacing; /* used when spacing <= 0: h = relative_spacing x diagonal */
+    double coarse;           /* adaptive: largest leaf; <= 0: FM_LATTICE_COARSE_FACTOR x h */
+    double guard_factor;     /* threshold = guard_factor x local spacing; <= 0: default */
+    int keep_cells;          /* adaptive: return the octree leaves (tests, debugging) */
+    fm_progress_fn progress; /* may be NULL; stage "Lattice" */
+    void *progress_user;
+    uint64_t memory_limit;   /* bytes, 0: none */
+} fm_lattice_params;
+
+/* The parameters fm_options implies (kind, spacing, relative spacing, progress, memory
+ * limit) with the defaults above for the rest. options may be NULL (fm_options_default). */
+void fm_lattice_params_from_options(const fm_options *options, fm_lattice_params *params);
+
+typedef struct fm_lattice_points {
+    int64_t count;
+    double *xyz;       /* 3 per point */
+    double *spacing;   /* per point: the local spacing (its threshold is factor x this) */
+    int32_t *region;   /* per point: its region (labelled models) or 0 (unlabelled) */
+    int64_t num_cells;
+    double *cells;     /* adaptive with keep_cells: 4 per leaf, low corner x y z and edge
+                        * (2^(1/3) x its local spacing) */
+} fm_lattice_points;
+
+/* Generates the lattice points of model m (triangulated as tris, by fm_model_triangulate)
+ * into *out (which the caller frees with fm_lattice_points_free, also after a failure),
+ * and fills *stats (may be NULL). kind FM_LATTICE_NONE gives no points.
+ * Requires a validated model. Every returned point is at least guard_factor x its local
+ * spacing from every triangle (double point-triangle distance, see lattice.c), inside
+ * the bounding box and inside some region. Deterministic.
+ * Fails with FM_ERR_ARGUMENT (bad spacing, too many candidates), FM_ERR_MEMORY,
+ * FM_ERR_MEMORY_LIMIT or FM_ERR_ABORTED (the progress callback asked to stop). */
+fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
+                           const fm_lattice_params *params, fm_predicates *pred,
+                           fm_lattice_points *out, fm_lattice_stats *stats, fm_error *e);
+void fm_lattice_points_free(fm_lattice_points *pts);
+
+/* The entry point the pipeline uses: fm_lattice_build with the parameters of options
+ * (fm_lattice_params_from_options); *xyz is malloc'ed (3 doubles per point, the caller
+ * frees it; NULL when *count is 0). options may be NULL. */
+fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
+                              const fm_options *options, fm_predicates *pred, double **xyz,
+                              int64_t *count, fm_lattice_stats *stats, fm_error *e);
+
+/* Squared Euclidean distance from point p to the closed triangle abc, in double (exposed
+ * for the tests, which check it against their own derivation). */
+double fm_point_triangle_distance2(const double *p, const double *a, const double *b,
+                                   const double *c);
+
+#endif

@@ -1,0 +1,444 @@
+/*
+ * test_lattice_adaptive.c -- the graded octree of the adaptive lattice.
+ *
+ * On boxes whose faces are fine grids of triangles (edge 0.25, so the surface target
+ * is the fine size), with fine size 0.25:
+ *  - the leaves tile the root cube exactly (every fine cell covered once);
+ *  - 2:1 grading: every leaf's 26-neighbourhood (the fine cells around it) lies in
+ *    leaves at most twice and at least half its size;
+ *  - leaves touching the surfaces have the fine size, sizes are fine x 2^k <= coarse,
+ *    and the mean leaf size grows with the distance from the surfaces;
+ *  - the points: on the half-fine lattice, at least guard x local spacing from the
+ *    surfaces (distance to a box's faces computed here from its coordinates), inside,
+ *    the nearest-neighbour spacing grows away from the surfaces, and the lattice has
+ *    clearly fewer points than the cubic and bcc ones of the same near-surface spacing;
+ *  - deterministic.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "fragmesh.h"
+#include "model/lattice.h"
+#include "model/model.h"
+#include "reference.h"
+
+/* ------------------------------------------------------------------------------------
+ * A model from a grid of labelled cells (as in test_lattice_guard.c)
+ * ---------------------------------------------------------------------------------- */
+typedef struct test_model {
+    int n[3];
+    double origin[3], size[3];
+    int *label; /* per cell, -1 outside */
+    fm_model *m;
+    int64_t *vid;  /* grid vertex -> model vertex, -1 when unused */
+    double *tri;   /* 9 doubles per triangle, for the brute-force checks */
+    int64_t ntri, captri;
+    int unlabelled;
+    int32_t pairs[64][2]; /* one fragment per (positive, negative) pair */
+    int npairs;
+} test_model;
+
+static int32_t fragment_of(test_model *t, int32_t rp, int32_t rn)
+{
+    for (int i = 0; i < t->npairs; i++)
+        if (t->pairs[i][0] == rp && t->pairs[i][1] == rn)
+            return i;
+    t->pairs[t->npairs][0] = rp;
+    t->pairs[t->npairs][1] = rn;
+    return t->npairs++;
+}
+
+static int cell_label(const test_model *t, int i, int j, int k)
+{
+    if (i < 0 || j < 0 || k < 0 || i >= t->n[0] || j >= t->n[1] || k >= t->n[2])
+        return -1;
+    return t->label[i + t->n[0] * (j + t->n[1] * k)];
+}
+
+static void grid_point(const test_model *t, const int g[3], double p[3])
+{
+    for (int a = 0; a < 3; a++)
+        p[a] = t->origin[a] + t->size[a] * g[a];
+}
+
+static int64_t vertex_of(test_model *t, const int g[3])
+{
+    const int64_t id = g[0] + (int64_t)(t->n[0] + 1) * (g[1] + (int64_t)(t->n[1] + 1) * g[2]);
+    if (t->vid[id] < 0) {
+        double p[3];
+        grid_point(t, g, p);
+        t->vid[id] = fm_model_num_vertices(t->m);
+        CHECK(fm_model_add_vertices(t->m, p, 1) == FM_OK);
+    }
+    return t->vid[id];
+}
+
+static void record_triangle(test_model *t, const double *a, const double *b, const double *c)
+{
+    if (t->ntri == t->captri) {
+        t->captri = t->captri ? 2 * t->captri : 256;
+        t->tri = realloc(t->tri, (size_t)t->captri * 9 * sizeof(double));
+    }
+    memcpy(t->tri + 9 * t->ntri, a, 3 * sizeof(double));
+    memcpy(t->tri + 9 * t->ntri + 3, b, 3 * sizeof(double));
+    memcpy(t->tri + 9 * t->ntri + 6, c, 3 * sizeof(double));
+    t->ntri++;
+}
+
+static void add_tri(test_model *t, const int64_t v[3], int32_t frag, int32_t rp, int32_t rn)
+{
+    if (t->unlabelled)
+        rp = rn = FM_UNLABELLED;
+    CHECK(fm_model_add_face(t->m, v, 3, frag, rp, rn) == FM_OK);
+    record_triangle(t, fm_model_vertex(t->m, v[0]), fm_model_vertex(t->m, v[1]),
+                    fm_model_vertex(t->m, v[2]));
+}
+
+/* Every cell face between two labels becomes two triangles, normal along +axis, the
+ * upper cell's label on the positive side. */
+static void build_grid_model(test_model *t, const int n[3], const double origin[3],
+                             const double size[3], const int *label, int unlabelled)
+{
+    memset(t, 0, sizeof *t);
+    memcpy(t->n, n, sizeof t->n);
+    memcpy(t->origin, origin, sizeof t->origin);
+    memcpy(t->size, size, sizeof t->size);
+    const int64_t nc = (int64_t)n[0] * n[1] * n[2];
+    t->label = malloc((size_t)nc * sizeof *t->label);
+    memcpy(t->label, label, (size_t)nc * sizeof *label);
+    t->unlabelled = unlabelled;
+    CHECK(fm_model_create(&t->m) == FM_OK);
+    const int64_t nv = (int64_t)(n[0] + 1) * (n[1] + 1) * (n[2] + 1);
+    t->vid = malloc((size_t)nv * sizeof *t->vid);
+    for (int64_t i = 0; i < nv; i++)
+        t->vid[i] = -1;
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        int g[3];
+        for (g[a] = 0; g[a] <= n[a]; g[a]++)
+            for (g[b] = 0; g[b] < n[b]; g[b]++)
+                for (g[c] = 0; g[c] < n[c]; g[c]++) {
+                    int lower[3] = {g[0], g[1], g[2]};
+                    lower[a]--;
+                    const int lo = cell_label(t, lower[0], lower[1], lower[2]);
+                    const int up = cell_label(t, g[0], g[1], g[2]);
+                    if (lo == up)
+                        continue;
+                    /* corners (u, v) along b, c: e_b x e_c = e_a, so this order has
+                     * normal +e_a */
+                    int q[4][3];
+                    for (int k = 0; k < 4; k++) {
+                        memcpy(q[k], g, sizeof g);
+                        q[k][b] += (k == 1 || k == 2);
+                        q[k][c] += (k == 2 || k == 3);
+                    }
+                    int64_t v[4];
+                    for (int k = 0; k < 4; k++)
+                        v[k] = vertex_of(t, q[k]);
+                    const int64_t t0[3] = {v[0], v[1], v[2]}, t1[3] = {v[0], v[2], v[3]};
+                    add_tri(t, t0, fragment_of(t, up, lo), up, lo);
+                    add_tri(t, t1, fragment_of(t, up, lo), up, lo);
+                }
+    }
+}
+
+static void free_test_model(test_model *t)
+{
+    fm_model_free(t->m);
+    free(t->label);
+    free(t->vid);
+    free(t->tri);
+}
+
+static int run(const test_model *t, const fm_lattice_params *par, fm_lattice_points *pts,
+               fm_lattice_stats *st)
+{
+    fm_predicates pred;
+    fm_predicates_init(&pred);
+    fm_model_triangles tris = {0};
+    fm_error err;
+    fm_status s = fm_model_triangulate(t->m, &pred, &tris, &err);
+    CHECK(s == FM_OK);
+    if (s == FM_OK) {
+        s = fm_lattice_build(t->m, &tris, par, &pred, pts, st, &err);
+        if (s != FM_OK)
+            fprintf(stderr, "fm_lattice_build: %s\n", err.message);
+        CHECK(s == FM_OK);
+    }
+    fm_model_triangles_free(&tris);
+    fm_predicates_clear(&pred);
+    return s == FM_OK;
+}
+
+/* Distance from p to the surface of the box [lo, hi] (p inside), and to the horizon
+ * plane z = zh when there is one (zh finite). */
+static double surface_distance(const double *p, const double *lo, const double *hi, double zh)
+{
+    double d = INFINITY;
+    for (int a = 0; a < 3; a++)
+        d = fmin(d, fmin(p[a] - lo[a], hi[a] - p[a]));
+    if (isfinite(zh))
+        d = fmin(d, fabs(p[2] - zh));
+    return d;
+}
+
+/* The distance from the closed box [blo, bhi] to the surface (0 when they meet). */
+static double box_surface_distance(const double *blo, const double *bhi, const double *lo,
+                                   const double *hi, double zh)
+{
+    int inside = 1;
+    for (int a = 0; a < 3; a++)
+        inside &= blo[a] > lo[a] && bhi[a] < hi[a];
+    if (!inside)
+        return 0;
+    double d = INFINITY;
+    for (int a = 0; a < 3; a++)
+        d = fmin(d, fmin(blo[a] - lo[a], hi[a] - bhi[a]));
+    if (isfinite(zh)) {
+        if (blo[2] <= zh && bhi[2] >= zh)
+            return 0;
+        d = fmin(d, fmin(fabs(blo[2] - zh), fabs(bhi[2] - zh)));
+    }
+    return d;
+}
+
+static void check_cells(const char *name, const fm_lattice_points *pts, double fine,
+                        double coarse, const double *lo, const double *hi, double zh)
+{
+    const int64_t nc = pts->num_cells;
+    CHECK(nc > 0);
+    if (nc == 0)
+        return;
+    double rlo[3] = {INFINITY, INFINITY, INFINITY}, rhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int64_t i = 0; i < nc; i++) {
+        const double *c = pts->cells + 4 * i;
+        const double r = log2(c[3] / fine);
+        CHECK(fabs(r - round(r)) < 1e-9 && r > -1e-9 && c[3] <= coarse * (1 + 1e-12));
+        for (int a = 0; a < 3; a++) {
+            rlo[a] = fmin(rlo[a], c[a]);
+            rhi[a] = fmax(rhi[a], c[a] + c[3]);
+        }
+    }
+    /* the tiling, on the grid of fine cells */
+    int64_t M[3];
+    for (int a = 0; a < 3; a++) {
+        M[a] = llround((rhi[a] - rlo[a]) / fine);
+        CHECK(rlo[a] <= lo[a] && rhi[a] >= hi[a]);
+    }
+    const int64_t total = M[0] * M[1] * M[2];
+    int64_t *owner = malloc((size_t)total * sizeof *owner);
+    for (int64_t i = 0; i < total; i++)
+        owner[i] = -1;
+    int64_t overlaps = 0, holes = 0, bad_grading = 0, bad_surface = 0;
+    for (int64_t i = 0; i < nc; i++) {
+        const double *c = pts->cells + 4 * i;
+        int64_t g[3], s = llround(c[3] / fine);
+        for (int a = 0; a < 3; a++)
+            g[a] = llround((c[a] - rlo[a]) / fine);
+        for (int64_t z = g[2]; z < g[2] + s; z++)
+            for (int64_t y = g[1]; y < g[1] + s; y++)
+                for (int64_t x = g[0]; x < g[0] + s; x++) {
+                    int64_t *o = &owner[x + M[0] * (y + M[1] * z)];
+                    overlaps += *o >= 0;
+                    *o = i;
+                }
+    }
+    for (int64_t i = 0; i < total; i++)
+        holes += owner[i] < 0;
+    CHECK(overlaps == 0);
+    CHECK(holes == 0);
+    /* 2:1 over the shell of fine cells around each leaf */
+    for (int64_t i = 0; i < nc && !overlaps && !holes; i++) {
+        const double *c = pts->cells + 4 * i;
+        int64_t g[3], s = llround(c[3] / fine);
+        for (int a = 0; a < 3; a++)
+            g[a] = llround((c[a] - rlo[a]) / fine);
+        for (int64_t z = g[2] - 1; z <= g[2] + s; z++)
+            for (int64_t y = g[1] - 1; y <= g[1] + s; y++)
+                for (int64_t x = g[0] - 1; x <= g[0] + s; x++) {
+                    const int shell = z == g[2] - 1 || z == g[2] + s || y == g[1] - 1 ||
+                                      y == g[1] + s || x == g[0] - 1 || x == g[0] + s;
+                    if (!shell || x < 0 || y < 0 || z < 0 || x >= M[0] || y >= M[1] || z >= M[2])
+                        continue;
+                    const double ns = pts->cells[4 * owner[x + M[0] * (y + M[1] * z)] + 3];
+                    bad_grading += ns > 2 * c[3] * (1 + 1e-12) || ns < 0.5 * c[3] * (1 - 1e-12);
+                }
+        double bhi[3] = {c[0] + c[3], c[1] + c[3], c[2] + c[3]};
+        if (box_surface_distance(c, bhi, lo, hi, zh) == 0 && c[3] > fine * (1 + 1e-12)) {
+            /* a leaf meeting the surface is fine, unless it lies outside the box */
+            int outside = 0;
+            for (int a = 0; a < 3; a++)
+                outside |= bhi[a] <= lo[a] || c[a] >= hi[a];
+            bad_surface += !outside;
+        }
+    }
+    CHECK(bad_grading == 0);
+    CHECK(bad_surface == 0);
+    /* growth: mean leaf size per band of distance (of the leaf box) from the surface */
+    const double band[5] = {0, 0.01, 1, 2, 3};
+    double sum[5] = {0}, count[5] = {0};
+    double biggest = 0;
+    for (int64_t i = 0; i < nc; i++) {
+        const double *c = pts->cells + 4 * i;
+        double bhi[3] = {c[0] + c[3], c[1] + c[3], c[2] + c[3]};
+        int outside = 0;
+        for (int a = 0; a < 3; a++)
+            outside |= bhi[a] <= lo[a] || c[a] >= hi[a];
+        if (outside)
+            continue;
+        const double d = box_surface_distance(c, bhi, lo, hi, zh);
+        int b = 0;
+        while (b < 4 && d >= band[b + 1])
+            b++;
+        sum[b] += c[3];
+        count[b]++;
+        biggest = fmax(biggest, c[3]);
+    }
+    printf("%s: %lld leaves; mean leaf size by distance band:", name, (long long)nc);
+    double prev = 0;
+    for (int b = 0; b < 5; b++) {
+        if (count[b] == 0)
+            continue;
+        const double mean = sum[b] / count[b];
+        printf(" [%g..): %.3f (%g)", band[b], mean, count[b]);
+        CHECK(mean >= prev * (1 - 1e-12));
+        prev = mean;
+    }
+    printf("\n");
+    CHECK(count[0] > 0 && fabs(sum[0] / count[0] - fine) < 1e-12);
+    CHECK(biggest >= 4 * fine);
+    free(owner);
+}
+
+/* Points: lattice, guard, inside, and their spacing. Returns the number of points. */
+static void check_points(const char *name, const fm_lattice_points *pts,
+                         const fm_lattice_stats *st, double fine, const double *lo,
+                         const double *hi, double zh)
+{
+    double origin[3];
+    for (int a = 0; a < 3; a++)
+        origin[a] = 0.5 * (lo[a] + hi[a]);
+    const double unit = cbrt(2.0) * fine / 2;
+    CHECK(st->rejected_unresolved == 0);
+    (void)name;
+    for (int64_t i = 0; i < pts->count; i++) {
+        const double *p = pts->xyz + 3 * i;
+        for (int a = 0; a < 3; a++) {
+            const double u = (p[a] - origin[a]) / unit;
+            CHECK(fabs(u - round(u)) < 1e-6);
+            CHECK(p[a] >= lo[a] && p[a] <= hi[a]);
+        }
+        CHECK(surface_distance(p, lo, hi, zh) >= FM_LATTICE_GUARD_FACTOR * pts->spacing[i] * (1 - 1e-9));
+        if (isfinite(zh))
+            CHECK(pts->region[i] == (p[2] > zh ? 1 : 0));
+        else
+            CHECK(pts->region[i] == 0);
+    }
+}
+
+/* Mean nearest-neighbour distance of the points within [d0, d1) of the surface. */
+static double mean_nn(const fm_lattice_points *pts, const double *lo, const double *hi, double zh,
+                      double d0, double d1, int64_t *n_out)
+{
+    double sum = 0;
+    int64_t n = 0;
+    for (int64_t i = 0; i < pts->count; i += (d0 == 0 ? 7 : 1)) { /* near: a sample */
+        const double *p = pts->xyz + 3 * i;
+        const double d = surface_distance(p, lo, hi, zh);
+        if (d < d0 || d >= d1)
+            continue;
+        double best = INFINITY;
+        for (int64_t j = 0; j < pts->count; j++) {
+            if (j == i)
+                continue;
+            const double *q = pts->xyz + 3 * j;
+            const double e = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                             (p[2] - q[2]) * (p[2] - q[2]);
+            best = fmin(best, e);
+        }
+        sum += sqrt(best);
+        n++;
+    }
+    *n_out = n;
+    return n ? sum / (double)n : 0;
+}
+
+static int64_t count_points(const test_model *t, fm_lattice kind, double h)
+{
+    fm_lattice_params par;
+    fm_lattice_params_from_options(NULL, &par);
+    par.kind = kind;
+    par.spacing = h;
+    fm_lattice_points pts;
+    fm_lattice_stats st;
+    if (!run(t, &par, &pts, &st))
+        return -1;
+    const int64_t n = pts.count;
+    fm_lattice_points_free(&pts);
+    return n;
+}
+
+static void check_box(const char *name, int horizon)
+{
+    const int n[3] = {32, 32, 32};
+    const double origin[3] = {0, 0, 0}, size[3] = {0.25, 0.25, 0.25};
+    const double lo[3] = {0, 0, 0}, hi[3] = {8, 8, 8};
+    const double zh = horizon ? 4.0 : INFINITY;
+    int *lab = malloc(32 * 32 * 32 * sizeof *lab);
+    for (int i = 0; i < 32 * 32 * 32; i++)
+        lab[i] = horizon && i / (32 * 32) >= 16;
+    test_model t;
+    build_grid_model(&t, n, origin, size, lab, 0);
+    free(lab);
+    fm_error err;
+    CHECK(fm_model_validate(t.m, &err) == FM_OK);
+    const double fine = 0.25;
+    fm_lattice_params par;
+    fm_lattice_params_from_options(NULL, &par);
+    par.kind = FM_LATTICE_ADAPTIVE;
+    par.spacing = fine;
+    par.keep_cells = 1;
+    fm_lattice_points pts, again;
+    fm_lattice_stats st, st2;
+    if (run(&t, &par, &pts, &st) && run(&t, &par, &again, &st2)) {
+        CHECK(pts.count == again.count && pts.num_cells == again.num_cells);
+        if (pts.count == again.count && pts.num_cells == again.num_cells) {
+            CHECK(memcmp(pts.xyz, again.xyz, (size_t)pts.count * 3 * sizeof(double)) == 0);
+            CHECK(memcmp(pts.cells, again.cells, (size_t)pts.num_cells * 4 * sizeof(double)) == 0);
+        }
+        CHECK(st.cells == pts.num_cells);
+        CHECK(st.proposed == st.rejected_guard + st.rejected_exterior + st.rejected_unresolved +
+                                 st.inserted);
+        /* a leaf's edge is 2^(1/3) x its spacing (bcc of the cubic lattice's density) */
+        check_cells(name, &pts, cbrt(2.0) * fine, FM_LATTICE_COARSE_FACTOR * cbrt(2.0) * fine, lo,
+                    hi, zh);
+        check_points(name, &pts, &st, fine, lo, hi, zh);
+        int64_t nnear, nfar;
+        const double near = mean_nn(&pts, lo, hi, zh, 0, 0.75, &nnear);
+        const double far = mean_nn(&pts, lo, hi, zh, 1.5, INFINITY, &nfar);
+        printf("%s: %lld points (%lld proposed, %lld guard, %.3f s); mean nearest-neighbour "
+               "distance %.3f near the surfaces (%lld points), %.3f beyond 1.5 (%lld points)\n",
+               name, (long long)pts.count, (long long)st.proposed, (long long)st.rejected_guard,
+               st.seconds, near, (long long)nnear, far, (long long)nfar);
+        CHECK(nnear > 0 && nfar > 0 && far > 1.5 * near);
+        const int64_t cubic = count_points(&t, FM_LATTICE_CUBIC, fine);
+        const int64_t bcc = count_points(&t, FM_LATTICE_HEXAGONAL, fine);
+        printf("%s: points at near-surface spacing %g: adaptive %lld, cubic %lld, bcc %lld\n", name,
+               fine, (long long)pts.count, (long long)cubic, (long long)bcc);
+        CHECK(3 * pts.count < 2 * cubic);
+        CHECK(3 * pts.count < 2 * bcc);
+    }
+    fm_lattice_points_free(&pts);
+    fm_lattice_points_free(&again);
+    free_test_model(&t);
+}
+
+int main(void)
+{
+    check_box("box 8^3, faces of edge 0.25", 0);
+    check_box("box 8^3 with horizon", 1);
+    return ref_report("test_lattice_adaptive");
+}

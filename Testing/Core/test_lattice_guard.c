@@ -1,0 +1,578 @@
+/*
+ * test_lattice_guard.c -- the lattice points of fm_lattice_build on small models.
+ *
+ * Models (built with the public API from labelled grids of cells, so that the region of
+ * any point is known from its coordinates): a cube as 12 triangles, a cube of 3x3x3
+ * cells, a box with an internal horizon (two regions), a cube with a cavity (region 0
+ * around an exterior inner cube), a box with a dangling fault (a square inside it with
+ * region 0 on both sides), and an unlabelled cube (parity path).
+ * For each, with the cubic, hexagonal (bcc) and adaptive lattices and several spacings:
+ *  - no returned point is closer to an input triangle than guard_factor x its local
+ *    spacing (brute force over all triangles, with the test's own distance routine);
+ *  - none lies in the exterior, and the region reported is the cell label;
+ *  - every point is origin + unit * integer vector (origin = bounding-box centre, unit
+ *    from the spacing), with the bcc parity rule;
+ *  - cubic and bcc: the result is exactly the independently enumerated lattice points
+ *    inside a region and farther than the threshold from every triangle (points within
+ *    1e-9 of the threshold may go either way), and `proposed` is the count in the box;
+ *  - the stats add up, and two runs are bit-identical.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "fragmesh.h"
+#include "model/lattice.h"
+#include "model/model.h"
+#include "reference.h"
+
+/* ------------------------------------------------------------------------------------
+ * A model from a grid of labelled cells, plus extra (dangling) triangles
+ * ---------------------------------------------------------------------------------- */
+typedef struct test_model {
+    int n[3];
+    double origin[3], size[3];
+    int *label; /* per cell, -1 outside */
+    fm_model *m;
+    int64_t *vid;  /* grid vertex -> model vertex, -1 when unused */
+    double *tri;   /* 9 doubles per triangle, for the brute-force checks */
+    int64_t ntri, captri;
+    int unlabelled;
+    int32_t pairs[64][2]; /* one fragment per (positive, negative) pair */
+    int npairs;
+} test_model;
+
+static int32_t fragment_of(test_model *t, int32_t rp, int32_t rn)
+{
+    for (int i = 0; i < t->npairs; i++)
+        if (t->pairs[i][0] == rp && t->pairs[i][1] == rn)
+            return i;
+    t->pairs[t->npairs][0] = rp;
+    t->pairs[t->npairs][1] = rn;
+    return t->npairs++;
+}
+
+static int cell_label(const test_model *t, int i, int j, int k)
+{
+    if (i < 0 || j < 0 || k < 0 || i >= t->n[0] || j >= t->n[1] || k >= t->n[2])
+        return -1;
+    return t->label[i + t->n[0] * (j + t->n[1] * k)];
+}
+
+static void grid_point(const test_model *t, const int g[3], double p[3])
+{
+    for (int a = 0; a < 3; a++)
+        p[a] = t->origin[a] + t->size[a] * g[a];
+}
+
+static int64_t vertex_of(test_model *t, const int g[3])
+{
+    const int64_t id = g[0] + (int64_t)(t->n[0] + 1) * (g[1] + (int64_t)(t->n[1] + 1) * g[2]);
+    if (t->vid[id] < 0) {
+        double p[3];
+        grid_point(t, g, p);
+        t->vid[id] = fm_model_num_vertices(t->m);
+        CHECK(fm_model_add_vertices(t->m, p, 1) == FM_OK);
+    }
+    return t->vid[id];
+}
+
+static void record_triangle(test_model *t, const double *a, const double *b, const double *c)
+{
+    if (t->ntri == t->captri) {
+        t->captri = t->captri ? 2 * t->captri : 256;
+        t->tri = realloc(t->tri, (size_t)t->captri * 9 * sizeof(double));
+    }
+    memcpy(t->tri + 9 * t->ntri, a, 3 * sizeof(double));
+    memcpy(t->tri + 9 * t->ntri + 3, b, 3 * sizeof(double));
+    memcpy(t->tri + 9 * t->ntri + 6, c, 3 * sizeof(double));
+    t->ntri++;
+}
+
+static void add_tri(test_model *t, const int64_t v[3], int32_t frag, int32_t rp, int32_t rn)
+{
+    if (t->unlabelled)
+        rp = rn = FM_UNLABELLED;
+    CHECK(fm_model_add_face(t->m, v, 3, frag, rp, rn) == FM_OK);
+    record_triangle(t, fm_model_vertex(t->m, v[0]), fm_model_vertex(t->m, v[1]),
+                    fm_model_vertex(t->m, v[2]));
+}
+
+/* Every cell face between two labels becomes two triangles, normal along +axis, the
+ * upper cell's label on the positive side. */
+static void build_grid_model(test_model *t, const int n[3], const double origin[3],
+                             const double size[3], const int *label, int unlabelled)
+{
+    memset(t, 0, sizeof *t);
+    memcpy(t->n, n, sizeof t->n);
+    memcpy(t->origin, origin, sizeof t->origin);
+    memcpy(t->size, size, sizeof t->size);
+    const int64_t nc = (int64_t)n[0] * n[1] * n[2];
+    t->label = malloc((size_t)nc * sizeof *t->label);
+    memcpy(t->label, label, (size_t)nc * sizeof *label);
+    t->unlabelled = unlabelled;
+    CHECK(fm_model_create(&t->m) == FM_OK);
+    const int64_t nv = (int64_t)(n[0] + 1) * (n[1] + 1) * (n[2] + 1);
+    t->vid = malloc((size_t)nv * sizeof *t->vid);
+    for (int64_t i = 0; i < nv; i++)
+        t->vid[i] = -1;
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        int g[3];
+        for (g[a] = 0; g[a] <= n[a]; g[a]++)
+            for (g[b] = 0; g[b] < n[b]; g[b]++)
+                for (g[c] = 0; g[c] < n[c]; g[c]++) {
+                    int lower[3] = {g[0], g[1], g[2]};
+                    lower[a]--;
+                    const int lo = cell_label(t, lower[0], lower[1], lower[2]);
+                    const int up = cell_label(t, g[0], g[1], g[2]);
+                    if (lo == up)
+                        continue;
+                    /* corners (u, v) along b, c: e_b x e_c = e_a, so this order has
+                     * normal +e_a */
+                    int q[4][3];
+                    for (int k = 0; k < 4; k++) {
+                        memcpy(q[k], g, sizeof g);
+                        q[k][b] += (k == 1 || k == 2);
+                        q[k][c] += (k == 2 || k == 3);
+                    }
+                    int64_t v[4];
+                    for (int k = 0; k < 4; k++)
+                        v[k] = vertex_of(t, q[k]);
+                    const int64_t t0[3] = {v[0], v[1], v[2]}, t1[3] = {v[0], v[2], v[3]};
+                    add_tri(t, t0, fragment_of(t, up, lo), up, lo);
+                    add_tri(t, t1, fragment_of(t, up, lo), up, lo);
+                }
+    }
+}
+
+/* A square dangling fault at x = fx over [y0, y1] x [z0, z1], region r on both sides,
+ * split into 2 m^2 triangles. */
+static void add_fault(test_model *t, double fx, double y0, double y1, double z0, double z1,
+                      int m, int32_t region)
+{
+    /* its own fragment (after every grid fragment) */
+    const int64_t base = fm_model_num_vertices(t->m);
+    for (int k = 0; k <= m; k++)
+        for (int j = 0; j <= m; j++) {
+            const double p[3] = {fx, y0 + (y1 - y0) * j / m, z0 + (z1 - z0) * k / m};
+            CHECK(fm_model_add_vertices(t->m, p, 1) == FM_OK);
+        }
+    for (int k = 0; k < m; k++)
+        for (int j = 0; j < m; j++) {
+            const int64_t v00 = base + j + (m + 1) * k, v10 = v00 + 1, v01 = v00 + m + 1,
+                          v11 = v01 + 1;
+            const int64_t a[3] = {v00, v10, v11}, b[3] = {v00, v11, v01};
+            add_tri(t, a, t->npairs, region, region);
+            add_tri(t, b, t->npairs, region, region);
+        }
+}
+
+static void free_test_model(test_model *t)
+{
+    fm_model_free(t->m);
+    free(t->label);
+    free(t->vid);
+    free(t->tri);
+}
+
+/* The label of the cell holding p (points on cell boundaries: any neighbouring cell of
+ * the same label would do; the guard keeps points away from label changes). */
+static int label_at(const test_model *t, const double p[3])
+{
+    int g[3];
+    for (int a = 0; a < 3; a++) {
+        const double u = (p[a] - t->origin[a]) / t->size[a];
+        if (u < 0 || u > t->n[a])
+            return -1;
+        g[a] = (int)floor(u);
+        if (g[a] == t->n[a])
+            g[a]--;
+    }
+    return cell_label(t, g[0], g[1], g[2]);
+}
+
+/* ------------------------------------------------------------------------------------
+ * The test's own point-triangle distance: the plane distance when the projection falls
+ * inside (same-side tests with the normal), else the nearest of the three edges.
+ * ---------------------------------------------------------------------------------- */
+static double seg_dist2(const double *p, const double *a, const double *b)
+{
+    double ab[3], ap[3], l2 = 0, t = 0;
+    for (int k = 0; k < 3; k++) {
+        ab[k] = b[k] - a[k];
+        ap[k] = p[k] - a[k];
+        l2 += ab[k] * ab[k];
+        t += ab[k] * ap[k];
+    }
+    t = l2 > 0 ? t / l2 : 0;
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    double d2 = 0;
+    for (int k = 0; k < 3; k++) {
+        const double d = ap[k] - t * ab[k];
+        d2 += d * d;
+    }
+    return d2;
+}
+
+static void cross(const double *u, const double *v, double *w)
+{
+    w[0] = u[1] * v[2] - u[2] * v[1];
+    w[1] = u[2] * v[0] - u[0] * v[2];
+    w[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+static double tri_dist(const double *p, const double *t9)
+{
+    const double *v[3] = {t9, t9 + 3, t9 + 6};
+    double e1[3], e2[3], n[3];
+    for (int k = 0; k < 3; k++) {
+        e1[k] = v[1][k] - v[0][k];
+        e2[k] = v[2][k] - v[0][k];
+    }
+    cross(e1, e2, n);
+    const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    int inside = 1;
+    for (int i = 0; i < 3; i++) {
+        const double *a = v[i], *b = v[(i + 1) % 3];
+        double ab[3], ap[3], w[3];
+        for (int k = 0; k < 3; k++) {
+            ab[k] = b[k] - a[k];
+            ap[k] = p[k] - a[k];
+        }
+        cross(ab, ap, w);
+        if (w[0] * n[0] + w[1] * n[1] + w[2] * n[2] < 0)
+            inside = 0;
+    }
+    if (inside)
+        return fabs(n[0] * (p[0] - v[0][0]) + n[1] * (p[1] - v[0][1]) + n[2] * (p[2] - v[0][2])) /
+               nn;
+    double d2 = seg_dist2(p, v[0], v[1]);
+    d2 = fmin(d2, seg_dist2(p, v[1], v[2]));
+    d2 = fmin(d2, seg_dist2(p, v[2], v[0]));
+    return sqrt(d2);
+}
+
+static double min_dist(const test_model *t, const double *p)
+{
+    double d = INFINITY;
+    for (int64_t i = 0; i < t->ntri; i++)
+        d = fmin(d, tri_dist(p, t->tri + 9 * i));
+    return d;
+}
+
+/* ------------------------------------------------------------------------------------
+ * Checks
+ * ---------------------------------------------------------------------------------- */
+static void bbox(const test_model *t, double lo[3], double hi[3])
+{
+    for (int a = 0; a < 3; a++) {
+        lo[a] = INFINITY;
+        hi[a] = -INFINITY;
+    }
+    for (int64_t i = 0; i < 3 * t->ntri; i++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = fmin(lo[a], t->tri[3 * i + a]);
+            hi[a] = fmax(hi[a], t->tri[3 * i + a]);
+        }
+}
+
+static int run(const test_model *t, const fm_lattice_params *par, fm_lattice_points *pts,
+               fm_lattice_stats *st)
+{
+    fm_predicates pred;
+    fm_predicates_init(&pred);
+    fm_model_triangles tris = {0};
+    fm_error err;
+    fm_status s = fm_model_triangulate(t->m, &pred, &tris, &err);
+    CHECK(s == FM_OK);
+    if (s == FM_OK) {
+        s = fm_lattice_build(t->m, &tris, par, &pred, pts, st, &err);
+        if (s != FM_OK)
+            fprintf(stderr, "fm_lattice_build: %s\n", err.message);
+        CHECK(s == FM_OK);
+    }
+    fm_model_triangles_free(&tris);
+    fm_predicates_clear(&pred);
+    return s == FM_OK;
+}
+
+/* Points whose lattice-line ray was inconclusive (through an edge of the triangulated box
+ * faces): summed to show that the re-cast path ran and was checked too. */
+static int64_t total_recast = 0;
+
+typedef struct key3 {
+    int64_t i[3];
+} key3;
+
+static int cmp_key3(const void *x, const void *y)
+{
+    const key3 *a = x, *b = y;
+    for (int k = 2; k >= 0; k--)
+        if (a->i[k] != b->i[k])
+            return a->i[k] < b->i[k] ? -1 : 1;
+    return 0;
+}
+
+static void check_model(const char *name, const test_model *t, fm_lattice kind, double spacing,
+                        double relative)
+{
+    fm_lattice_params par;
+    fm_lattice_params_from_options(NULL, &par);
+    par.kind = kind;
+    par.spacing = spacing;
+    par.relative_spacing = relative;
+    fm_lattice_points pts, again;
+    fm_lattice_stats st, st2;
+    if (!run(t, &par, &pts, &st))
+        return;
+    if (!run(t, &par, &again, &st2)) {
+        fm_lattice_points_free(&pts);
+        return;
+    }
+    const long failures_before = ref_failures;
+    /* determinism */
+    CHECK(pts.count == again.count);
+    if (pts.count == again.count) {
+        CHECK(memcmp(pts.xyz, again.xyz, (size_t)pts.count * 3 * sizeof(double)) == 0);
+        CHECK(memcmp(pts.spacing, again.spacing, (size_t)pts.count * sizeof(double)) == 0);
+        CHECK(memcmp(pts.region, again.region, (size_t)pts.count * sizeof(int32_t)) == 0);
+    }
+    /* the spacing and lattice, derived here from the documented definitions */
+    double lo[3], hi[3], origin[3], d2 = 0;
+    bbox(t, lo, hi);
+    for (int a = 0; a < 3; a++) {
+        origin[a] = 0.5 * (lo[a] + hi[a]);
+        d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    }
+    const double h = spacing > 0 ? spacing : relative * sqrt(d2);
+    /* the bcc cube edge is 2^(1/3) h: one point per h^3, as the cubic lattice */
+    const double unit = kind == FM_LATTICE_CUBIC ? h : cbrt(2.0) * h / 2;
+    const double factor = FM_LATTICE_GUARD_FACTOR;
+    CHECK(fabs(st.spacing - h) <= 1e-12 * h);
+    CHECK(fabs(st.threshold - factor * h) <= 1e-12 * h);
+    CHECK(st.proposed == st.rejected_guard + st.rejected_exterior + st.rejected_unresolved +
+                             st.inserted);
+    CHECK(st.inserted == pts.count);
+    CHECK(st.rejected_unresolved == 0);
+    total_recast += st.recast;
+    if (kind != FM_LATTICE_ADAPTIVE) /* adaptive cells near 12 big triangles are coarse */
+        CHECK(pts.count > 0);
+    key3 *keys = malloc((size_t)(pts.count + 1) * sizeof *keys);
+    double closest = INFINITY;
+    for (int64_t i = 0; i < pts.count; i++) {
+        const double *p = pts.xyz + 3 * i;
+        const double s = pts.spacing[i];
+        /* local spacing: h for uniform lattices, h * 2^k <= 8 h for adaptive */
+        if (kind == FM_LATTICE_ADAPTIVE) {
+            const double r = log2(s / h);
+            CHECK(fabs(r - round(r)) < 1e-9 && r > -1e-9 && s <= 8 * h * (1 + 1e-12));
+        } else {
+            CHECK(s == h);
+        }
+        const double d = min_dist(t, p);
+        CHECK(d >= factor * s * (1 - 1e-9));
+        closest = fmin(closest, d / s);
+        const int lab = label_at(t, p);
+        CHECK(lab >= 0);
+        if (!t->unlabelled)
+            CHECK(pts.region[i] == lab);
+        int par_bits = 0;
+        for (int a = 0; a < 3; a++) {
+            CHECK(p[a] >= lo[a] && p[a] <= hi[a]);
+            const double u = (p[a] - origin[a]) / unit;
+            CHECK(fabs(u - round(u)) < 1e-6);
+            keys[i].i[a] = (int64_t)llround(u);
+            par_bits |= (int)(keys[i].i[a] & 1) << a;
+        }
+        if (kind == FM_LATTICE_HEXAGONAL)
+            CHECK(par_bits == 0 || par_bits == 7);
+    }
+    /* output order: lexicographic (K, J, I), so no duplicates */
+    for (int64_t i = 1; i < pts.count; i++)
+        CHECK(cmp_key3(&keys[i - 1], &keys[i]) < 0);
+    if (kind != FM_LATTICE_ADAPTIVE) {
+        /* independent enumeration of the expected set */
+        int64_t n[3], in_box = 0, expected = 0, missing = 0, extra = 0;
+        for (int a = 0; a < 3; a++)
+            n[a] = (int64_t)ceil(0.5 * (hi[a] - lo[a]) / unit) + 2;
+        for (int64_t k = -n[2]; k <= n[2]; k++)
+            for (int64_t j = -n[1]; j <= n[1]; j++)
+                for (int64_t i = -n[0]; i <= n[0]; i++) {
+                    if (kind == FM_LATTICE_HEXAGONAL && !(((i & 1) == (j & 1)) && ((j & 1) == (k & 1))))
+                        continue;
+                    const int64_t g[3] = {i, j, k};
+                    double p[3];
+                    int inside = 1;
+                    for (int a = 0; a < 3; a++) {
+                        p[a] = origin[a] + unit * (double)g[a];
+                        inside &= p[a] >= lo[a] && p[a] <= hi[a];
+                    }
+                    if (!inside)
+                        continue;
+                    in_box++;
+                    const double d = min_dist(t, p);
+                    const double thr = factor * h;
+                    const int lab = label_at(t, p);
+                    key3 kk = {{i, j, k}};
+                    const int found =
+                        bsearch(&kk, keys, (size_t)pts.count, sizeof *keys, cmp_key3) != NULL;
+                    if (lab >= 0 && d > thr * (1 + 1e-9)) {
+                        expected++;
+                        missing += !found;
+                    } else if (lab < 0 || d < thr * (1 - 1e-9)) {
+                        extra += found;
+                    }
+                }
+        CHECK(in_box == st.proposed);
+        CHECK(missing == 0);
+        CHECK(extra == 0);
+        if (missing || extra || in_box != st.proposed)
+            fprintf(stderr, "  %s: box %lld proposed %lld expected %lld missing %lld extra %lld\n",
+                    name, (long long)in_box, (long long)st.proposed, (long long)expected,
+                    (long long)missing, (long long)extra);
+    }
+    printf("%-22s %-9s h=%-8.4g proposed %6lld guard %6lld exterior %6lld inserted %6lld "
+           "closest %.3f h %s\n",
+           name, kind == FM_LATTICE_CUBIC ? "cubic" : (kind == FM_LATTICE_HEXAGONAL ? "bcc" : "adaptive"),
+           h, (long long)st.proposed, (long long)st.rejected_guard,
+           (long long)st.rejected_exterior, (long long)st.inserted, closest,
+           ref_failures == failures_before ? "ok" : "FAILED");
+    free(keys);
+    fm_lattice_points_free(&pts);
+    fm_lattice_points_free(&again);
+}
+
+static void check_all_kinds(const char *name, const test_model *t)
+{
+    fm_error err;
+    CHECK(fm_model_validate(t->m, &err) == FM_OK);
+    const fm_lattice kinds[3] = {FM_LATTICE_CUBIC, FM_LATTICE_HEXAGONAL, FM_LATTICE_ADAPTIVE};
+    for (int k = 0; k < 3; k++) {
+        check_model(name, t, kinds[k], 0.1, 0);
+        check_model(name, t, kinds[k], 0.0713, 0);
+        check_model(name, t, kinds[k], 0, 0.05);
+    }
+}
+
+static int stop_at_once(void *user, const char *stage, double fraction)
+{
+    (void)fraction;
+    CHECK(strcmp(stage, "Lattice") == 0);
+    ++*(int *)user;
+    return 1;
+}
+
+/* The entry point the pipeline uses, errors, abort, and kind none. */
+static void check_api(const test_model *t)
+{
+    fm_predicates pred;
+    fm_predicates_init(&pred);
+    fm_model_triangles tris = {0};
+    fm_error err;
+    CHECK(fm_model_triangulate(t->m, &pred, &tris, &err) == FM_OK);
+    fm_options o;
+    fm_options_default(&o);
+    o.lattice = FM_LATTICE_HEXAGONAL;
+    o.spacing = 0.1;
+    double *xyz = NULL;
+    int64_t count = -1;
+    fm_lattice_stats st;
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) == FM_OK);
+    fm_lattice_params par;
+    fm_lattice_params_from_options(&o, &par);
+    fm_lattice_points pts;
+    CHECK(fm_lattice_build(t->m, &tris, &par, &pred, &pts, NULL, &err) == FM_OK);
+    CHECK(count == pts.count && count > 0 && st.inserted == count);
+    if (count == pts.count && count > 0)
+        CHECK(memcmp(xyz, pts.xyz, (size_t)count * 3 * sizeof(double)) == 0);
+    free(xyz);
+    fm_lattice_points_free(&pts);
+    /* no lattice: no points */
+    o.lattice = FM_LATTICE_NONE;
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) == FM_OK);
+    CHECK(count == 0 && xyz == NULL);
+    /* a spacing far too small for the model is refused, naming the spacing */
+    o.lattice = FM_LATTICE_CUBIC;
+    o.spacing = 1e-9;
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+          FM_ERR_ARGUMENT);
+    CHECK(xyz == NULL && strstr(err.message, "spacing") != NULL);
+    o.spacing = 1e-4; /* 10^12 candidates */
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+          FM_ERR_ARGUMENT);
+    CHECK(xyz == NULL);
+    o.lattice = FM_LATTICE_ADAPTIVE;
+    o.spacing = 1e-6;
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+          FM_ERR_ARGUMENT);
+    CHECK(strstr(err.message, "spacing") != NULL);
+    CHECK(xyz == NULL);
+    /* the progress callback stops it */
+    int calls = 0;
+    o.spacing = 0.1;
+    o.progress = stop_at_once;
+    o.progress_user = &calls;
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+          FM_ERR_ABORTED);
+    CHECK(calls == 1 && xyz == NULL && count == 0);
+    fm_model_triangles_free(&tris);
+    fm_predicates_clear(&pred);
+}
+
+int main(void)
+{
+    const double origin[3] = {0, 0, 0};
+    {
+        const int n[3] = {1, 1, 1}, lab[1] = {0};
+        const double size[3] = {1, 1, 1};
+        test_model t;
+        build_grid_model(&t, n, origin, size, lab, 0);
+        check_all_kinds("cube (12 triangles)", &t);
+        check_api(&t);
+        free_test_model(&t);
+        build_grid_model(&t, n, origin, size, lab, 1);
+        check_all_kinds("unlabelled cube", &t);
+        free_test_model(&t);
+    }
+    {
+        const int n[3] = {3, 3, 3};
+        int lab[27] = {0};
+        const double size[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+        test_model t;
+        build_grid_model(&t, n, origin, size, lab, 0);
+        check_all_kinds("cube (3x3x3 cells)", &t);
+        free_test_model(&t);
+        lab[13] = -1; /* the centre cell: a cavity */
+        build_grid_model(&t, n, origin, size, lab, 0);
+        check_all_kinds("cube with cavity", &t);
+        free_test_model(&t);
+    }
+    {
+        const int n[3] = {2, 3, 4};
+        int lab[24];
+        for (int i = 0; i < 24; i++)
+            lab[i] = i / 6 >= 2; /* k = i / (2*3): lower half region 0, upper region 1 */
+        const double size[3] = {0.6, 0.4, 0.3};
+        test_model t;
+        build_grid_model(&t, n, origin, size, lab, 0);
+        check_all_kinds("box with horizon", &t);
+        free_test_model(&t);
+    }
+    {
+        const int n[3] = {2, 2, 2};
+        int lab[8] = {0};
+        const double size[3] = {0.5, 0.5, 0.5};
+        test_model t;
+        build_grid_model(&t, n, origin, size, lab, 0);
+        add_fault(&t, 0.4, 0.2, 0.8, 0.15, 0.7, 3, 0);
+        check_all_kinds("box with dangling fault", &t);
+        free_test_model(&t);
+    }
+    printf("points re-cast after an inconclusive lattice-line ray: %lld\n",
+           (long long)total_recast);
+    CHECK(total_recast > 0);
+    return ref_report("test_lattice_guard");
+}

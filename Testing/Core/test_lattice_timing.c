@@ -1,0 +1,375 @@
+/*
+ * test_lattice_timing.c -- the lattice on large models, with its time printed (never
+ * asserted).
+ *
+ *  - a unit box whose faces are 91 x 91 grids (99 372 triangles), with the cubic lattice
+ *    at the default relative spacing and at spacing 0.01 (10^6 candidates), the bcc
+ *    lattice at 0.01 and the adaptive one at fine size 1/91 (the input edge length):
+ *    every point inside the box, at least the threshold from its faces (distance to a
+ *    box computed from coordinates), on the stats' lattice, the stats adding up;
+ *  - when ../shared/data is present, elephant, fandisk and layers_fault with each lattice
+ *    at the default spacing: a sample of the points checked by brute force against all
+ *    triangles, regions in range, stats adding up. (Without the data only that part is
+ *    left out, and the output says so.)
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "fragmesh.h"
+#include "model/lattice.h"
+#include "model/model.h"
+#include "reference.h"
+#include "support_vtp_reader.h"
+
+/* ------------------------------------------------------------------------------------
+ * A model from a grid of labelled cells (as in test_lattice_guard.c)
+ * ---------------------------------------------------------------------------------- */
+typedef struct test_model {
+    int n[3];
+    double origin[3], size[3];
+    int *label; /* per cell, -1 outside */
+    fm_model *m;
+    int64_t *vid;  /* grid vertex -> model vertex, -1 when unused */
+    double *tri;   /* 9 doubles per triangle, for the brute-force checks */
+    int64_t ntri, captri;
+    int unlabelled;
+    int32_t pairs[64][2]; /* one fragment per (positive, negative) pair */
+    int npairs;
+} test_model;
+
+static int32_t fragment_of(test_model *t, int32_t rp, int32_t rn)
+{
+    for (int i = 0; i < t->npairs; i++)
+        if (t->pairs[i][0] == rp && t->pairs[i][1] == rn)
+            return i;
+    t->pairs[t->npairs][0] = rp;
+    t->pairs[t->npairs][1] = rn;
+    return t->npairs++;
+}
+
+static int cell_label(const test_model *t, int i, int j, int k)
+{
+    if (i < 0 || j < 0 || k < 0 || i >= t->n[0] || j >= t->n[1] || k >= t->n[2])
+        return -1;
+    return t->label[i + t->n[0] * (j + t->n[1] * k)];
+}
+
+static void grid_point(const test_model *t, const int g[3], double p[3])
+{
+    for (int a = 0; a < 3; a++)
+        p[a] = t->origin[a] + t->size[a] * g[a];
+}
+
+static int64_t vertex_of(test_model *t, const int g[3])
+{
+    const int64_t id = g[0] + (int64_t)(t->n[0] + 1) * (g[1] + (int64_t)(t->n[1] + 1) * g[2]);
+    if (t->vid[id] < 0) {
+        double p[3];
+        grid_point(t, g, p);
+        t->vid[id] = fm_model_num_vertices(t->m);
+        CHECK(fm_model_add_vertices(t->m, p, 1) == FM_OK);
+    }
+    return t->vid[id];
+}
+
+static void record_triangle(test_model *t, const double *a, const double *b, const double *c)
+{
+    if (t->ntri == t->captri) {
+        t->captri = t->captri ? 2 * t->captri : 256;
+        t->tri = realloc(t->tri, (size_t)t->captri * 9 * sizeof(double));
+    }
+    memcpy(t->tri + 9 * t->ntri, a, 3 * sizeof(double));
+    memcpy(t->tri + 9 * t->ntri + 3, b, 3 * sizeof(double));
+    memcpy(t->tri + 9 * t->ntri + 6, c, 3 * sizeof(double));
+    t->ntri++;
+}
+
+static void add_tri(test_model *t, const int64_t v[3], int32_t frag, int32_t rp, int32_t rn)
+{
+    if (t->unlabelled)
+        rp = rn = FM_UNLABELLED;
+    CHECK(fm_model_add_face(t->m, v, 3, frag, rp, rn) == FM_OK);
+    record_triangle(t, fm_model_vertex(t->m, v[0]), fm_model_vertex(t->m, v[1]),
+                    fm_model_vertex(t->m, v[2]));
+}
+
+/* Every cell face between two labels becomes two triangles, normal along +axis, the
+ * upper cell's label on the positive side. */
+static void build_grid_model(test_model *t, const int n[3], const double origin[3],
+                             const double size[3], const int *label, int unlabelled)
+{
+    memset(t, 0, sizeof *t);
+    memcpy(t->n, n, sizeof t->n);
+    memcpy(t->origin, origin, sizeof t->origin);
+    memcpy(t->size, size, sizeof t->size);
+    const int64_t nc = (int64_t)n[0] * n[1] * n[2];
+    t->label = malloc((size_t)nc * sizeof *t->label);
+    memcpy(t->label, label, (size_t)nc * sizeof *label);
+    t->unlabelled = unlabelled;
+    CHECK(fm_model_create(&t->m) == FM_OK);
+    const int64_t nv = (int64_t)(n[0] + 1) * (n[1] + 1) * (n[2] + 1);
+    t->vid = malloc((size_t)nv * sizeof *t->vid);
+    for (int64_t i = 0; i < nv; i++)
+        t->vid[i] = -1;
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        int g[3];
+        for (g[a] = 0; g[a] <= n[a]; g[a]++)
+            for (g[b] = 0; g[b] < n[b]; g[b]++)
+                for (g[c] = 0; g[c] < n[c]; g[c]++) {
+                    int lower[3] = {g[0], g[1], g[2]};
+                    lower[a]--;
+                    const int lo = cell_label(t, lower[0], lower[1], lower[2]);
+                    const int up = cell_label(t, g[0], g[1], g[2]);
+                    if (lo == up)
+                        continue;
+                    /* corners (u, v) along b, c: e_b x e_c = e_a, so this order has
+                     * normal +e_a */
+                    int q[4][3];
+                    for (int k = 0; k < 4; k++) {
+                        memcpy(q[k], g, sizeof g);
+                        q[k][b] += (k == 1 || k == 2);
+                        q[k][c] += (k == 2 || k == 3);
+                    }
+                    int64_t v[4];
+                    for (int k = 0; k < 4; k++)
+                        v[k] = vertex_of(t, q[k]);
+                    const int64_t t0[3] = {v[0], v[1], v[2]}, t1[3] = {v[0], v[2], v[3]};
+                    add_tri(t, t0, fragment_of(t, up, lo), up, lo);
+                    add_tri(t, t1, fragment_of(t, up, lo), up, lo);
+                }
+    }
+}
+
+static void free_test_model(test_model *t)
+{
+    fm_model_free(t->m);
+    free(t->label);
+    free(t->vid);
+    free(t->tri);
+}
+
+/* The label of the cell holding p (points on cell boundaries: any neighbouring cell of
+ * the same label would do; the guard keeps points away from label changes). */
+
+/* The test's own point-triangle distance (as in test_lattice_guard.c). */
+static double seg_dist2(const double *p, const double *a, const double *b)
+{
+    double ab[3], ap[3], l2 = 0, t = 0;
+    for (int k = 0; k < 3; k++) {
+        ab[k] = b[k] - a[k];
+        ap[k] = p[k] - a[k];
+        l2 += ab[k] * ab[k];
+        t += ab[k] * ap[k];
+    }
+    t = l2 > 0 ? t / l2 : 0;
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    double d2 = 0;
+    for (int k = 0; k < 3; k++) {
+        const double d = ap[k] - t * ab[k];
+        d2 += d * d;
+    }
+    return d2;
+}
+
+static void cross(const double *u, const double *v, double *w)
+{
+    w[0] = u[1] * v[2] - u[2] * v[1];
+    w[1] = u[2] * v[0] - u[0] * v[2];
+    w[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+static double tri_dist(const double *p, const double *t9)
+{
+    const double *v[3] = {t9, t9 + 3, t9 + 6};
+    double e1[3], e2[3], n[3];
+    for (int k = 0; k < 3; k++) {
+        e1[k] = v[1][k] - v[0][k];
+        e2[k] = v[2][k] - v[0][k];
+    }
+    cross(e1, e2, n);
+    const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    int inside = 1;
+    for (int i = 0; i < 3; i++) {
+        const double *a = v[i], *b = v[(i + 1) % 3];
+        double ab[3], ap[3], w[3];
+        for (int k = 0; k < 3; k++) {
+            ab[k] = b[k] - a[k];
+            ap[k] = p[k] - a[k];
+        }
+        cross(ab, ap, w);
+        if (w[0] * n[0] + w[1] * n[1] + w[2] * n[2] < 0)
+            inside = 0;
+    }
+    if (inside)
+        return fabs(n[0] * (p[0] - v[0][0]) + n[1] * (p[1] - v[0][1]) + n[2] * (p[2] - v[0][2])) /
+               nn;
+    double d2 = seg_dist2(p, v[0], v[1]);
+    d2 = fmin(d2, seg_dist2(p, v[1], v[2]));
+    d2 = fmin(d2, seg_dist2(p, v[2], v[0]));
+    return sqrt(d2);
+}
+
+
+static const char *kind_name(fm_lattice k)
+{
+    return k == FM_LATTICE_CUBIC ? "cubic" : (k == FM_LATTICE_HEXAGONAL ? "bcc" : "adaptive");
+}
+
+static int build(const fm_model *m, const fm_lattice_params *par, fm_lattice_points *pts,
+                 fm_lattice_stats *st, double *tri_seconds)
+{
+    fm_predicates pred;
+    fm_predicates_init(&pred);
+    fm_model_triangles tris = {0};
+    fm_error err;
+    const double t0 = fm_seconds();
+    fm_status s = fm_model_triangulate(m, &pred, &tris, &err);
+    *tri_seconds = fm_seconds() - t0;
+    CHECK(s == FM_OK);
+    if (s == FM_OK) {
+        s = fm_lattice_build(m, &tris, par, &pred, pts, st, &err);
+        if (s != FM_OK)
+            fprintf(stderr, "fm_lattice_build: %s\n", err.message);
+        CHECK(s == FM_OK);
+    }
+    fm_model_triangles_free(&tris);
+    fm_predicates_clear(&pred);
+    return s == FM_OK;
+}
+
+static void check_stats(const fm_lattice_points *pts, const fm_lattice_stats *st)
+{
+    CHECK(st->proposed == st->rejected_guard + st->rejected_exterior + st->rejected_unresolved +
+                              st->inserted);
+    CHECK(st->inserted == pts->count);
+    CHECK(st->rejected_unresolved == 0);
+    for (int64_t i = 0; i < pts->count; i++) {
+        const double *p = pts->xyz + 3 * i;
+        for (int a = 0; a < 3; a++) {
+            const double u = (p[a] - st->origin[a]) / st->unit;
+            CHECK(fabs(u - round(u)) < 1e-6);
+        }
+    }
+}
+
+static void print_row(const char *model, int64_t ntri, fm_lattice kind, const fm_lattice_stats *st)
+{
+    printf("%-14s %7lld tris %-8s h=%-9.4g proposed %8lld guard %8lld exterior %8lld "
+           "inserted %8lld recast %6lld  %.3f s\n",
+           model, (long long)ntri, kind_name(kind), st->spacing, (long long)st->proposed,
+           (long long)st->rejected_guard, (long long)st->rejected_exterior,
+           (long long)st->inserted, (long long)st->recast, st->seconds);
+}
+
+static void synthetic(void)
+{
+    const int N = 91;
+    const int n[3] = {N, N, N};
+    const double origin[3] = {0, 0, 0}, size[3] = {1.0 / N, 1.0 / N, 1.0 / N};
+    int *lab = calloc((size_t)N * N * N, sizeof *lab);
+    test_model t;
+    build_grid_model(&t, n, origin, size, lab, 0);
+    free(lab);
+    const struct {
+        fm_lattice kind;
+        double spacing;
+    } runs[4] = {{FM_LATTICE_CUBIC, 0}, {FM_LATTICE_CUBIC, 0.01}, {FM_LATTICE_HEXAGONAL, 0.01},
+                 {FM_LATTICE_ADAPTIVE, 1.0 / N}};
+    for (int r = 0; r < 4; r++) {
+        fm_lattice_params par;
+        fm_lattice_params_from_options(NULL, &par);
+        par.kind = runs[r].kind;
+        par.spacing = runs[r].spacing;
+        fm_lattice_points pts;
+        fm_lattice_stats st;
+        double tri_s;
+        if (!build(t.m, &par, &pts, &st, &tri_s))
+            continue;
+        check_stats(&pts, &st);
+        int64_t bad = 0;
+        for (int64_t i = 0; i < pts.count; i++) {
+            const double *p = pts.xyz + 3 * i;
+            double d = INFINITY;
+            for (int a = 0; a < 3; a++) {
+                bad += !(p[a] >= 0 && p[a] <= 1);
+                d = fmin(d, fmin(p[a], 1 - p[a]));
+            }
+            bad += d < FM_LATTICE_GUARD_FACTOR * pts.spacing[i] * (1 - 1e-9);
+        }
+        CHECK(bad == 0);
+        CHECK(pts.count > 0);
+        print_row("box 91^2 x 6", t.ntri, runs[r].kind, &st);
+        fm_lattice_points_free(&pts);
+    }
+    free_test_model(&t);
+}
+
+static void shared_model(const char *file)
+{
+    char path[1024], err[512];
+    snprintf(path, sizeof path, "%s/%s.vtp", FRAGMESH_SHARED_DATA, file);
+    fm_model *m = NULL;
+    if (read_fragment_vtp(path, &m, err, sizeof err) != 0) {
+        printf("%s: not read (%s): left out\n", file, err);
+        return;
+    }
+    const int64_t nf = fm_model_num_faces(m);
+    int32_t nreg = 0;
+    for (int64_t f = 0; f < nf; f++)
+        nreg = m->region_positive[f] + 1 > nreg ? m->region_positive[f] + 1 : nreg,
+        nreg = m->region_negative[f] + 1 > nreg ? m->region_negative[f] + 1 : nreg;
+    fm_predicates pred;
+    fm_predicates_init(&pred);
+    fm_model_triangles tris = {0};
+    fm_error e;
+    CHECK(fm_model_triangulate(m, &pred, &tris, &e) == FM_OK);
+    fm_predicates_clear(&pred);
+    double *tri9 = malloc((size_t)(tris.count ? tris.count : 1) * 9 * sizeof *tri9);
+    for (int64_t t = 0; t < tris.count; t++)
+        for (int k = 0; k < 3; k++)
+            memcpy(tri9 + 9 * t + 3 * k, fm_model_vertex(m, tris.vertices[3 * t + k]),
+                   3 * sizeof(double));
+    const fm_lattice kinds[3] = {FM_LATTICE_CUBIC, FM_LATTICE_HEXAGONAL, FM_LATTICE_ADAPTIVE};
+    for (int k = 0; k < 3; k++) {
+        fm_lattice_params par;
+        fm_lattice_params_from_options(NULL, &par);
+        par.kind = kinds[k];
+        fm_lattice_points pts;
+        fm_lattice_stats st;
+        double tri_s;
+        if (!build(m, &par, &pts, &st, &tri_s))
+            continue;
+        check_stats(&pts, &st);
+        CHECK(pts.count > 0);
+        uint64_t rng = 12345 + (uint64_t)k;
+        int64_t bad = 0;
+        for (int sample = 0; sample < 300 && pts.count > 0; sample++) {
+            const int64_t i = (int64_t)(ref_rand_unit(&rng) * (double)pts.count);
+            const double *p = pts.xyz + 3 * i;
+            double d = INFINITY;
+            for (int64_t t = 0; t < tris.count; t++)
+                d = fmin(d, tri_dist(p, tri9 + 9 * t));
+            bad += d < FM_LATTICE_GUARD_FACTOR * pts.spacing[i] * (1 - 1e-9);
+            bad += pts.region[i] < 0 || pts.region[i] >= nreg;
+        }
+        CHECK(bad == 0);
+        print_row(file, tris.count, kinds[k], &st);
+        fm_lattice_points_free(&pts);
+    }
+    free(tri9);
+    fm_model_triangles_free(&tris);
+    fm_model_free(m);
+}
+
+int main(void)
+{
+    synthetic();
+    shared_model("elephant");
+    shared_model("fandisk");
+    shared_model("layers_fault");
+    return ref_report("test_lattice_timing");
+}

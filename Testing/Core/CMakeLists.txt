@@ -2,6 +2,7 @@
 # reference code in reference.c (slow, all-GMP; it never calls the code under test's
 # predicates) and may read ../shared/data when it exists (FRAGMESH_SHARED_DATA).
 get_filename_component(FRAGMESH_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+find_package(Threads REQUIRED)
 file(GLOB FRAGMESH_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 file(GLOB FRAGMESH_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support_*.c)
 add_library(fragmesh_test_support STATIC reference.c ${FRAGMESH_TEST_SUPPORT})
@@ -12,7 +13,7 @@ target_compile_options(fragmesh_test_support PRIVATE -Wall -Wextra)
 foreach(src IN LISTS FRAGMESH_CORE_TESTS)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE fragmesh_test_support)
+  target_link_libraries(${name} PRIVATE fragmesh_test_support Threads::Threads)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE
     FRAGMESH_SHARED_DATA="${FRAGMESH_SHARED_DATA}"

@@ -41,8 +41,8 @@ fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_e
     int64_t tcap = tets > (int64_t)m->slot_capacity ? tets : (int64_t)m->slot_capacity;
     if (m->memory_limit && bytes_in_use(vcap, tcap) > m->memory_limit)
         return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
-                       "the mesh of %lld vertices and %lld tets needs %.1f MB, more than the "
-                       "memory limit of %.1f MB",
+                       "the mesh of %lld vertices and %lld tets needs %.3g MB, more than the "
+                       "memory limit of %.3g MB",
                        (long long)vcap, (long long)tcap, bytes_in_use(vcap, tcap) / 1e6,
                        m->memory_limit / 1e6);
     if (vcap > m->vertex_capacity) {

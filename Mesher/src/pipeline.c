@@ -8,6 +8,7 @@
 
 #include "common.h"
 #include "kernel/delaunay.h"
+#include "improve/improve.h"
 #include "model/lattice.h"
 #include "model/model.h"
 #include "recover/classify.h"
@@ -32,7 +33,7 @@ void fm_options_default(fm_options *o)
     o->lattice = FM_LATTICE_NONE;
     o->spacing = 0.0;
     o->relative_spacing = 0.05;
-    o->improve = 0;
+    o->improve = 1;
     o->bad_min_dihedral = 10.0;
     o->bad_max_dihedral = 165.0;
     o->improve_seconds = 0.0;
@@ -59,8 +60,10 @@ void fm_mesh_free(fm_mesh *mesh)
 }
 
 /* The dihedral-angle histograms of the result (10-degree bins). */
-static void dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_hist)
+static int64_t dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_hist,
+                                   double bad_min, double bad_max)
 {
+    int64_t bad = 0;
     for (int64_t t = 0; t < r->num_tets; t++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)
@@ -91,10 +94,12 @@ static void dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_hist
             if (ang > hi)
                 hi = ang;
         }
+        bad += lo < bad_min || hi > bad_max;
         int bl = (int)(lo / 10), bh = (int)(hi / 10);
         min_hist[bl < 0 ? 0 : (bl >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bl)]++;
         max_hist[bh < 0 ? 0 : (bh >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bh)]++;
     }
+    return bad;
 }
 
 typedef struct {
@@ -174,6 +179,85 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     return FM_OK;
 }
 
+/* Runs the improvement on the result arrays: Steiner points on an input triangle move in
+ * its plane, those on an input edge along it, input points never. The result's points,
+ * tets and regions are replaced by the improved ones; the constrained triangles stay. */
+static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_options *o,
+                                fm_statistics *st, fm_error *error)
+{
+    double *geometry = malloc((size_t)(r->num_points ? r->num_points : 1) * 9 * sizeof *geometry);
+    if (!geometry)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    memset(geometry, 0, (size_t)r->num_points * 9 * sizeof *geometry);
+    for (int64_t v = 0; v < r->num_points; v++) {
+        const int64_t *ids = NULL;
+        int n = 0;
+        if (r->kinds[v] == FM_POINT_EDGE) {
+            ids = &con->edge_vertices[2 * con->owner[v]];
+            n = 2;
+        } else if (r->kinds[v] == FM_POINT_FACE) {
+            ids = &con->tri_vertices[3 * con->owner[v]];
+            n = 3;
+        }
+        for (int k = 0; k < n; k++)
+            memcpy(&geometry[9 * v + 3 * k], &r->points[3 * ids[k]], 3 * sizeof(double));
+    }
+    fm_improve_input in;
+    fm_improve_input_default(&in);
+    in.num_points = r->num_points;
+    in.xyz = r->points;
+    in.kind = r->kinds;
+    in.constraint_geometry = geometry;
+    in.num_tets = r->num_tets;
+    in.tets = r->tets;
+    in.regions = r->tet_regions;
+    in.num_triangles = r->num_triangles;
+    in.triangles = r->triangles;
+    in.bad_min_dihedral = o->bad_min_dihedral;
+    in.bad_max_dihedral = o->bad_max_dihedral;
+    in.seconds_budget = o->improve_seconds;
+    if (o->improve_passes > 0)
+        in.max_passes = o->improve_passes;
+    in.progress = o->progress;
+    in.progress_user = o->progress_user;
+    fm_improve_result out;
+    memset(&out, 0, sizeof out);
+    fm_status s = fm_improve(&in, &out, error);
+    free(geometry);
+    if (s != FM_OK) {
+        fm_improve_result_free(&out);
+        return s;
+    }
+    free(r->points);
+    free(r->kinds);
+    free(r->tets);
+    free(r->tet_regions);
+    free(r->tet_forced);
+    r->num_points = out.num_points;
+    r->points = out.xyz;
+    r->kinds = out.kind;
+    r->num_tets = out.num_tets;
+    r->tets = out.tets;
+    r->tet_regions = out.regions;
+    r->tet_forced = out.forced;
+    out.xyz = NULL;
+    out.kind = NULL;
+    out.tets = NULL;
+    out.regions = NULL;
+    out.forced = NULL;
+    const fm_improve_stats *is = &out.stats;
+    st->bad_before = is->bad_before;
+    st->bad_after = is->bad_after;
+    st->bad_forced = is->forced_after;
+    st->seconds_improve = is->seconds;
+    memcpy(st->min_dihedral_before, is->min_dihedral_hist_before, sizeof st->min_dihedral_before);
+    memcpy(st->min_dihedral_after, is->min_dihedral_hist_after, sizeof st->min_dihedral_after);
+    memcpy(st->max_dihedral_before, is->max_dihedral_hist_before, sizeof st->max_dihedral_before);
+    memcpy(st->max_dihedral_after, is->max_dihedral_hist_after, sizeof st->max_dihedral_after);
+    fm_improve_result_free(&out);
+    return FM_OK;
+}
+
 fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
                         fm_error *error)
 {
@@ -188,9 +272,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         fm_options_default(&defaults);
         options = &defaults;
     }
-    if (options->improve)
-        return fm_fail(error, FM_ERR_NOT_IMPLEMENTED, -1, -1, -1, -1, -1,
-                       "mesh improvement is not implemented yet: switch it off");
     double t_start = fm_seconds();
     fm_statistics st;
     memset(&st, 0, sizeof st);
@@ -347,6 +428,20 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
             result->triangle_negative[i] = FM_UNLABELLED;
         }
     st.seconds_classify = fm_seconds() - t_classify;
+    st.bad_before = st.bad_after = dihedral_histograms(
+        result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
+        options->bad_max_dihedral);
+    memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
+    memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
+    if (options->improve) {
+        if (report(options, "Improving", 0)) {
+            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+            goto done;
+        }
+        s = improve_result(result, &con, options, &st, error);
+        if (s != FM_OK)
+            goto done;
+    }
     int32_t max_fragment = -1;
     for (int64_t f = 0; f < model->num_faces; f++)
         if (model->fragment[f] > max_fragment)
@@ -361,9 +456,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     for (int k = FM_POINT_EDGE; k < FM_POINT_KIND_COUNT; k++)
         st.steiner[k] = rec.steiner[k];
     st.predicates = mesh.pred.counts;
-    dihedral_histograms(result, st.min_dihedral_before, st.max_dihedral_before);
-    memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
-    memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
     st.seconds_total = fm_seconds() - t_start;
     result->stats = st;
     report(options, "Done", 1);

@@ -681,7 +681,8 @@ static int cast(ray *r)
     fm_octree_query(r->c->tree, lo, hi, ray_visit, r);
     if (r->oom)
         return -1;
-    qsort(r->sharp, (size_t)r->nsharp, sizeof *r->sharp, cmp_event);
+    if (r->nsharp > 1)
+        qsort(r->sharp, (size_t)r->nsharp, sizeof *r->sharp, cmp_event);
     return 0;
 }
 

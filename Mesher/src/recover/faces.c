@@ -181,7 +181,8 @@ static int collect(fm_recovery *r, cover_scratch *s)
             }
         }
     }
-    qsort(s->tris, (size_t)s->tri_len, 3 * sizeof *s->tris, cmp_triple);
+    if (s->tri_len > 1)
+        qsort(s->tris, (size_t)s->tri_len, 3 * sizeof *s->tris, cmp_triple);
     int64_t n = 0;
     for (int64_t i = 0; i < s->tri_len; i++)
         if (n == 0 || cmp_triple(&s->tris[3 * (n - 1)], &s->tris[3 * i]) != 0) {
@@ -204,7 +205,8 @@ static int collect(fm_recovery *r, cover_scratch *s)
         int64_t a = s->boundary[i], b = s->boundary[i + 1];
         s->edges[s->edge_len++] = (edge_count){a < b ? a : b, a < b ? b : a, 0, 1, -1};
     }
-    qsort(s->edges, (size_t)s->edge_len, sizeof *s->edges, cmp_edge_count);
+    if (s->edge_len > 1)
+        qsort(s->edges, (size_t)s->edge_len, sizeof *s->edges, cmp_edge_count);
     n = 0;
     for (int64_t i = 0; i < s->edge_len; i++) {
         if (n > 0 && cmp_edge_count(&s->edges[n - 1], &s->edges[i]) == 0) {

@@ -1,0 +1,113 @@
+/*
+ * improve.h -- mesh improvement on the smallest sine of the dihedral angles (issue 6).
+ *
+ * A self-contained stage on plain arrays: the caller hands over a classified constrained
+ * mesh (points, tets with regions, constrained triangles) and gets back new arrays. The
+ * stage climbs hills: every change it accepts raises the worst smallest-sine quality of
+ * the tets it touches, so the mesh never gets worse. It never removes, crosses or moves
+ * a vertex off a constrained triangle, never changes the boundary or a region's volume
+ * (except by peel-off, which is off unless asked for), and keeps every tet positively
+ * oriented (exact orient3d).
+ *
+ * Quality measure: per tet the smallest sine of its six dihedral angles (negative for an
+ * inverted tet). A tet is bad when its smallest dihedral angle is below bad_min_dihedral
+ * or its largest above bad_max_dihedral (degrees). A bad tet is forced when one of its
+ * small angles sits at an edge whose wedge between two walls (constrained triangles,
+ * faces between regions, or the boundary) is itself smaller than bad_min_dihedral: no
+ * re-triangulation inside the wedge can remove that angle.
+ */
+#ifndef FM_IMPROVE_H
+#define FM_IMPROVE_H
+
+#include <stdint.h>
+
+#include "fragmesh.h"
+
+typedef struct fm_improve_input {
+    int64_t num_points;
+    const double *xyz;           /* 3 per point */
+    const uint8_t *kind;         /* fm_point_kind per point; NULL: every point is fixed */
+    /* 9 doubles per point, points a, b, c: FM_POINT_FACE -> the plane through a, b, c
+     * (not collinear), FM_POINT_EDGE -> the line through a and b (c unused); ignored for
+     * other kinds. NULL: FACE and EDGE points are fixed. A FACE/EDGE point moves only when
+     * every wall face around it (constrained triangle or boundary) lies in its plane /
+     * contains its line; an INPUT point never moves; a VOLUME/LATTICE point moves only
+     * when no wall face touches it. */
+    const double *constraint_geometry;
+    int64_t num_tets;
+    const int64_t *tets;         /* 4 per tet, positively oriented */
+    const int32_t *regions;      /* per tet; NULL: all in region 0 */
+    int64_t num_triangles;
+    const int64_t *triangles;    /* 3 per constrained triangle (any order); each must be a
+                                    face of the mesh */
+    double bad_min_dihedral;     /* degrees (default 10) */
+    double bad_max_dihedral;     /* degrees (default 165) */
+    double seconds_budget;       /* <= 0: no time limit */
+    int max_passes;              /* passes over the bad tets (default 20) */
+    int smooth, flip;            /* enable the operations (default on) */
+    int peel;                    /* allow sliver peel-off on the outer boundary (default
+                                    off: it changes the meshed volume) */
+    fm_progress_fn progress;     /* stage "Improving"; may be NULL */
+    void *progress_user;
+} fm_improve_input;
+
+typedef struct fm_improve_stats {
+    int64_t points, tets;                    /* after */
+    int64_t bad_before, bad_after;           /* all bad tets (forced included) */
+    int64_t forced_before, forced_after;     /* the forced ones among them */
+    double min_dihedral_before, min_dihedral_after;   /* degrees, over the mesh */
+    double max_dihedral_before, max_dihedral_after;
+    double min_sine_before, min_sine_after;
+    int64_t min_dihedral_hist_before[FM_HISTOGRAM_BINS], min_dihedral_hist_after[FM_HISTOGRAM_BINS];
+    int64_t max_dihedral_hist_before[FM_HISTOGRAM_BINS], max_dihedral_hist_after[FM_HISTOGRAM_BINS];
+    int64_t smoothed, flips23, flips32, flips44, peeled;  /* accepted operations */
+    int64_t movable_vertices, passes;
+    int budget_exhausted;                     /* stopped by time or passes, not by convergence */
+    double seconds;
+} fm_improve_stats;
+
+typedef struct fm_improve_result {
+    int64_t num_points;
+    double *xyz;                 /* 3 per point (the input points, some moved) */
+    uint8_t *kind;               /* copy of the input kinds (FM_POINT_VOLUME if NULL) */
+    int64_t num_tets;
+    int64_t *tets;               /* 4 per tet, positively oriented */
+    int32_t *regions;
+    uint8_t *bad;                /* per tet: 1 when bad */
+    uint8_t *forced;             /* per tet: 1 when bad and forced by the walls */
+    fm_improve_stats stats;
+} fm_improve_result;
+
+/* Defaults: 10 / 165 degrees, no time limit, 20 passes, smoothing and flips on, peel off;
+ * every array NULL and every count 0. */
+void fm_improve_input_default(fm_improve_input *in);
+
+/* Improves the mesh described by *in and writes fresh arrays to *out (release with
+ * fm_improve_result_free; *out is zeroed first and left empty on failure). The input
+ * arrays are not modified. FM_ERR_ARGUMENT for inconsistent input (a tet with an index out
+ * of range, a negatively oriented tet, a face shared by more than two tets, a constrained
+ * triangle that is not a mesh face), FM_ERR_MEMORY, FM_ERR_ABORTED when the progress
+ * callback asks to stop. */
+fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error);
+void fm_improve_result_free(fm_improve_result *out);
+
+/* ---- quality of one tet (quality.c); p[i] points to the coordinates of vertex i ---- */
+/* The six dihedral angles in degrees, at edges (0,1) (0,2) (0,3) (1,2) (1,3) (2,3).
+ * Returns 0 when the tet is degenerate in floating point (angles then set to 0). */
+int fm_tet_dihedral_angles(const double *const p[4], double angles[6]);
+/* The smallest sine of the six dihedral angles; negative when the tet is inverted. */
+double fm_tet_min_sine(const double *const p[4]);
+/* Smallest and largest dihedral angle in degrees. */
+void fm_tet_dihedral_range(const double *const p[4], double *min_deg, double *max_deg);
+/* Adds tet quality to 10-degree histograms (FM_HISTOGRAM_BINS bins, either may be NULL). */
+void fm_dihedral_histogram_add(double min_deg, double max_deg, int64_t *min_hist,
+                               int64_t *max_hist);
+/* The same decision without angles: for a tet of positive volume (in floating point) an
+ * angle is below bad_min exactly when its cosine is above cos(bad_min), so this compares
+ * cosines with cos_min = cos(bad_min), cos_max = cos(bad_max). A tet of zero or negative
+ * volume is bad. */
+int fm_tet_is_bad_cos(const double *const p[4], double cos_min, double cos_max);
+/* Whether a tet with this dihedral range is bad for the thresholds. */
+int fm_dihedral_is_bad(double min_deg, double max_deg, double bad_min, double bad_max);
+
+#endif

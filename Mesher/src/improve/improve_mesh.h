@@ -1,0 +1,121 @@
+/*
+ * improve_mesh.h -- the working mesh of the improvement stage (private to improve/).
+ *
+ * Tets as flat arrays with face adjacency (reference = tet * 4 + face, face i opposite
+ * vertex i, -1 on the boundary), a free list for deleted tets, a vertex-to-tet hint, and
+ * the constrained triangles as a hash set of sorted vertex triples. A "wall" is a face the
+ * improvement must keep: a constrained triangle, a boundary face, or a face between two
+ * regions.
+ */
+#ifndef FM_IMPROVE_MESH_H
+#define FM_IMPROVE_MESH_H
+
+#include <stdint.h>
+
+#include "improve/improve.h"
+#include "kernel/predicates.h"
+
+typedef enum fm_im_mode {
+    FM_IM_FIXED = 0,
+    FM_IM_FREE = 1,    /* moves in 3D */
+    FM_IM_PLANE = 2,   /* moves within the plane (geom: point a, unit normal n) */
+    FM_IM_LINE = 3     /* moves along the line (geom: point a, point b) */
+} fm_im_mode;
+
+typedef struct fm_im_mesh {
+    int64_t nv;
+    double *xyz;
+    uint8_t *kind, *mode;
+    double *geom;          /* 6 per vertex: FM_IM_PLANE a, n; FM_IM_LINE a, b */
+    int64_t *vtet;         /* one live tet containing the vertex, -1 if none */
+    int64_t nt, tcap;      /* slots in use (live or free), capacity */
+    int64_t *tv, *tn;      /* 4 per slot: vertices, neighbour references */
+    int32_t *reg;
+    uint8_t *dead;
+    uint32_t *stamp;       /* per slot: visit stamps for searches */
+    uint32_t stamp_now;
+    int64_t free_head, live;
+    /* constrained triangles: open addressing over sorted triples, -1 = empty */
+    int64_t *ckey;
+    int64_t cmask;
+    fm_predicates pred;
+    double bad_min, bad_max;
+    double cos_min, cos_max;   /* their cosines, for the angle-free bad test */
+    /* scratch shared by the operations */
+    int64_t *star;
+    int64_t star_cap;
+    /* change tracking, so that nothing is retried in vain: clock counts the changes
+     * applied; changed[v] = the clock when a tet at v was last modified or a vertex
+     * adjacent to v last moved; tried[t] and smooth_tried[v] = the clock when tet t was
+     * last improved in vain, vertex v last smoothed in vain (0: never). An attempt is
+     * worth repeating only when something at its vertices changed after it. */
+    uint64_t clock;
+    uint64_t *changed, *tried, *smooth_tried;
+    double *qbuf;          /* per star tet qualities (smooth.c) */
+    int64_t qbuf_cap;
+    fm_improve_stats *stats;
+} fm_im_mesh;
+
+/* ---- schedule.c: the working mesh ---- */
+int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
+/* Whether face f of live tet t is a wall. */
+int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f);
+/* The vertices of face f of tet t, oriented so that the right-hand normal points out. */
+void fm_im_face_out(const fm_im_mesh *m, int64_t t, int f, int64_t out[3]);
+/* Collects the live tets incident to vertex v into m->star; returns their number, or -1
+ * when out of memory. */
+int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v);
+/* Replaces the live tets old[0..nold) (all of one region) by the tets whose vertex sets
+ * are newv[0..nnew) (4 each, any order), which must tile the same polyhedron. Each new tet
+ * is oriented by a face it shares with the cavity boundary; the change is refused unless
+ * every boundary face of the cavity is a face of exactly one new tet with the same outward
+ * orientation, the other new faces pair up with opposite orientations (so the new tets
+ * form a closed pseudo-manifold with the cavity's boundary), every new tet is positively
+ * oriented (exact), the smallest quality of the new tets exceeds must_exceed and there are
+ * no more bad tets among the new than among the old. Those
+ * conditions make the new tets a triangulation of the cavity (a degree argument).
+ * Returns 1 when acceptable (and, if commit, applied), 0 when refused, -1 when out of
+ * memory; *new_min (may be NULL) receives the new tets' worst quality when checked. */
+#define FM_IM_MAX_OLD 64
+#define FM_IM_MAX_NEW 128
+int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*newv)[4],
+                  int nnew, double must_exceed, int commit, double *new_min);
+/* Smallest sine of live tet t. */
+double fm_im_quality(const fm_im_mesh *m, int64_t t);
+/* Whether live tet t is bad; with min_deg/max_deg not NULL also its dihedral range. */
+int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_deg);
+
+/* Records that tet t (and so every vertex of it) changed at the current clock. */
+void fm_im_touch_tet(fm_im_mesh *m, int64_t t);
+
+/* ---- smooth.c ---- */
+/* Smart smoothing of vertex v: returns 1 when it moved (the worst quality of its star
+ * rose and every incident tet stays positively oriented), 0 when not, -1 out of memory. */
+int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v);
+
+/* ---- flip.c (each returns 1 when applied, 0 when refused, -1 out of memory) ---- */
+int fm_im_flip23(fm_im_mesh *m, int64_t t, int f);
+/* Edge (t's local vertices i, j): 3-2 when three tets surround it, 4-4 when four. */
+int fm_im_flip32(fm_im_mesh *m, int64_t t, int i, int j);
+int fm_im_flip44(fm_im_mesh *m, int64_t t, int i, int j);
+/* The tets around edge (local i, j) of t in order, and the ring vertices: ring[k] is
+ * shared by around[k] and around[k+1]. Returns the count (<= max), 0 when the edge is on
+ * a wall-free path to the boundary (open ring) or the ring is longer than max. */
+int fm_im_edge_ring(const fm_im_mesh *m, int64_t t, int i, int j, int64_t *around,
+                    int64_t *ring, int max, int64_t *a, int64_t *b);
+
+/* ---- peel.c ---- */
+/* Removes bad tet t when it has a boundary face, none of its boundary faces is a
+ * constrained triangle, and every vertex keeps another tet. 1 when removed. */
+int fm_im_peel(fm_im_mesh *m, int64_t t);
+
+/* ---- stats.c ---- */
+/* Whether bad tet t is forced: one of its angles below bad_min sits in a wedge between
+ * walls that is smaller than bad_min. */
+int fm_im_is_forced(const fm_im_mesh *m, int64_t t);
+/* Counts bad and forced tets and fills the histograms and extremes of *stats (before:
+ * after == 0). */
+void fm_im_collect(const fm_im_mesh *m, fm_improve_stats *stats, int after, uint8_t *bad,
+                   uint8_t *forced);
+
+#endif

@@ -1,0 +1,964 @@
+/*
+ * schedule.c -- fm_improve: the working mesh (adjacency built from the tet array, the
+ * constrained-triangle set, vertex stars, cavity replacement) and the schedule: smoothing
+ * of every movable vertex, then passes over the bad tets trying smoothing, flip 3-2,
+ * flip 4-4, flip 2-3 (and peel-off when allowed) until nothing helps or the budget is spent.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "improve/improve_mesh.h"
+
+/* Face k of a tet in an order whose right-hand normal points out (see quality.c). */
+static const int OUT_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+/* A wall face may lie off the constraint plane of a FACE vertex (or its plane may miss
+ * the line of an EDGE vertex) only by the rounding of Steiner points, about 1e-16 of the
+ * model size. A deviation above 1e-9 of the model size means the constraint record does
+ * not describe that vertex's neighbourhood, and the vertex is kept fixed. */
+#define CONSTRAINT_TOLERANCE 1e-9
+
+void fm_improve_input_default(fm_improve_input *in)
+{
+    memset(in, 0, sizeof *in);
+    in->bad_min_dihedral = 10.0;
+    in->bad_max_dihedral = 165.0;
+    in->seconds_budget = 0.0;
+    in->max_passes = 20;
+    in->smooth = 1;
+    in->flip = 1;
+    in->peel = 0;
+}
+
+void fm_improve_result_free(fm_improve_result *out)
+{
+    if (!out)
+        return;
+    free(out->xyz);
+    free(out->kind);
+    free(out->tets);
+    free(out->regions);
+    free(out->bad);
+    free(out->forced);
+    memset(out, 0, sizeof *out);
+}
+
+/* ---------------------------------------------------------------- triple hashing */
+static void sort3(int64_t *v)
+{
+    int64_t t;
+    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
+    if (v[1] > v[2]) { t = v[1]; v[1] = v[2]; v[2] = t; }
+    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
+}
+
+static uint64_t hash3(const int64_t *v)
+{
+    uint64_t h = (uint64_t)v[0] * 0x9E3779B97F4A7C15u;
+    h ^= (uint64_t)v[1] + 0xC2B2AE3D27D4EB4Fu + (h << 6) + (h >> 2);
+    h ^= (uint64_t)v[2] + 0x165667B19E3779F9u + (h << 6) + (h >> 2);
+    h ^= h >> 31;
+    return h * 0xBF58476D1CE4E5B9u;
+}
+
+static int64_t table_size(int64_t n)
+{
+    int64_t s = 16;
+    while (s < 2 * n)
+        s <<= 1;
+    return s;
+}
+
+int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    if (!m->ckey)
+        return 0;
+    int64_t k[3] = {a, b, c};
+    sort3(k);
+    for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+        const int64_t *e = &m->ckey[3 * s];
+        if (e[0] < 0)
+            return 0;
+        if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2])
+            return 1;
+    }
+}
+
+int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f)
+{
+    const int64_t r = m->tn[4 * t + f];
+    if (r < 0)
+        return 1;
+    if (m->reg[r >> 2] != m->reg[t])
+        return 1;
+    const int64_t *v = &m->tv[4 * t];
+    return fm_im_is_constrained(m, v[(f + 1) & 3], v[(f + 2) & 3], v[(f + 3) & 3]);
+}
+
+void fm_im_face_out(const fm_im_mesh *m, int64_t t, int f, int64_t out[3])
+{
+    for (int i = 0; i < 3; i++)
+        out[i] = m->tv[4 * t + OUT_FACE[f][i]];
+}
+
+double fm_im_quality(const fm_im_mesh *m, int64_t t)
+{
+    const double *p[4];
+    for (int i = 0; i < 4; i++)
+        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+    return fm_tet_min_sine(p);
+}
+
+int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_deg)
+{
+    const double *p[4];
+    for (int i = 0; i < 4; i++)
+        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+    if (!min_deg && !max_deg)
+        return fm_tet_is_bad_cos(p, m->cos_min, m->cos_max);
+    double lo, hi;
+    fm_tet_dihedral_range(p, &lo, &hi);
+    if (min_deg)
+        *min_deg = lo;
+    if (max_deg)
+        *max_deg = hi;
+    return fm_dihedral_is_bad(lo, hi, m->bad_min, m->bad_max);
+}
+
+void fm_im_touch_tet(fm_im_mesh *m, int64_t t)
+{
+    for (int i = 0; i < 4; i++)
+        m->changed[m->tv[4 * t + i]] = m->clock;
+}
+
+/* ---------------------------------------------------------------- stars */
+static uint32_t next_stamp(fm_im_mesh *m)
+{
+    if (++m->stamp_now == 0) {
+        memset(m->stamp, 0, (size_t)m->tcap * sizeof *m->stamp);
+        m->stamp_now = 1;
+    }
+    return m->stamp_now;
+}
+
+static int push_star(fm_im_mesh *m, int64_t *n, int64_t t)
+{
+    if (*n == m->star_cap) {
+        int64_t cap = m->star_cap ? 2 * m->star_cap : 64;
+        int64_t *s = realloc(m->star, (size_t)cap * sizeof *s);
+        if (!s)
+            return 0;
+        m->star = s;
+        m->star_cap = cap;
+    }
+    m->star[(*n)++] = t;
+    return 1;
+}
+
+int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
+{
+    const int64_t t0 = m->vtet[v];
+    if (t0 < 0)
+        return 0;
+    const uint32_t s = next_stamp(m);
+    int64_t n = 0;
+    if (!push_star(m, &n, t0))
+        return -1;
+    m->stamp[t0] = s;
+    for (int64_t q = 0; q < n; q++) {
+        const int64_t t = m->star[q];
+        for (int f = 0; f < 4; f++) {
+            if (m->tv[4 * t + f] == v)
+                continue; /* the face opposite v does not contain it */
+            const int64_t r = m->tn[4 * t + f];
+            if (r < 0 || m->stamp[r >> 2] == s)
+                continue;
+            m->stamp[r >> 2] = s;
+            if (!push_star(m, &n, r >> 2))
+                return -1;
+        }
+    }
+    return n;
+}
+
+/* ---------------------------------------------------------------- replacement */
+static int same_cycle(const int64_t *a, const int64_t *b)
+{
+    for (int r = 0; r < 3; r++)
+        if (a[0] == b[r] && a[1] == b[(r + 1) % 3] && a[2] == b[(r + 2) % 3])
+            return 1;
+    return 0;
+}
+
+static int reverse_cycle(const int64_t *a, const int64_t *b)
+{
+    const int64_t rb[3] = {b[0], b[2], b[1]};
+    return same_cycle(a, rb);
+}
+
+static int same_set(const int64_t *a, const int64_t *b)
+{
+    int64_t x[3] = {a[0], a[1], a[2]}, y[3] = {b[0], b[1], b[2]};
+    sort3(x);
+    sort3(y);
+    return x[0] == y[0] && x[1] == y[1] && x[2] == y[2];
+}
+
+static int64_t new_slot(fm_im_mesh *m)
+{
+    if (m->free_head >= 0) {
+        const int64_t t = m->free_head;
+        m->free_head = m->tn[4 * t];
+        return t;
+    }
+    if (m->nt == m->tcap) {
+        const int64_t cap = m->tcap + m->tcap / 2 + 16;
+        int64_t *tv = realloc(m->tv, (size_t)cap * 4 * sizeof *tv);
+        if (tv)
+            m->tv = tv;
+        int64_t *tn = realloc(m->tn, (size_t)cap * 4 * sizeof *tn);
+        if (tn)
+            m->tn = tn;
+        int32_t *reg = realloc(m->reg, (size_t)cap * sizeof *reg);
+        if (reg)
+            m->reg = reg;
+        uint8_t *dead = realloc(m->dead, (size_t)cap);
+        if (dead)
+            m->dead = dead;
+        uint32_t *stamp = realloc(m->stamp, (size_t)cap * sizeof *stamp);
+        if (stamp) {
+            memset(stamp + m->tcap, 0, (size_t)(cap - m->tcap) * sizeof *stamp);
+            m->stamp = stamp;
+        }
+        uint64_t *tried = realloc(m->tried, (size_t)cap * sizeof *tried);
+        if (tried)
+            m->tried = tried;
+        if (!tv || !tn || !reg || !dead || !stamp || !tried)
+            return -1;
+        m->tcap = cap;
+    }
+    return m->nt++;
+}
+
+typedef struct {
+    int64_t v[3];   /* outward */
+    int64_t across; /* the reference on the other side, -1 boundary */
+    int used;
+} outer_face;
+
+int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*newv)[4],
+                  int nnew, double must_exceed, int commit, double *new_min)
+{
+    if (nold < 1 || nold > FM_IM_MAX_OLD || nnew < 1 || nnew > FM_IM_MAX_NEW)
+        return 0;
+    outer_face outer[4 * FM_IM_MAX_OLD];
+    int nouter = 0;
+    const int32_t region = m->reg[old[0]];
+    for (int i = 0; i < nold; i++) {
+        if (m->reg[old[i]] != region)
+            return 0;
+        for (int f = 0; f < 4; f++) {
+            const int64_t r = m->tn[4 * old[i] + f];
+            int inside = 0;
+            for (int j = 0; j < nold && r >= 0; j++)
+                inside |= (r >> 2) == old[j];
+            if (inside)
+                continue;
+            fm_im_face_out(m, old[i], f, outer[nouter].v);
+            outer[nouter].across = r;
+            outer[nouter].used = 0;
+            nouter++;
+        }
+    }
+    /* orient each new tet by a face it shares with the cavity boundary */
+    int64_t nt[FM_IM_MAX_NEW][4];
+    for (int k = 0; k < nnew; k++) {
+        int found = 0;
+        for (int o = 0; o < nouter && !found; o++) {
+            int hits = 0, apex = -1;
+            for (int i = 0; i < 4; i++) {
+                const int64_t w = newv[k][i];
+                const int in = w == outer[o].v[0] || w == outer[o].v[1] || w == outer[o].v[2];
+                hits += in;
+                if (!in)
+                    apex = i;
+            }
+            if (hits != 3 || apex < 0)
+                continue;
+            /* (x, z, y, apex) is positive when apex lies inside, behind the outward face */
+            nt[k][0] = outer[o].v[0];
+            nt[k][1] = outer[o].v[2];
+            nt[k][2] = outer[o].v[1];
+            nt[k][3] = newv[k][apex];
+            found = 1;
+        }
+        if (!found)
+            return 0;
+    }
+    /* faces: each boundary face once with the same orientation, the rest in opposite pairs */
+    int64_t link[FM_IM_MAX_NEW][4];  /* >= 0: index into outer; < -1: -(2 + new ref) */
+    for (int k = 0; k < nnew; k++)
+        for (int f = 0; f < 4; f++)
+            link[k][f] = -1;
+    for (int k = 0; k < nnew; k++)
+        for (int f = 0; f < 4; f++) {
+            if (link[k][f] != -1)
+                continue;
+            int64_t fv[3];
+            for (int i = 0; i < 3; i++)
+                fv[i] = nt[k][OUT_FACE[f][i]];
+            int matched = 0;
+            for (int o = 0; o < nouter && !matched; o++)
+                if (same_set(fv, outer[o].v)) {
+                    if (outer[o].used || !same_cycle(fv, outer[o].v))
+                        return 0;
+                    outer[o].used = 1;
+                    link[k][f] = o;
+                    matched = 1;
+                }
+            for (int k2 = k + 1; k2 < nnew && !matched; k2++)
+                for (int f2 = 0; f2 < 4 && !matched; f2++) {
+                    int64_t gv[3];
+                    for (int i = 0; i < 3; i++)
+                        gv[i] = nt[k2][OUT_FACE[f2][i]];
+                    if (!same_set(fv, gv))
+                        continue;
+                    if (link[k2][f2] != -1 || !reverse_cycle(fv, gv))
+                        return 0;
+                    link[k][f] = -(2 + (4 * k2 + f2));
+                    link[k2][f2] = -(2 + (4 * k + f));
+                    matched = 1;
+                }
+            if (!matched)
+                return 0;
+        }
+    for (int o = 0; o < nouter; o++)
+        if (!outer[o].used)
+            return 0;
+    double worst = HUGE_VAL;
+    for (int k = 0; k < nnew; k++) {
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * nt[k][i]];
+        if (fm_orient3d(&m->pred, p[0], p[1], p[2], p[3]) <= 0)
+            return 0;
+        const double q = fm_tet_min_sine(p);
+        worst = q < worst ? q : worst;
+    }
+    if (new_min)
+        *new_min = worst;
+    if (!(worst > must_exceed))
+        return 0;
+    /* never more bad tets than before among those touched */
+    int bad_old = 0, bad_new = 0;
+    for (int i = 0; i < nold; i++)
+        bad_old += fm_im_is_bad(m, old[i], NULL, NULL);
+    for (int k = 0; k < nnew; k++) {
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * nt[k][i]];
+        bad_new += fm_tet_is_bad_cos(p, m->cos_min, m->cos_max);
+    }
+    if (bad_new > bad_old)
+        return 0;
+    if (!commit)
+        return 1;
+    /* allocate first (the only step that can fail), then free the old slots */
+    int64_t id[FM_IM_MAX_NEW];
+    for (int k = 0; k < nnew; k++) {
+        id[k] = new_slot(m);
+        if (id[k] < 0) {
+            for (int j = 0; j < k; j++) { /* return the slots taken so far */
+                m->dead[id[j]] = 1;
+                m->tv[4 * id[j]] = -1;
+                m->tn[4 * id[j]] = m->free_head;
+                m->free_head = id[j];
+            }
+            return -1;
+        }
+        m->dead[id[k]] = 1; /* not live until linked below */
+    }
+    for (int i = 0; i < nold; i++) {
+        const int64_t t = old[i];
+        for (int j = 0; j < 4; j++)
+            if (m->vtet[m->tv[4 * t + j]] == t)
+                m->vtet[m->tv[4 * t + j]] = -1;
+        m->dead[t] = 1;
+        m->tn[4 * t] = m->free_head;
+        m->free_head = t;
+    }
+    for (int k = 0; k < nnew; k++) {
+        const int64_t t = id[k];
+        m->dead[t] = 0;
+        m->tried[t] = 0;
+        m->reg[t] = region;
+        for (int i = 0; i < 4; i++) {
+            m->tv[4 * t + i] = nt[k][i];
+            m->vtet[nt[k][i]] = t;
+        }
+    }
+    for (int k = 0; k < nnew; k++)
+        for (int f = 0; f < 4; f++) {
+            const int64_t me = 4 * id[k] + f, l = link[k][f];
+            if (l >= 0) {
+                m->tn[me] = outer[l].across;
+                if (outer[l].across >= 0)
+                    m->tn[outer[l].across] = me;
+            } else {
+                const int64_t other = -(l + 2);
+                m->tn[me] = 4 * id[other >> 2] + (other & 3);
+            }
+        }
+    m->clock++;
+    for (int k = 0; k < nnew; k++)
+        fm_im_touch_tet(m, id[k]);
+    /* a vertex of the cavity that no new tet uses keeps a hint through the outside */
+    for (int o = 0; o < nouter; o++)
+        for (int i = 0; i < 3; i++)
+            if (m->vtet[outer[o].v[i]] < 0 && outer[o].across >= 0)
+                m->vtet[outer[o].v[i]] = outer[o].across >> 2;
+    m->live += nnew - nold;
+    return 1;
+}
+
+/* ---------------------------------------------------------------- building */
+static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
+{
+    const int64_t nf = 4 * m->nt, size = table_size(nf), mask = size - 1;
+    int64_t *slot = malloc((size_t)size * sizeof *slot);
+    if (!slot)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory building the adjacency of %lld tets", (long long)m->nt);
+    for (int64_t s = 0; s < size; s++)
+        slot[s] = -1;
+    fm_status st = FM_OK;
+    for (int64_t r = 0; r < nf && st == FM_OK; r++) {
+        const int64_t t = r >> 2;
+        const int f = (int)(r & 3);
+        int64_t k[3];
+        fm_im_face_out(m, t, f, k);
+        sort3(k);
+        m->tn[r] = -1;
+        for (uint64_t s = hash3(k) & (uint64_t)mask;; s = (s + 1) & (uint64_t)mask) {
+            if (slot[s] < 0) {
+                slot[s] = r;
+                break;
+            }
+            int64_t o[3];
+            fm_im_face_out(m, slot[s] >> 2, (int)(slot[s] & 3), o);
+            sort3(o);
+            if (o[0] != k[0] || o[1] != k[1] || o[2] != k[2])
+                continue;
+            if (m->tn[slot[s]] >= 0)
+                st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                             "face (%lld, %lld, %lld) is shared by more than two tets "
+                             "(tets %lld, %lld, %lld)",
+                             (long long)k[0], (long long)k[1], (long long)k[2],
+                             (long long)(slot[s] >> 2), (long long)(m->tn[slot[s]] >> 2),
+                             (long long)t);
+            m->tn[slot[s]] = r;
+            m->tn[r] = slot[s];
+            break;
+        }
+    }
+    free(slot);
+    return st;
+}
+
+static fm_status build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    if (in->num_triangles <= 0)
+        return FM_OK;
+    const int64_t size = table_size(in->num_triangles);
+    m->ckey = malloc((size_t)size * 3 * sizeof *m->ckey);
+    if (!m->ckey)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    m->cmask = size - 1;
+    for (int64_t s = 0; s < 3 * size; s++)
+        m->ckey[s] = -1;
+    for (int64_t i = 0; i < in->num_triangles; i++) {
+        int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
+        sort3(k);
+        if (k[0] < 0 || k[2] >= m->nv || k[0] == k[1] || k[1] == k[2])
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "constrained triangle %lld (%lld, %lld, %lld) has a vertex out of "
+                           "range or repeated", (long long)i, (long long)in->triangles[3 * i],
+                           (long long)in->triangles[3 * i + 1],
+                           (long long)in->triangles[3 * i + 2]);
+        for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+            int64_t *e = &m->ckey[3 * s];
+            if (e[0] < 0) {
+                e[0] = k[0];
+                e[1] = k[1];
+                e[2] = k[2];
+                break;
+            }
+            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2])
+                break;
+        }
+    }
+    return FM_OK;
+}
+
+/* Every constrained triangle must be a face of the mesh. */
+static fm_status check_constrained_present(fm_im_mesh *m, const fm_improve_input *in,
+                                           fm_error *error)
+{
+    if (!m->ckey)
+        return FM_OK;
+    uint8_t *seen = calloc((size_t)m->cmask + 1, 1);
+    if (!seen)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < m->nt; t++)
+        for (int f = 0; f < 4; f++) {
+            int64_t k[3];
+            fm_im_face_out(m, t, f, k);
+            sort3(k);
+            for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+                const int64_t *e = &m->ckey[3 * s];
+                if (e[0] < 0)
+                    break;
+                if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
+                    seen[s] = 1;
+                    break;
+                }
+            }
+        }
+    fm_status st = FM_OK;
+    for (int64_t i = 0; i < in->num_triangles && st == FM_OK; i++) {
+        int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
+        sort3(k);
+        for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+            const int64_t *e = &m->ckey[3 * s];
+            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
+                if (!seen[s])
+                    st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                                 "constrained triangle %lld (%lld, %lld, %lld) is not a face "
+                                 "of the mesh", (long long)i, (long long)in->triangles[3 * i],
+                                 (long long)in->triangles[3 * i + 1],
+                                 (long long)in->triangles[3 * i + 2]);
+                break;
+            }
+        }
+    }
+    free(seen);
+    return st;
+}
+
+static double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* The movement mode of every vertex from its kind, its constraint and the walls at it. */
+static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (int64_t v = 0; v < m->nv; v++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], m->xyz[3 * v + k]);
+            hi[k] = fmax(hi[k], m->xyz[3 * v + k]);
+        }
+    const double ext[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+    const double tol = CONSTRAINT_TOLERANCE * sqrt(dot3(ext, ext));
+    for (int64_t v = 0; v < m->nv; v++) {
+        const int kind = m->kind[v];
+        uint8_t mode = FM_IM_FIXED;
+        double *g = &m->geom[6 * v];
+        const double *cg = in->constraint_geometry ? &in->constraint_geometry[9 * v] : NULL;
+        if (kind == FM_POINT_VOLUME || kind == FM_POINT_LATTICE) {
+            mode = FM_IM_FREE;
+        } else if (kind == FM_POINT_FACE && cg) {
+            const double u[3] = {cg[3] - cg[0], cg[4] - cg[1], cg[5] - cg[2]};
+            const double w[3] = {cg[6] - cg[0], cg[7] - cg[1], cg[8] - cg[2]};
+            double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                           u[0] * w[1] - u[1] * w[0]};
+            const double len = sqrt(dot3(n, n));
+            if (len > 0 && isfinite(len)) {
+                for (int k = 0; k < 3; k++) {
+                    g[k] = cg[k];
+                    g[3 + k] = n[k] / len;
+                }
+                mode = FM_IM_PLANE;
+            }
+        } else if (kind == FM_POINT_EDGE && cg) {
+            if (cg[0] != cg[3] || cg[1] != cg[4] || cg[2] != cg[5]) {
+                memcpy(g, cg, 6 * sizeof *g);
+                mode = FM_IM_LINE;
+            }
+        }
+        m->mode[v] = mode;
+    }
+    /* walls: free vertices on a wall are fixed; constrained ones must lie in its plane */
+    for (int64_t t = 0; t < m->nt; t++)
+        for (int f = 0; f < 4; f++) {
+            if (!fm_im_is_wall(m, t, f))
+                continue;
+            int64_t fv[3];
+            fm_im_face_out(m, t, f, fv);
+            const int constrained = fm_im_is_constrained(m, fv[0], fv[1], fv[2]);
+            const double *a = &m->xyz[3 * fv[0]], *b = &m->xyz[3 * fv[1]], *c = &m->xyz[3 * fv[2]];
+            const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                                 u[0] * w[1] - u[1] * w[0]};
+            const double nlen = sqrt(dot3(n, n));
+            for (int i = 0; i < 3; i++) {
+                const int64_t v = fv[i];
+                const double *g = &m->geom[6 * v];
+                if (m->mode[v] == FM_IM_FREE || !constrained) {
+                    m->mode[v] = FM_IM_FIXED;
+                } else if (m->mode[v] == FM_IM_PLANE) {
+                    for (int j = 0; j < 3; j++) {
+                        const double *q = &m->xyz[3 * fv[j]];
+                        const double d[3] = {q[0] - g[0], q[1] - g[1], q[2] - g[2]};
+                        if (fabs(dot3(d, g + 3)) > tol)
+                            m->mode[v] = FM_IM_FIXED;
+                    }
+                } else if (m->mode[v] == FM_IM_LINE) {
+                    double d[3] = {g[3] - g[0], g[4] - g[1], g[5] - g[2]};
+                    const double dl = sqrt(dot3(d, d));
+                    if (!(nlen > 0) || fabs(dot3(n, d)) > CONSTRAINT_TOLERANCE * nlen * dl)
+                        m->mode[v] = FM_IM_FIXED;
+                }
+            }
+        }
+    /* a vertex whose star is not connected through faces (a pinch) is fixed: its star
+     * as found from one tet would miss tets that a move could invert */
+    int64_t *count = calloc((size_t)(m->nv ? m->nv : 1), sizeof *count);
+    if (!count)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < m->nt; t++)
+        for (int i = 0; i < 4; i++)
+            count[m->tv[4 * t + i]]++;
+    fm_status st = FM_OK;
+    for (int64_t v = 0; v < m->nv; v++) {
+        if (m->mode[v] == FM_IM_FIXED)
+            continue;
+        const int64_t n = fm_im_vertex_star(m, v);
+        if (n < 0) {
+            st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            break;
+        }
+        if (n != count[v] || n == 0)
+            m->mode[v] = FM_IM_FIXED;
+    }
+    free(count);
+    return st;
+}
+
+static void mesh_clear(fm_im_mesh *m)
+{
+    free(m->xyz);
+    free(m->kind);
+    free(m->mode);
+    free(m->geom);
+    free(m->vtet);
+    free(m->tv);
+    free(m->tn);
+    free(m->reg);
+    free(m->dead);
+    free(m->stamp);
+    free(m->changed);
+    free(m->tried);
+    free(m->smooth_tried);
+    free(m->ckey);
+    free(m->star);
+    free(m->qbuf);
+    fm_predicates_clear(&m->pred);
+    memset(m, 0, sizeof *m);
+}
+
+static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    memset(m, 0, sizeof *m);
+    fm_predicates_init(&m->pred);
+    m->free_head = -1;
+    m->bad_min = in->bad_min_dihedral;
+    m->bad_max = in->bad_max_dihedral;
+    m->cos_min = cos(in->bad_min_dihedral * (3.14159265358979323846 / 180.0));
+    m->cos_max = cos(in->bad_max_dihedral * (3.14159265358979323846 / 180.0));
+    m->nv = in->num_points;
+    m->nt = in->num_tets;
+    m->live = in->num_tets;
+    m->tcap = m->nt + m->nt / 8 + 16;
+    const size_t nv = (size_t)(m->nv ? m->nv : 1), tc = (size_t)m->tcap;
+    m->xyz = malloc(nv * 3 * sizeof *m->xyz);
+    m->kind = malloc(nv);
+    m->mode = calloc(nv, 1);
+    m->geom = calloc(nv * 6, sizeof *m->geom);
+    m->vtet = malloc(nv * sizeof *m->vtet);
+    m->tv = malloc(tc * 4 * sizeof *m->tv);
+    m->tn = malloc(tc * 4 * sizeof *m->tn);
+    m->reg = malloc(tc * sizeof *m->reg);
+    m->dead = calloc(tc, 1);
+    m->stamp = calloc(tc, sizeof *m->stamp);
+    m->tried = calloc(tc, sizeof *m->tried);
+    m->changed = malloc(nv * sizeof *m->changed);
+    m->smooth_tried = calloc(nv, sizeof *m->smooth_tried);
+    if (!m->xyz || !m->kind || !m->mode || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
+        !m->dead || !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory for the improvement of %lld tets", (long long)m->nt);
+    memcpy(m->xyz, in->xyz, (size_t)m->nv * 3 * sizeof *m->xyz);
+    m->clock = 1; /* everything is new: changed (1) after any attempt (0) */
+    for (int64_t v = 0; v < m->nv; v++) {
+        m->changed[v] = 1;
+        m->kind[v] = in->kind ? in->kind[v] : FM_POINT_INPUT;
+        m->vtet[v] = -1;
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(m->xyz[3 * v + k]))
+                return fm_fail(error, FM_ERR_NONFINITE, -1, -1, v, -1, -1,
+                               "point %lld has a non-finite coordinate", (long long)v);
+    }
+    for (int64_t t = 0; t < m->nt; t++) {
+        m->reg[t] = in->regions ? in->regions[t] : 0;
+        for (int i = 0; i < 4; i++) {
+            const int64_t v = in->tets[4 * t + i];
+            if (v < 0 || v >= m->nv)
+                return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, m->reg[t],
+                               "tet %lld has vertex %lld out of range [0, %lld)", (long long)t,
+                               (long long)v, (long long)m->nv);
+            m->tv[4 * t + i] = v;
+            m->vtet[v] = t;
+        }
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        if (fm_orient3d(&m->pred, p[0], p[1], p[2], p[3]) <= 0)
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                           "tet %lld (%lld, %lld, %lld, %lld) of region %d is not positively "
+                           "oriented", (long long)t, (long long)m->tv[4 * t],
+                           (long long)m->tv[4 * t + 1], (long long)m->tv[4 * t + 2],
+                           (long long)m->tv[4 * t + 3], m->reg[t]);
+    }
+    fm_status s = build_adjacency(m, error);
+    if (s == FM_OK)
+        s = build_constrained(m, in, error);
+    if (s == FM_OK)
+        s = check_constrained_present(m, in, error);
+    if (s == FM_OK)
+        s = assign_modes(m, in, error);
+    return s;
+}
+
+/* ---------------------------------------------------------------- schedule */
+typedef struct {
+    const fm_improve_input *in;
+    double t_start;
+    int stopped;  /* by the time budget */
+} run_state;
+
+static int out_of_time(run_state *rs)
+{
+    if (rs->in->seconds_budget > 0 && fm_seconds() - rs->t_start > rs->in->seconds_budget)
+        rs->stopped = 1;
+    return rs->stopped;
+}
+
+/* One attempt on bad tet t in the order of the issue: smoothing, 3-2, 4-4, 2-3, peel.
+ * Returns 1 when something was applied, 0 when nothing helped, -1 out of memory. */
+static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
+{
+    int r;
+    if (in->smooth) {
+        int64_t v[4];
+        memcpy(v, &m->tv[4 * t], sizeof v);
+        for (int i = 0; i < 4; i++)
+            if ((r = fm_im_smooth_vertex(m, v[i])) != 0) {
+                if (r > 0)
+                    m->stats->smoothed++;
+                return r;
+            }
+    }
+    static const int E[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    if (in->flip) {
+        for (int e = 0; e < 6; e++)
+            if ((r = fm_im_flip32(m, t, E[e][0], E[e][1])) != 0) {
+                if (r > 0)
+                    m->stats->flips32++;
+                return r;
+            }
+        for (int e = 0; e < 6; e++)
+            if ((r = fm_im_flip44(m, t, E[e][0], E[e][1])) != 0) {
+                if (r > 0)
+                    m->stats->flips44++;
+                return r;
+            }
+        for (int f = 0; f < 4; f++)
+            if ((r = fm_im_flip23(m, t, f)) != 0) {
+                if (r > 0)
+                    m->stats->flips23++;
+                return r;
+            }
+    }
+    if (in->peel && (r = fm_im_peel(m, t)) != 0) {
+        if (r > 0)
+            m->stats->peeled++;
+        return r;
+    }
+    return 0;
+}
+
+static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, fm_error *error)
+{
+    const fm_status oom = FM_ERR_MEMORY;
+    const int passes = in->max_passes > 0 ? in->max_passes : 1;
+    if (in->progress && in->progress(in->progress_user, "Improving", 0))
+        return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+    if (in->smooth)
+        for (int64_t v = 0; v < m->nv; v++) {
+            if (m->mode[v] == FM_IM_FIXED)
+                continue;
+            const int r = fm_im_smooth_vertex(m, v);
+            if (r < 0)
+                return fm_fail(error, oom, -1, -1, v, -1, -1, "out of memory smoothing vertex %lld",
+                               (long long)v);
+            m->stats->smoothed += r;
+            if ((v & 1023) == 0 && out_of_time(rs))
+                return FM_OK;
+        }
+    int64_t *list = NULL, cap = 0;
+    fm_status st = FM_OK;
+    int changed = 1;
+    for (int pass = 0; pass < passes && changed && !rs->stopped; pass++) {
+        int64_t n = 0;
+        for (int64_t t = 0; t < m->nt; t++) {
+            if (m->dead[t] || !fm_im_is_bad(m, t, NULL, NULL))
+                continue;
+            if (n == cap) {
+                cap = cap ? 2 * cap : 1024;
+                int64_t *l = realloc(list, (size_t)cap * sizeof *l);
+                if (!l) {
+                    free(list);
+                    return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
+                }
+                list = l;
+            }
+            list[n++] = t;
+        }
+        if (n == 0)
+            break;
+        m->stats->passes++;
+        changed = 0;
+        for (int64_t k = 0; k < n; k++) {
+            const int64_t t = list[k];
+            if (m->dead[t] || !fm_im_is_bad(m, t, NULL, NULL))
+                continue;
+            if (m->tried[t]) { /* tried in vain before: only worth it if something changed */
+                int fresh = 0;
+                for (int i = 0; i < 4; i++)
+                    fresh |= m->changed[m->tv[4 * t + i]] > m->tried[t];
+                if (!fresh)
+                    continue;
+            }
+            const int r = improve_tet(m, in, t);
+            if (r == 0)
+                m->tried[t] = m->clock;
+            if (r < 0) {
+                st = fm_fail(error, oom, -1, -1, -1, -1, m->reg[t],
+                             "out of memory improving tet %lld", (long long)t);
+                goto done;
+            }
+            changed |= r;
+            if ((k & 255) == 255) {
+                if (out_of_time(rs))
+                    break;
+                if (in->progress &&
+                    in->progress(in->progress_user, "Improving",
+                                 (pass + (double)k / (double)n) / passes)) {
+                    st = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+                    goto done;
+                }
+            }
+        }
+        if (changed && pass + 1 == passes)
+            rs->stopped = 1;
+    }
+done:
+    free(list);
+    return st;
+}
+
+static fm_status make_output(fm_im_mesh *m, fm_improve_result *out, fm_error *error)
+{
+    const size_t nv = (size_t)(m->nv ? m->nv : 1), nt = (size_t)(m->live ? m->live : 1);
+    out->num_points = m->nv;
+    out->xyz = malloc(nv * 3 * sizeof *out->xyz);
+    out->kind = malloc(nv);
+    out->tets = malloc(nt * 4 * sizeof *out->tets);
+    out->regions = malloc(nt * sizeof *out->regions);
+    out->bad = calloc(nt, 1);
+    out->forced = calloc(nt, 1);
+    uint8_t *bad = calloc((size_t)m->nt + 1, 1), *forced = calloc((size_t)m->nt + 1, 1);
+    if (!out->xyz || !out->kind || !out->tets || !out->regions || !out->bad || !out->forced ||
+        !bad || !forced) {
+        free(bad);
+        free(forced);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    memcpy(out->xyz, m->xyz, (size_t)m->nv * 3 * sizeof *m->xyz);
+    memcpy(out->kind, m->kind, (size_t)m->nv);
+    fm_im_collect(m, m->stats, 1, bad, forced);
+    int64_t k = 0;
+    for (int64_t t = 0; t < m->nt; t++) {
+        if (m->dead[t])
+            continue;
+        memcpy(&out->tets[4 * k], &m->tv[4 * t], 4 * sizeof *out->tets);
+        out->regions[k] = m->reg[t];
+        out->bad[k] = bad[t];
+        out->forced[k] = forced[t];
+        k++;
+    }
+    out->num_tets = k;
+    free(bad);
+    free(forced);
+    return FM_OK;
+}
+
+fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error)
+{
+    fm_error_clear(error);
+    if (!out)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no result given");
+    memset(out, 0, sizeof *out);
+    if (!in || in->num_points < 0 || in->num_tets < 0 || in->num_triangles < 0 ||
+        (in->num_points && !in->xyz) || (in->num_tets && !in->tets) ||
+        (in->num_triangles && !in->triangles))
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "improvement input missing or with negative counts");
+    if (!(in->bad_min_dihedral >= 0 && in->bad_max_dihedral <= 180 &&
+          in->bad_min_dihedral < in->bad_max_dihedral))
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "bad-tet thresholds %g and %g degrees are not 0 <= min < max <= 180",
+                       in->bad_min_dihedral, in->bad_max_dihedral);
+    run_state rs = {in, fm_seconds(), 0};
+    fm_im_mesh m;
+    fm_status s = mesh_build(&m, in, error);
+    fm_improve_stats stats;
+    memset(&stats, 0, sizeof stats);
+    m.stats = &stats;
+    if (s == FM_OK) {
+        for (int64_t v = 0; v < m.nv; v++)
+            stats.movable_vertices += m.mode[v] != FM_IM_FIXED;
+        fm_im_collect(&m, &stats, 0, NULL, NULL);
+        s = run(&m, in, &rs, error);
+    }
+    if (s == FM_OK)
+        s = make_output(&m, out, error);
+    stats.budget_exhausted = rs.stopped;
+    stats.points = m.nv;
+    stats.tets = m.live;
+    stats.seconds = fm_seconds() - rs.t_start;
+    mesh_clear(&m);
+    if (s != FM_OK) {
+        fm_improve_result_free(out);
+        return s;
+    }
+    out->stats = stats;
+    if (in->progress)
+        in->progress(in->progress_user, "Improving", 1);
+    return FM_OK;
+}

@@ -2,6 +2,7 @@
 find_path(GMP_INCLUDE_DIR gmp.h REQUIRED)
 find_library(GMP_LIBRARY gmp REQUIRED)
 
+# One stage or operator per file, in the order of the pipeline (shared/DESIGN.md).
 set(FRAGMESH_CORE_SOURCES
   src/api.c
   src/kernel/predicates.c
@@ -9,18 +10,22 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/mesh.c
   src/kernel/hilbert.c
   src/kernel/delaunay.c
+  src/model/model.c
+  src/model/validate.c
+  src/model/octree.c
+  src/model/lattice.c
+  src/recover/constraints.c
+  src/recover/edges.c
+  src/recover/faces.c
+  src/recover/classify.c
+  src/improve/quality.c
+  src/improve/smooth.c
+  src/improve/flip.c
+  src/improve/peel.c
+  src/improve/schedule.c
+  src/improve/stats.c
+  src/pipeline.c
 )
-# Later stages add their files here; a missing file is an error, not a silent skip.
-foreach(extra IN ITEMS
-    src/model/model.c src/model/validate.c src/model/octree.c src/model/lattice.c
-    src/recover/constraints.c src/recover/edges.c src/recover/faces.c src/recover/classify.c
-    src/pipeline.c
-    src/improve/quality.c src/improve/smooth.c src/improve/flip.c src/improve/peel.c
-    src/improve/insert.c src/improve/schedule.c src/improve/stats.c)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra})
-    list(APPEND FRAGMESH_CORE_SOURCES ${extra})
-  endif()
-endforeach()
 
 add_library(fragmesh_core STATIC ${FRAGMESH_CORE_SOURCES})
 target_include_directories(fragmesh_core

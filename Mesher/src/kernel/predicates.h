@@ -60,21 +60,23 @@ int fm_orient2d_axis_exact(fm_predicates *p, const double *a, const double *b,
 #define FM_O2D_BOUND ((3.0 + 16.0 * FM_EPS) * FM_EPS)
 #define FM_O3D_BOUND ((7.0 + 56.0 * FM_EPS) * FM_EPS)
 #define FM_ISP_BOUND ((16.0 + 224.0 * FM_EPS) * FM_EPS)
+#define FM_ISP_STATIC (24.0 * FM_ISP_BOUND * (1.0 + 0x1p-48))
 
-/* The bounds hold when no product underflows (sums and differences of doubles are exact
- * when their result is subnormal, products are not). A product of k factors cannot
- * underflow when every non-zero factor is at least 2^-1022/k in magnitude, so a filter
- * certifies a sign only when every non-zero coordinate difference is at least
- * FM_O3D_TINY (orient3d: 3 factors) or FM_ISP_TINY (insphere: 5 factors, the lifts
- * being squares); otherwise the exact path decides. Overflow needs no guard: it makes
- * the determinant or the bound infinite or NaN, and no comparison then certifies. */
-#define FM_O3D_TINY 0x1p-340
-#define FM_ISP_TINY 0x1p-204
-
-static inline int fm_tiny_(double x, double tiny)
-{
-    return (fabs(x) < tiny) & (x != 0.0);
-}
+/* Underflow. The bounds above model every product as x*y*(1+d), |d| <= eps, which fails
+ * when the product is subnormal or flushes to 0: then it is x*y*(1+d) + h with
+ * |h| <= 2^-1075 (sums and differences of doubles stay exact in that range). Each h is
+ * carried to the determinant multiplied by at most the other factors of its term:
+ * with M the largest |coordinate difference|, orient3d has 9 products whose h reaches the
+ * result multiplied by at most 2M+1, insphere about 60 whose h is multiplied by at most
+ * 11 (M^3 + 1) (the lifts are at most 3M^2, the 3x3 minors at most 6M^3). The filters
+ * therefore add 2^-1065 (M + 1), resp. 2^-1060 (M^3 + 1), to their bound -- generous
+ * constants (the counts above give 2^-1069 and 2^-1065). This costs nothing for inputs of
+ * ordinary magnitude; the rare inputs near the underflow range go to the exact path, and so
+ * do inputs so large that M^3 overflows (the bound becomes infinite). */
+#define FM_O3D_UNDERFLOW 0x1p-1065
+/* max of two non-NaN doubles in one instruction (fmax must also handle NaN: a call). */
+static inline double fm_max_(double a, double b) { return a > b ? a : b; }
+#define FM_ISP_UNDERFLOW 0x1p-1060
 
 static inline int fm_orient3d(fm_predicates *p, const double *a, const double *b,
                               const double *c, const double *d)
@@ -89,18 +91,15 @@ static inline int fm_orient3d(fm_predicates *p, const double *a, const double *b
     const double det = bax * (m1 - m2) + bay * (m3 - m4) + baz * (m5 - m6);
     const double perm = fabs(bax) * (fabs(m1) + fabs(m2)) + fabs(bay) * (fabs(m3) + fabs(m4)) +
                         fabs(baz) * (fabs(m5) + fabs(m6));
-    const double bound = FM_O3D_BOUND * perm;
-    const int tiny = fm_tiny_(bax, FM_O3D_TINY) | fm_tiny_(bay, FM_O3D_TINY) |
-                     fm_tiny_(baz, FM_O3D_TINY) | fm_tiny_(cax, FM_O3D_TINY) |
-                     fm_tiny_(cay, FM_O3D_TINY) | fm_tiny_(caz, FM_O3D_TINY) |
-                     fm_tiny_(dax, FM_O3D_TINY) | fm_tiny_(day, FM_O3D_TINY) |
-                     fm_tiny_(daz, FM_O3D_TINY);
-    if (!tiny) {
-        if (det > bound)
-            return 1;
-        if (-det > bound)
-            return -1;
-    }
+    const double mx = fm_max_(fm_max_(fabs(bax), fabs(cax)), fabs(dax));
+    const double my = fm_max_(fm_max_(fabs(bay), fabs(cay)), fabs(day));
+    const double mz = fm_max_(fm_max_(fabs(baz), fabs(caz)), fabs(daz));
+    const double big = fm_max_(fm_max_(mx, my), mz);
+    const double bound = FM_O3D_BOUND * perm + FM_O3D_UNDERFLOW * (big + 1.0);
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
     return fm_orient3d_exact(p, a, b, c, d);
 }
 
@@ -134,26 +133,20 @@ static inline int fm_insphere(fm_predicates *p, const double *a, const double *b
     const double dlift = dex * dex + dey * dey + dez * dez;
     /* Shewchuk's sign convention is the opposite of ours (his orient3d is -ours). */
     const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
-    const double aezp = fabs(aez), bezp = fabs(bez), cezp = fabs(cez), dezp = fabs(dez);
-    const double abp = fabs(aexbey) + fabs(bexaey), bcp = fabs(bexcey) + fabs(cexbey);
-    const double cdp = fabs(cexdey) + fabs(dexcey), dap = fabs(dexaey) + fabs(aexdey);
-    const double acp = fabs(aexcey) + fabs(cexaey), bdp = fabs(bexdey) + fabs(dexbey);
-    const double perm = (cdp * bezp + bdp * cezp + bcp * dezp) * alift +
-                        (dap * cezp + acp * dezp + cdp * aezp) * blift +
-                        (abp * dezp + bdp * aezp + dap * bezp) * clift +
-                        (bcp * aezp + acp * bezp + abp * cezp) * dlift;
-    const double bound = FM_ISP_BOUND * perm;
-    const int tiny =
-        fm_tiny_(aex, FM_ISP_TINY) | fm_tiny_(aey, FM_ISP_TINY) | fm_tiny_(aez, FM_ISP_TINY) |
-        fm_tiny_(bex, FM_ISP_TINY) | fm_tiny_(bey, FM_ISP_TINY) | fm_tiny_(bez, FM_ISP_TINY) |
-        fm_tiny_(cex, FM_ISP_TINY) | fm_tiny_(cey, FM_ISP_TINY) | fm_tiny_(cez, FM_ISP_TINY) |
-        fm_tiny_(dex, FM_ISP_TINY) | fm_tiny_(dey, FM_ISP_TINY) | fm_tiny_(dez, FM_ISP_TINY);
-    if (!tiny) {
-        if (det > bound)
-            return 1;
-        if (-det > bound)
-            return -1;
-    }
+    const double mx = fm_max_(fm_max_(fabs(aex), fabs(bex)), fm_max_(fabs(cex), fabs(dex)));
+    const double my = fm_max_(fm_max_(fabs(aey), fabs(bey)), fm_max_(fabs(cey), fabs(dey)));
+    const double mz = fm_max_(fm_max_(fabs(aez), fabs(bez)), fm_max_(fabs(cez), fabs(dez)));
+    const double big = fm_max_(fm_max_(mx, my), mz);
+    /* Shewchuk's permanent is a sum over the 4 lifts of 6 products |x||y||z| each, so it is
+     * at most 24 * maxlift * mx * my * mz: a slightly looser bound that costs 4 products
+     * instead of 50 operations (FM_ISP_STATIC includes the rounding of those products). */
+    const double lift = fm_max_(fm_max_(alift, blift), fm_max_(clift, dlift));
+    const double bound = FM_ISP_STATIC * (lift * (mx * my * mz)) +
+                         FM_ISP_UNDERFLOW * (big * big * big + 1.0);
+    if (det > bound)
+        return 1;
+    if (-det > bound)
+        return -1;
     return fm_insphere_exact(p, a, b, c, d, e);
 }
 

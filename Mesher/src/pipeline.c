@@ -258,6 +258,39 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     return FM_OK;
 }
 
+/* For an unlabelled model: the region on each side of every constrained triangle, read
+ * from the two tets that share it. */
+static fm_status unlabelled_sides(fm_recovery *rec, const fm_constrained *con,
+                                  const int32_t *region, fm_mesh *r, fm_error *error)
+{
+    fm_tetmesh *m = rec->mesh;
+    for (int64_t i = 0; i < con->count; i++) {
+        const int64_t *v = &con->vertices[3 * i];
+        int32_t side[2] = {FM_EXTERIOR, FM_EXTERIOR}; /* negative, positive */
+        int64_t n = fm_vertex_star(m, (int32_t)v[0], &rec->star, &rec->star_cap);
+        if (n < 0)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        for (int64_t k = 0; k < n; k++) {
+            uint32_t t = rec->star[k];
+            const int32_t *tv = m->tets[t].v;
+            int f = -1, hits = 0;
+            for (int j = 0; j < 4; j++) {
+                if (tv[j] == v[0] || tv[j] == v[1] || tv[j] == v[2])
+                    hits++;
+                else
+                    f = j;
+            }
+            if (hits == 3 && f >= 0) {
+                int sgn = fm_side_of_triangle(rec, t, f, con->triangle[i]);
+                side[sgn > 0] = fm_tet_is_infinite(m, t) ? FM_EXTERIOR : region[t];
+            }
+        }
+        r->triangle_negative[i] = side[0];
+        r->triangle_positive[i] = side[1];
+    }
+    return FM_OK;
+}
+
 fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
                         fm_error *error)
 {
@@ -422,11 +455,17 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     s = make_result(&rec, &cons, model, region, result, error);
     if (s != FM_OK)
         goto done;
-    if (!labelled) /* report the regions found by flood fill on the triangles too */
-        for (int64_t i = 0; i < result->num_triangles; i++) {
-            result->triangle_positive[i] = FM_UNLABELLED;
-            result->triangle_negative[i] = FM_UNLABELLED;
-        }
+    if (!labelled) { /* the triangles' sides are the regions found by flood fill */
+        s = unlabelled_sides(&rec, &cons, region, result, error);
+        if (s != FM_OK)
+            goto done;
+    }
+    if (num_regions == 0) {
+        s = fm_fail(error, FM_ERR_OPEN_REGION, -1, -1, -1, -1, -1,
+                    "the faces enclose no region: every tet is outside (is the surface "
+                    "closed? are the region labels on the right sides?)");
+        goto done;
+    }
     st.seconds_classify = fm_seconds() - t_classify;
     st.bad_before = st.bad_after = dihedral_histograms(
         result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,

@@ -833,10 +833,13 @@ static fm_status open_edge(vctx *c, const fm_model_edges *e, int64_t edge, int64
 
 static fm_status check_closure(vctx *c, const fm_model_edges *e, int unlabelled)
 {
+    /* Unlabelled: the regions are whatever the faces enclose, found by flood fill. An
+     * edge may then be used by any number of faces but one (3 where two boxes share a
+     * face): an edge of one face only is a hole in the surface (a fault needs labels). */
     if (unlabelled) {
         for (int64_t i = 0; i < e->count; i++) {
             const int64_t n = e->use_offsets[i + 1] - e->use_offsets[i];
-            if (n % 2)
+            if (n == 1)
                 return open_edge(c, e, i, -1, n, e->use_faces[e->use_offsets[i]]);
         }
         return FM_OK;

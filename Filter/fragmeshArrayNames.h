@@ -1,0 +1,70 @@
+/*
+ * fragmeshArrayNames.h -- the names of the arrays the VTK face of fragmesh reads and writes,
+ * and the table of run statistics it stores as field data.
+ *
+ * One place for the names, so that the filter, the writers, the CLI and the tests cannot
+ * drift apart (shared/data/README.md is the contract for the input names).
+ */
+#ifndef fragmeshArrayNames_h
+#define fragmeshArrayNames_h
+
+namespace fragmesh
+{
+// Input (fragment-model encoding) and constrained-triangle output, cell data.
+constexpr const char* FragmentIdName = "FragmentId";
+constexpr const char* RegionPositiveName = "RegionPositive";
+constexpr const char* RegionNegativeName = "RegionNegative";
+constexpr const char* InputFaceIdName = "InputFaceId";
+// Seed points (point data) and tet output (cell data).
+constexpr const char* RegionIdName = "RegionId";
+constexpr const char* MinDihedralAngleName = "MinDihedralAngle";
+// Tet output, point data.
+constexpr const char* InputVertexIdName = "InputVertexId";
+constexpr const char* PointKindName = "PointKind";
+// Field data of the tet output: the core's status of the run (0 = ok) and its message.
+constexpr const char* StatusName = "FragmeshStatus";
+constexpr const char* StatusMessageName = "FragmeshMessage";
+// Field data: the histograms of the core, FM_HISTOGRAM_BINS values each.
+constexpr const char* MinDihedralBeforeName = "MinDihedralHistogramBefore";
+constexpr const char* MinDihedralAfterName = "MinDihedralHistogramAfter";
+constexpr const char* MaxDihedralBeforeName = "MaxDihedralHistogramBefore";
+constexpr const char* MaxDihedralAfterName = "MaxDihedralHistogramAfter";
+}
+
+/*
+ * The scalar statistics, one field-data array (1 tuple) each:
+ *   X(FieldDataName, expression on an fm_statistics `s`, is_time)
+ * The filter writes them, the CLI prints and exports them; adding a statistic is one line.
+ */
+#define FRAGMESH_STATISTICS(X)                                                                     \
+  X(InputVertices, s.input_vertices, 0)                                                            \
+  X(InputFaces, s.input_faces, 0)                                                                  \
+  X(Fragments, s.fragments, 0)                                                                     \
+  X(Regions, s.regions, 0)                                                                         \
+  X(Points, s.points, 0)                                                                           \
+  X(Tets, s.tets, 0)                                                                               \
+  X(ConstrainedTriangles, s.constrained_triangles, 0)                                              \
+  X(SteinerLattice, s.steiner[FM_POINT_LATTICE], 0)                                                \
+  X(SteinerEdge, s.steiner[FM_POINT_EDGE], 0)                                                      \
+  X(SteinerFace, s.steiner[FM_POINT_FACE], 0)                                                      \
+  X(SteinerVolume, s.steiner[FM_POINT_VOLUME], 0)                                                  \
+  X(LatticeProposed, s.lattice_proposed, 0)                                                        \
+  X(LatticeRejected, s.lattice_rejected, 0)                                                        \
+  X(LatticeInserted, s.lattice_inserted, 0)                                                        \
+  X(BadTetsBefore, s.bad_before, 0)                                                                \
+  X(BadTetsAfter, s.bad_after, 0)                                                                  \
+  X(BadTetsForced, s.bad_forced, 0)                                                                \
+  X(Orient3dCalls, s.predicates.orient3d_calls, 0)                                                 \
+  X(Orient3dExact, s.predicates.orient3d_exact, 0)                                                 \
+  X(InsphereCalls, s.predicates.insphere_calls, 0)                                                 \
+  X(InsphereExact, s.predicates.insphere_exact, 0)                                                 \
+  X(SecondsValidate, s.seconds_validate, 1)                                                        \
+  X(SecondsLattice, s.seconds_lattice, 1)                                                          \
+  X(SecondsDelaunay, s.seconds_delaunay, 1)                                                        \
+  X(SecondsEdges, s.seconds_edges, 1)                                                              \
+  X(SecondsFaces, s.seconds_faces, 1)                                                              \
+  X(SecondsClassify, s.seconds_classify, 1)                                                        \
+  X(SecondsImprove, s.seconds_improve, 1)                                                          \
+  X(SecondsTotal, s.seconds_total, 1)
+
+#endif

@@ -1,0 +1,356 @@
+"""The fragmesh command line: exit codes, --stats-json against the written files and the
+input, every input format on a small file, malformed files, output formats, progress."""
+import json
+import os
+import pty
+import re
+import subprocess
+
+import numpy as np
+
+import fmtest
+from fmtest import check
+
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+
+args = fmtest.arguments()
+S = args.scratch
+HAS = set(args.readers)
+
+
+def run(argv, cwd=S, code=None, what=""):
+    p = subprocess.run([args.fragmesh] + argv, cwd=cwd, capture_output=True, text=True,
+                       timeout=900)
+    if code is not None:
+        check(p.returncode == code, "%s: exit %d, expected %d\nstdout: %s\nstderr: %s"
+              % (what or " ".join(argv), p.returncode, code, p.stdout[-1500:], p.stderr[-1500:]))
+    return p
+
+
+def write(name, text):
+    path = os.path.join(S, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def read_vtu(path):
+    r = vtkXMLUnstructuredGridReader()
+    r.SetFileName(path)
+    r.Update()
+    return r.GetOutput()
+
+
+def min_dihedral(points, tets):
+    """Per tet, the smallest angle between the two faces at each edge (edge projection)."""
+    best = np.full(len(tets), 180.0)
+    for a, b, c, d in ((0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2),
+                       (2, 3, 0, 1)):
+        pa, pb = points[tets[:, a]], points[tets[:, b]]
+        axis = (pb - pa) / np.linalg.norm(pb - pa, axis=1)[:, None]
+        u, w = points[tets[:, c]] - pa, points[tets[:, d]] - pa
+        u = u - np.einsum("ij,ij->i", u, axis)[:, None] * axis
+        w = w - np.einsum("ij,ij->i", w, axis)[:, None] * axis
+        ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1),
+                                    np.einsum("ij,ij->i", u, w)))
+        best = np.minimum(best, ang)
+    return best
+
+
+def check_run(name, argv, expected_volumes, cwd=S):
+    """Runs fragmesh with --stats-json and checks the JSON against the written mesh and the
+    expected {region: volume}; returns the JSON."""
+    stats = os.path.join(S, name + ".stats.json")
+    p = run(argv + ["--stats-json", stats], cwd=cwd, code=0, what=name)
+    if p.returncode != 0:
+        return None
+    with open(stats) as f:
+        js = json.load(f)
+    check(js["status"] == "ok", "%s: status %s" % (name, js["status"]))
+    mesh_path = os.path.join(cwd, js["mesh"])
+    boundary = os.path.join(cwd, js["boundary"])
+    check(os.path.exists(boundary), "%s: no boundary file %s" % (name, boundary))
+    check(js["boundary"].endswith(".boundary.vtp"), "%s: boundary name %s" % (name, js["boundary"]))
+    if js["format"] == "vtu":
+        mesh = read_vtu(mesh_path)
+        pts, tets = fmtest.vtk_points(mesh), fmtest.cells(mesh, 4)
+        check(js["tets"] == len(tets) == js["statistics"]["Tets"],
+              "%s: tets %s (json) %d (file) %s (stats)" % (name, js["tets"], len(tets),
+                                                          js["statistics"]["Tets"]))
+        check(sum(js["min_dihedral_histogram"]["counts"]) == len(tets), "%s: histogram sum" % name)
+        if len(tets):
+            angles = min_dihedral(pts, tets)
+            check(abs(js["min_dihedral_angle"] - angles.min()) < 1e-6,
+                  "%s: min dihedral %s, computed %s" % (name, js["min_dihedral_angle"], angles.min()))
+            width = js["min_dihedral_histogram"]["bin_degrees"]
+            hist = np.bincount(np.minimum((angles / width).astype(int),
+                                          len(js["min_dihedral_histogram"]["counts"]) - 1),
+                               minlength=len(js["min_dihedral_histogram"]["counts"]))
+            # Angles within 1e-9 of a bin edge may fall either way; allow that many moves.
+            edge = np.abs(angles / width - np.round(angles / width)) < 1e-9
+            check(np.abs(hist - js["min_dihedral_histogram"]["counts"]).sum() <= 2 * edge.sum(),
+                  "%s: histogram %s, computed %s" % (name, js["min_dihedral_histogram"]["counts"],
+                                                    hist.tolist()))
+    got = {r["region"]: r["volume"] for r in js["regions"]}
+    check(sorted(got) == sorted(expected_volumes), "%s: regions %s, expected %s"
+          % (name, sorted(got), sorted(expected_volumes)))
+    for r, v in expected_volumes.items():
+        check(fmtest.near(got.get(r, 0.0), v), "%s: region %d volume %r, expected %r"
+              % (name, r, got.get(r), v))
+    if "-q" not in argv:
+        check("min dihedral angle" in p.stdout and "statistic" in p.stdout,
+              "%s: no statistics table / histogram on stdout" % name)
+    return js
+
+
+# --- usage ------------------------------------------------------------------------------
+p = run(["--help"], code=0)
+for flag in ("--lattice", "--spacing", "--relative-spacing", "--no-improve", "--bad-min-dihedral",
+             "--bad-max-dihedral", "--stats-json", "--seed", "--memory-limit",
+             "--improve-seconds", "--improve-passes", "--lattice-coarse", "--lattice-guard",
+             "--format", "-o"):
+    check(flag in p.stdout, "--help does not mention %s" % flag)
+for a, what in ((["--no-such-flag"], "unknown option"), (["--lattice", "square"], "bad value"),
+                (["--bad-min-dihedral", "abc"], "bad value"), (["--spacing"], "needs a value"),
+                (["--format", "xyz"], "--format"), (["a.vtp", "b.vtp"], "more than one INPUT")):
+    p = run(a, code=2)
+    check(what in p.stderr, "%s: stderr lacks '%s': %s" % (a, what, p.stderr))
+
+# --- input file errors ------------------------------------------------------------------
+p = run([os.path.join(S, "missing.vtp")], code=2)
+check("missing.vtp" in p.stderr, "missing file not named: %s" % p.stderr)
+p = run([write("model.xyz", "1 2 3\n")], code=2)
+check("unknown extension" in p.stderr, "unknown extension: %s" % p.stderr)
+p = run([write("garbage.vtp", "<VTKFile type='PolyData'><PolyData><Piece NumberOf")], code=2)
+check("garbage.vtp" in p.stderr, "malformed vtp not named: %s" % p.stderr)
+p = run([write("empty.vtk", "# vtk DataFile Version 3.0\nempty\nASCII\nDATASET POLYDATA\n"
+               "POINTS 0 double\n")], code=2)
+check("empty.vtk" in p.stderr, "empty vtk not named: %s" % p.stderr)
+malformed = {"vtkOFFFragmentReader": ("bad.off", "OFF\n8 12 0\n0 0 0\n1 0\n"),
+             "vtkTetGenPolyReader": ("bad.poly", "4 3 0 0\n1 0 0 0\n2 1 0 x\n"),
+             "vtkGmshSurfaceReader": ("bad.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n"
+                                                 "1 3 1 3\n2 1 0 3\n1\n2\n")}
+for cls, (name, text) in malformed.items():
+    if cls in HAS:
+        p = run([write(name, text)], code=2, what="malformed " + name)
+        check(name in p.stderr, "malformed %s not named in: %s" % (name, p.stderr))
+
+# --- a model the mesher rejects ---------------------------------------------------------
+open_cube = write("open_cube.vtk", """# vtk DataFile Version 3.0
+open cube
+ASCII
+DATASET POLYDATA
+POINTS 8 double
+0 0 0  1 0 0  0 1 0  1 1 0  0 0 1  1 0 1  0 1 1  1 1 1
+POLYGONS 10 40
+3 0 2 3
+3 0 3 1
+3 4 5 7
+3 4 7 6
+3 0 1 5
+3 0 5 4
+3 2 6 7
+3 2 7 3
+3 0 4 6
+3 0 6 2
+CELL_DATA 10
+FIELD FieldData 2
+RegionPositive 1 10 int
+-1 -1 -1 -1 -1 -1 -1 -1 -1 -1
+RegionNegative 1 10 int
+0 0 0 0 0 0 0 0 0 0
+""")
+stats = os.path.join(S, "open.stats.json")
+p = run([open_cube, "--stats-json", stats], code=1, what="open cube")
+check("fragmesh core" in p.stderr, "the core's message is not on stderr: %s" % p.stderr)
+if os.path.exists(stats):
+    with open(stats) as f:
+        js = json.load(f)
+    check(js["status"] == "error" and js["message"] and js["message"] in p.stderr,
+          "error JSON %s" % js)
+    check(js["core_status"] != 0, "error JSON core_status %s" % js)
+else:
+    check(False, "no --stats-json on a meshing error")
+check(not os.path.exists(os.path.join(S, "open_cube.vtu")), "a mesh was written on error")
+
+# --- the bundled default model, with no INPUT -------------------------------------------
+cwd = os.path.join(S, "default")
+os.makedirs(cwd)
+models = {name: (path, side) for name, path, side in fmtest.data_models(args.data)}
+default = "layered_fault_box" if "layered_fault_box" in models else sorted(models)[0]
+p = run([], cwd=cwd, code=0, what="no INPUT")
+check(os.path.exists(os.path.join(cwd, default + ".vtu")) and
+      os.path.exists(os.path.join(cwd, default + ".boundary.vtp")),
+      "no INPUT: %s.vtu / .boundary.vtp not written in the working folder" % default)
+check(re.search(r"wrote .*%s\.vtu" % re.escape(default), p.stderr) is not None,
+      "no INPUT: does not say where it wrote: %s" % p.stderr)
+check("min dihedral angle" in p.stdout and "statistic" in p.stdout and "region" in p.stdout,
+      "no INPUT: no statistics table / histogram on stdout: %s" % p.stdout[-500:])
+check(re.search(r"fragmesh: \[ *[0-9.]+ s\] \S", p.stderr) is not None,
+      "no stage lines on a non-terminal stderr: %s" % p.stderr[-500:])
+
+# --- the Data/ models against their sidecars --------------------------------------------
+for name, (path, side) in sorted(models.items()):
+    expected = {r: v for r, v in enumerate(side["region_volumes"])}
+    check_run(name, [path, "-o", os.path.join(S, "data_" + name + ".vtu"), "-q"], expected)
+
+# --- every input format on a small file -------------------------------------------------
+fmtest.write_off_cube(os.path.join(S, "cube.off"))
+cube_v, cube_t = fmtest.write_off_cube(os.path.join(S, "cube_tmp.off"))
+tri = np.array(cube_t)
+pts = np.array(cube_v, float)
+write("cube.obj", "".join("v %r %r %r\n" % tuple(p) for p in pts) +
+      "".join("f %d %d %d\n" % tuple(t + 1) for t in tri))
+write("cube.ply", "ply\nformat ascii 1.0\nelement vertex 8\nproperty double x\nproperty double y\n"
+      "property double z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n" +
+      "".join("%r %r %r\n" % tuple(p) for p in pts) +
+      "".join("3 %d %d %d\n" % tuple(t) for t in tri))
+stl = "solid cube\n"
+for t in tri:
+    n = np.cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]])
+    stl += " facet normal %r %r %r\n  outer loop\n" % tuple(n)
+    stl += "".join("   vertex %r %r %r\n" % tuple(pts[i]) for i in t)
+    stl += "  endloop\n endfacet\n"
+write("cube.stl", stl + "endsolid cube\n")
+write("cube.vtk", "# vtk DataFile Version 3.0\ncube\nASCII\nDATASET POLYDATA\nPOINTS 8 double\n" +
+      "".join("%r %r %r\n" % tuple(p) for p in pts) + "POLYGONS 12 48\n" +
+      "".join("3 %d %d %d\n" % tuple(t) for t in tri))
+formats = [("obj", "cube.obj"), ("ply", "cube.ply"), ("stl", "cube.stl"), ("vtk", "cube.vtk")]
+if "vtkOFFFragmentReader" in HAS:
+    formats.append(("off", "cube.off"))
+if "vtkGmshSurfaceReader" in HAS:
+    nodes = "".join("%d %r %r %r\n" % ((i + 1,) + tuple(p)) for i, p in enumerate(pts))
+    write("cube22.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n8\n" + nodes +
+          "$EndNodes\n$Elements\n12\n" +
+          "".join("%d 2 2 1 1 %d %d %d\n" % ((k + 1,) + tuple(t + 1)) for k, t in enumerate(tri)) +
+          "$EndElements\n")
+    write("cube41.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 1 0\n"
+          "1 0 0 0 1 1 1 0 0\n$EndEntities\n$Nodes\n1 8 1 8\n2 1 0 8\n" +
+          "".join("%d\n" % (i + 1) for i in range(8)) +
+          "".join("%r %r %r\n" % tuple(p) for p in pts) +
+          "$EndNodes\n$Elements\n1 12 1 12\n2 1 2 12\n" +
+          "".join("%d %d %d %d\n" % ((k + 1,) + tuple(t + 1)) for k, t in enumerate(tri)) +
+          "$EndElements\n")
+    formats += [("msh 2.2", "cube22.msh"), ("msh 4.1", "cube41.msh")]
+if "vtkTetGenPolyReader" in HAS:
+    # A box [0,3]^3 around a cavity [1,2]^3: the hole point empties the cavity, the region
+    # attribute point names the shell 4.
+    P = [(x, y, z) for z in (0, 3) for y in (0, 3) for x in (0, 3)] + \
+        [(x, y, z) for z in (1, 2) for y in (1, 2) for x in (1, 2)]
+    idx = {p: i + 1 for i, p in enumerate(P)}
+
+    def box_facets(lo, hi):
+        c = lambda x, y, z: idx[(lo if x == 0 else hi, lo if y == 0 else hi, lo if z == 0 else hi)]
+        quads = [((0, 0, 0), (0, 1, 0), (1, 1, 0), (1, 0, 0)), ((0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)),
+                 ((0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1)), ((0, 1, 0), (0, 1, 1), (1, 1, 1), (1, 1, 0)),
+                 ((0, 0, 0), (0, 0, 1), (0, 1, 1), (0, 1, 0)), ((1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1))]
+        return ["1 0\n4 %s\n" % " ".join(str(c(*q)) for q in quad) for quad in quads]
+    facets = box_facets(0, 3) + box_facets(1, 2)
+    write("cavity.poly", "%d 3 0 0\n" % len(P) +
+          "".join("%d %r %r %r\n" % ((idx[p],) + p) for p in P) +
+          "%d 0\n" % len(facets) + "".join(facets) +
+          "1\n1 1.5 1.5 1.5\n1\n1 0.5 0.5 0.5 4 -1\n")
+    check_run("poly", [os.path.join(S, "cavity.poly"), "-o", os.path.join(S, "poly.vtu"), "-q"],
+              {4: 26.0})
+for what, name in formats:
+    check_run(what.replace(" ", ""), [os.path.join(S, name), "-o",
+                                      os.path.join(S, "fmt_%s.vtu" % what.replace(" ", "")), "-q"],
+              {0: 1.0})
+
+# A .vtm of two blocks (the two boxes, each with its own copy of the shared points) is
+# appended into one model of two regions.
+from vtkmodules.vtkCommonCore import vtkPoints, vtkIntArray
+from vtkmodules.vtkCommonDataModel import vtkPolyData, vtkCellArray, vtkMultiBlockDataSet
+from vtkmodules.vtkIOXML import vtkXMLMultiBlockDataWriter
+
+
+def box_block(z0, inside, below, skip_bottom):
+    pd, points, polys = vtkPolyData(), vtkPoints(), vtkCellArray()
+    for p in pts:
+        points.InsertNextPoint(p[0], p[1], p[2] + z0)
+    # No FragmentId: the mesher makes each connected patch a fragment.
+    arrays = {n: vtkIntArray() for n in ("RegionPositive", "RegionNegative")}
+    for k, t in enumerate(tri):
+        z = pts[t][:, 2]
+        if skip_bottom and (z == 0).all():
+            continue
+        polys.InsertNextCell(3, [int(i) for i in t])
+        bottom = (z == 0).all()
+        arrays["RegionPositive"].InsertNextValue(below if bottom else -1)
+        arrays["RegionNegative"].InsertNextValue(inside)
+    pd.SetPoints(points)
+    pd.SetPolys(polys)
+    for n, a in arrays.items():
+        a.SetName(n)
+        pd.GetCellData().AddArray(a)
+    return pd
+
+
+mb = vtkMultiBlockDataSet()
+mb.SetNumberOfBlocks(2)
+lower = box_block(0.0, 0, -1, False)
+upper = box_block(1.0, 1, -1, True)
+# The lower box's top is the interface: region 1 above it.
+rp = lower.GetCellData().GetArray("RegionPositive")
+for c in range(lower.GetNumberOfCells()):
+    ids = [lower.GetCell(c).GetPointId(i) for i in range(3)]
+    if all(lower.GetPoint(i)[2] == 1.0 for i in ids):
+        rp.SetValue(c, 1)
+mb.SetBlock(0, lower)
+mb.SetBlock(1, upper)
+w = vtkXMLMultiBlockDataWriter()
+w.SetInputData(mb)
+w.SetFileName(os.path.join(S, "boxes.vtm"))
+w.Write()
+check_run("vtm", [os.path.join(S, "boxes.vtm"), "-o", os.path.join(S, "vtm.vtu"), "-q"],
+          {0: 1.0, 1: 1.0})
+
+# --- output formats ---------------------------------------------------------------------
+cube = os.path.join(S, "cube.vtk")
+js = check_run("msh", [cube, "-o", os.path.join(S, "out_msh.msh"), "-q"], {0: 1.0})
+if js:
+    check(js["format"] == "msh", "format from the -o extension: %s" % js["format"])
+    with open(os.path.join(S, "out_msh.msh")) as f:
+        check(f.readline().strip() == "$MeshFormat" and f.readline().split()[0] == "4.1",
+              "msh header")
+    check(os.path.exists(os.path.join(S, "out_msh.boundary.vtp")), "msh: no boundary beside it")
+if args.exodus:
+    js = check_run("exo", [cube, "--format", "exo", "-o", os.path.join(S, "out_exo"), "-q"],
+                   {0: 1.0})
+    if js:
+        from vtkmodules.vtkIOExodus import vtkExodusIIReader
+        r = vtkExodusIIReader()
+        r.SetFileName(os.path.join(S, js["mesh"]))
+        r.UpdateInformation()
+        r.SetAllArrayStatus(vtkExodusIIReader.ELEM_BLOCK, 1)
+        r.Update()
+        out = r.GetOutput()
+        cells = sum(out.GetBlock(0).GetBlock(b).GetNumberOfCells()
+                    for b in range(out.GetBlock(0).GetNumberOfBlocks()))
+        check(cells == js["tets"], "exodus: %d cells, %d tets" % (cells, js["tets"]))
+else:
+    run([cube, "--format", "exo"], code=2, what="exo without IOExodus")
+run([cube, "-o", os.path.join(S, "no_such_dir", "x.vtu"), "-q"], code=2, what="unwritable -o")
+
+# --- progress bar on a terminal ---------------------------------------------------------
+master, slave = pty.openpty()
+proc = subprocess.Popen([args.fragmesh, cube, "-o", os.path.join(S, "tty.vtu")], cwd=S,
+                        stdout=subprocess.DEVNULL, stderr=slave)
+os.close(slave)
+seen = b""
+while True:
+    try:
+        chunk = os.read(master, 4096)
+    except OSError:
+        break
+    if not chunk:
+        break
+    seen += chunk
+proc.wait(timeout=600)
+os.close(master)
+text = seen.decode(errors="replace")
+check(proc.returncode == 0, "tty run exit %d" % proc.returncode)
+check(re.search(r"\r\[[# ]+\] +\d+%", text) is not None and " s" in text,
+      "no progress bar on a terminal: %r" % text[-300:])
+
+fmtest.finish("test_cli")

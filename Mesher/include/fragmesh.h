@@ -126,6 +126,8 @@ void fm_delaunay_tet(const fm_delaunay *d, int64_t t, int32_t v[4], int64_t nb[4
 /* Predicate counters of the run and its seconds per stage. */
 void fm_delaunay_predicate_counts(const fm_delaunay *d, fm_predicate_counts *counts);
 double fm_delaunay_seconds(const fm_delaunay *d);
+/* The same interval in CPU time of the calling thread (what tetgen -V reports). */
+double fm_delaunay_cpu_seconds(const fm_delaunay *d);
 
 /* ------------------------------------------------------------------------------------
  * The fragment model

@@ -24,5 +24,7 @@ void fm_error_clear(fm_error *error);
 
 /* Monotonic wall-clock seconds. */
 double fm_seconds(void);
+/* CPU seconds of the calling thread. */
+double fm_cpu_seconds(void);
 
 #endif

@@ -777,6 +777,7 @@ static void print_report(const points *pts, const fm_delaunay *d, double total_s
     printf("duplicates: %lld\n", (long long)fm_delaunay_num_duplicates(d));
     printf("tets: %lld\n", (long long)fm_delaunay_num_tets(d));
     printf("delaunay seconds: %.6f\n", dt);
+    printf("delaunay cpu seconds: %.6f\n", fm_delaunay_cpu_seconds(d));
     printf("total seconds: %.6f\n", total_seconds);
     printf("points/s (delaunay): %.0f\n", dt > 0 ? (double)pts->n / dt : 0.0);
     printf("points/s (total): %.0f\n", total_seconds > 0 ? (double)pts->n / total_seconds : 0.0);

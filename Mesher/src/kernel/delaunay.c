@@ -541,7 +541,7 @@ struct fm_delaunay {
     fm_tetmesh mesh;
     int32_t *dup_of;
     int64_t num_points, num_duplicates;
-    double seconds;
+    double seconds, cpu_seconds;
 };
 
 void fm_delaunay_options_default(fm_delaunay_options *options)
@@ -578,7 +578,7 @@ fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_opt
         fm_delaunay_options_default(&defaults);
         options = &defaults;
     }
-    double start = fm_seconds();
+    double start = fm_seconds(), cpu_start = fm_cpu_seconds();
     fm_delaunay *d = calloc(1, sizeof *d);
     if (!d)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
@@ -618,6 +618,7 @@ fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_opt
     for (int64_t i = 0; i < n; i++)
         d->num_duplicates += d->dup_of[i] != i;
     d->seconds = fm_seconds() - start;
+    d->cpu_seconds = fm_cpu_seconds() - cpu_start;
     *out = d;
     return FM_OK;
 }
@@ -663,3 +664,4 @@ void fm_delaunay_predicate_counts(const fm_delaunay *d, fm_predicate_counts *cou
 }
 
 double fm_delaunay_seconds(const fm_delaunay *d) { return d ? d->seconds : 0.0; }
+double fm_delaunay_cpu_seconds(const fm_delaunay *d) { return d ? d->cpu_seconds : 0.0; }

@@ -1,23 +1,34 @@
 /*
- * exact.c -- the exact path of the predicates, in two stages.
+ * exact.c -- the exact path of the predicates.
+ *
+ * orient3d and orient2d_axis run in two stages; insphere runs stage 2 only.
  *
  * Stage 1: floating-point expansions (expansion.h). The coordinate differences are
  * taken exactly as two-component expansions (two-sum), and the determinant is expanded
  * over them with error-free products and sums, so the final expansion sums exactly to
  * the determinant. That holds when no intermediate overflows and no product loses bits
- * to underflow, which a magnitude guard on the differences ensures (GUARD below); its
- * sign is then read off the largest component, certified by fm_expansion_sign.
+ * to underflow, which a magnitude guard on the differences ensures (see below); its sign
+ * is then read off the largest component, certified by fm_expansion_sign.
  *
  * Stage 2: GMP integers, for inputs outside the guard (and, defensively, for anything
- * stage 1 cannot certify). Every double is m * 2^k with an integer m of at most 53 bits.
+ * stage 1 cannot certify). Every double is m * 2^k with an integer m of at most 53 bits
+ * (read from its bits).
  * A predicate's determinant is a homogeneous polynomial of its coordinates, so scaling
  * all of them by 2^-E (E the smallest exponent among them) turns them into integers
  * without changing the determinant's sign. Those integers, their differences and
  * products are then exact.
+ *
+ * Why insphere has no stage 1: an expansion evaluation of it (same scheme: xy-minors,
+ * 3x3 minors, lifts, lift x minor products) was measured slower than the GMP code below
+ * on the exact zeros of cospherical lattices (about 1000 ns against 700 ns a call), the
+ * case the exact path exists for: its many tiny expansion operations cost more than
+ * GMP's few calls on 5-limb integers.
  */
 #include <gmp.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "kernel/expansion.h"
 #include "kernel/predicates.h"
@@ -32,29 +43,20 @@
  * multiplies by 2^27 + 1, so nothing overflows as long as kU + 40 < 1024.
  *   orient2d  k = 2: L = 480 (1064), U = 480 (1000)
  *   orient3d  k = 3: L = 300 (1056), U = 300 (940)
- *   insphere  k = 5: L = 160 (1060), U = 190 (990)
+ * (insphere, k = 5, would need L = 160, U = 190.)
  */
 #define O2D_LO 0x1p-480
 #define O2D_HI 0x1p480
 #define O3D_LO 0x1p-300
 #define O3D_HI 0x1p300
-#define ISP_LO 0x1p-160
-#define ISP_HI 0x1p190
 
 /* The value 2 returned by a stage-1 function means "not decided here, use GMP". */
 enum { UNDECIDED = 2 };
-
-/* Capacity (doubles) of the running sum of insphere's last stage. Its compressed length
- * cannot exceed the bit span of the values involved (< 2100 bits under the guard), and in
- * practice stays below 20; past the capacity GMP decides. */
-enum { ISP_CAP = 1024, ISP_TERM = 384 };
 
 enum { SCRATCH_SIZE = 48 };
 
 struct fm_exact_scratch {
     mpz_t z[SCRATCH_SIZE];
-    double sum[2][ISP_CAP + ISP_TERM]; /* insphere's running sum, ping-pong */
-    double term[ISP_TERM];
 };
 
 void fm_predicates_init(fm_predicates *p)
@@ -219,125 +221,81 @@ static int orient3d_expansion(const double *a, const double *b, const double *c,
     return fm_expansion_sign(combine3(&ba[0], n0, m0, &ba[1], n1, m1, &ba[2], n2, m2, h), h);
 }
 
-/* acc (length *n, in buffer *cur of the ping-pong pair) += sign * e * b. Returns 0 when
- * the capacity would be exceeded. */
-static int accumulate(fm_exact_scratch *s, int *cur, int *n, int ne, const double *e,
-                      double b)
-{
-    if (ne == 0 || b == 0.0)
-        return 1;
-    if (*n + 2 * ne > ISP_CAP + ISP_TERM)
-        return 0;
-    const int nt = fm_scale_expansion(ne, e, b, s->term);
-    double *out = s->sum[1 - *cur];
-    *n = fm_expansion_sum(*n, s->sum[*cur], nt, s->term, out);
-    if (*n > 64) /* keeps long sums short; short ones are cheaper to carry as they are */
-        *n = fm_compress(*n, out);
-    *cur = 1 - *cur;
-    return *n <= ISP_CAP;
-}
-
-static int insphere_expansion(fm_predicates *p, const double *a, const double *b,
-                              const double *c, const double *d, const double *e)
-{
-    const double *pts[4] = {a, b, c, d};
-    diff2 r[4][3];
-    int ok = 1;
-    for (int k = 0; k < 4; k++)
-        for (int m = 0; m < 3; m++)
-            ok &= take_diff(pts[k][m], e[m], &r[k][m], ISP_LO, ISP_HI);
-    if (!ok)
-        return UNDECIDED;
-    /* xy-minors m[k][l] = rk.x rl.y - rk.y rl.x for k < l */
-    double mn[4][4][16];
-    int nm[4][4];
-    for (int k = 0; k < 4; k++)
-        for (int l = k + 1; l < 4; l++)
-            nm[k][l] = minor2(&r[k][0], &r[l][1], &r[k][1], &r[l][0], mn[k][l]);
-    /* D[k] = det3 of the rows other than k, in order (o0 < o1 < o2), expanded along z:
-     * z_o0 m(o1,o2) - z_o1 m(o0,o2) + z_o2 m(o0,o1). */
-    double dk[4][192];
-    int nd[4];
-    for (int k = 0; k < 4; k++) {
-        int o[3], q = 0;
-        for (int m = 0; m < 4; m++)
-            if (m != k)
-                o[q++] = m;
-        nd[k] = combine3(&r[o[0]][2], nm[o[1]][o[2]], mn[o[1]][o[2]], &r[o[1]][2],
-                         nm[o[0]][o[2]], mn[o[0]][o[2]], &r[o[2]][2], nm[o[0]][o[1]],
-                         mn[o[0]][o[1]], dk[k]);
-    }
-    /* Our insphere = sign(la D0 - lb D1 + lc D2 - ld D3), the lifts l = |r|^2. */
-    fm_exact_scratch *s = scratch(p);
-    int cur = 0, n = 0;
-    for (int k = 0; k < 4; k++) {
-        if (nd[k] == 0)
-            continue;
-        double sq[3][8], xy[16], lift[24], tmp[8];
-        int ns[3];
-        for (int m = 0; m < 3; m++)
-            ns[m] = mul_short(r[k][m].n, r[k][m].v, &r[k][m], sq[m], tmp);
-        const int nxy = fm_expansion_sum(ns[0], sq[0], ns[1], sq[1], xy);
-        const int nl = fm_compress(fm_expansion_sum(nxy, xy, ns[2], sq[2], lift), lift);
-        const double sign = (k % 2 == 0) ? 1.0 : -1.0;
-        for (int m = 0; m < nl; m++)
-            if (!accumulate(s, &cur, &n, nd[k], dk[k], sign * lift[m]))
-                return UNDECIDED;
-    }
-    return fm_expansion_sign(n, s->sum[cur]);
-}
-
 /* ---- stage 2: GMP ----------------------------------------------------------------------- */
 
-/* The smallest binary exponent (of the least significant mantissa bit) among n doubles;
- * zeros are ignored. */
-static long min_exponent(const double *const *v, int n, int dims)
+/* x = m * 2^e exactly, with an integer |m| < 2^53 (read from the bits: frexp and ldexp
+ * are library calls, and this runs 15 times per insphere). */
+typedef struct {
+    int64_t m;
+    int e;
+} scaled_double;
+
+static scaled_double decompose(double x)
 {
-    long e = 0;
-    int any = 0;
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < dims; k++) {
-            double x = v[i][k];
-            if (x == 0.0)
-                continue;
-            int ex;
-            frexp(x, &ex);
-            long lsb = (long)ex - 53;
-            if (!any || lsb < e)
-                e = lsb;
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    const int field = (int)((bits >> 52) & 0x7ff);
+    const int64_t frac = (int64_t)(bits & ((UINT64_C(1) << 52) - 1));
+    scaled_double r;
+    if (field == 0) { /* zero or subnormal */
+        r.m = frac;
+        r.e = -1074;
+    } else {
+        r.m = frac | ((int64_t)1 << 52);
+        r.e = field - 1075;
+    }
+    if (bits >> 63)
+        r.m = -r.m;
+    return r;
+}
+
+/* Decomposes the n coordinates x[0..n) and returns the smallest exponent among the
+ * non-zero ones (0 when all are zero). */
+static int decompose_all(const double *x, int n, scaled_double *out)
+{
+    int e = 0, any = 0;
+    for (int i = 0; i < n; i++) {
+        out[i] = decompose(x[i]);
+        if (out[i].m != 0 && (!any || out[i].e < e)) {
+            e = out[i].e;
             any = 1;
         }
+    }
     return e;
 }
 
-/* z = x * 2^-e exactly (x is a finite double whose mantissa bits all lie at or above 2^e). */
-static void set_scaled(mpz_t z, double x, long e)
+/* z = the coordinate times 2^-e exactly (e at most its exponent). */
+static void set_scaled(mpz_t z, scaled_double v, int e)
 {
-    if (x == 0.0) {
-        mpz_set_ui(z, 0);
-        return;
-    }
-    int ex;
-    const double m = frexp(x, &ex); /* x = m * 2^ex, 0.5 <= |m| < 1 */
-    mpz_set_si(z, (long)ldexp(m, 53)); /* an exact integer of 53 bits (long has 64) */
-    const long shift = (long)ex - 53 - e; /* >= 0 by the choice of e */
-    mpz_mul_2exp(z, z, (mp_bitcnt_t)shift);
+    mpz_set_si(z, (long)v.m);
+    if (v.m != 0)
+        mpz_mul_2exp(z, z, (mp_bitcnt_t)(v.e - e));
 }
 
 _Static_assert(sizeof(long) >= 8, "set_scaled keeps a 53-bit mantissa in a long");
+
+/* Loads n points of `dims` coordinates (the coordinates listed in `coords`) into
+ * z[0 .. n*dims), all scaled by the same power of two into integers. */
+static void load_points(mpz_t *z, const double *const *pts, int n, const int *coords,
+                        int dims)
+{
+    double x[15];
+    scaled_double v[15];
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < dims; k++)
+            x[i * dims + k] = pts[i][coords[k]];
+    const int e = decompose_all(x, n * dims, v);
+    for (int i = 0; i < n * dims; i++)
+        set_scaled(z[i], v[i], e);
+}
 
 static int orient2d_gmp(fm_predicates *p, const double *a, const double *b,
                         const double *c, int i, int j)
 {
     mpz_t *z = scratch(p)->z;
-    double sub[3][2] = {{a[i], a[j]}, {b[i], b[j]}, {c[i], c[j]}};
-    const double *sp[3] = {sub[0], sub[1], sub[2]};
-    long e = min_exponent(sp, 3, 2);
-    /* z0..z5 = a, b, c (2 coordinates each) */
-    for (int k = 0; k < 3; k++) {
-        set_scaled(z[2 * k], sub[k][0], e);
-        set_scaled(z[2 * k + 1], sub[k][1], e);
-    }
+    const double *pts[3] = {a, b, c};
+    const int coords[2] = {i, j};
+    load_points(z, pts, 3, coords, 2); /* z0..z5 = a, b, c (2 coordinates each) */
     mpz_sub(z[6], z[0], z[4]); /* acx */
     mpz_sub(z[7], z[1], z[5]); /* acy */
     mpz_sub(z[8], z[2], z[4]); /* bcx */
@@ -376,10 +334,8 @@ static int orient3d_gmp(fm_predicates *p, const double *a, const double *b, cons
 {
     mpz_t *z = scratch(p)->z;
     const double *pts[4] = {a, b, c, d};
-    long e = min_exponent(pts, 4, 3);
-    for (int k = 0; k < 4; k++)
-        for (int m = 0; m < 3; m++)
-            set_scaled(z[3 * k + m], pts[k][m], e);
+    static const int xyz[3] = {0, 1, 2};
+    load_points(z, pts, 4, xyz, 3);
     sub3(z, 12, 3, 0); /* b - a */
     sub3(z, 15, 6, 0); /* c - a */
     sub3(z, 18, 9, 0); /* d - a */
@@ -395,10 +351,8 @@ static int insphere_gmp(fm_predicates *p, const double *a, const double *b, cons
 {
     mpz_t *z = scratch(p)->z;
     const double *pts[5] = {a, b, c, d, e};
-    long ex = min_exponent(pts, 5, 3);
-    for (int k = 0; k < 5; k++)
-        for (int m = 0; m < 3; m++)
-            set_scaled(z[3 * k + m], pts[k][m], ex);
+    static const int xyz[3] = {0, 1, 2};
+    load_points(z, pts, 5, xyz, 3);
     /* rows 15.., 18.., 21.., 24..: a-e, b-e, c-e, d-e; lifts in 27..30 */
     for (int k = 0; k < 4; k++) {
         const int r = 15 + 3 * k;
@@ -450,6 +404,5 @@ int fm_insphere_exact(fm_predicates *p, const double *a, const double *b, const 
                       const double *d, const double *e)
 {
     p->counts.insphere_exact++;
-    const int s = insphere_expansion(p, a, b, c, d, e);
-    return s != UNDECIDED ? s : insphere_gmp(p, a, b, c, d, e);
+    return insphere_gmp(p, a, b, c, d, e);
 }

@@ -9,13 +9,14 @@
  * With IEEE round-to-nearest-even the outputs are also nonoverlapping (the theory of
  * Priest and of Shewchuk, "Adaptive Precision Floating-Point Arithmetic", 1997), which
  * keeps them short; correctness of a sign read from them does not rely on that property
- * (fm_expansion_sign certifies it).
+ * (fm_expansion_sign certifies it, and refuses an infinite or NaN result).
  *
  * Requires -ffp-contract=off: a contracted a*b-c would break the two-product.
  */
 #ifndef FM_EXPANSION_H
 #define FM_EXPANSION_H
 
+#include <float.h>
 #include <math.h>
 
 /* s + e = a + b exactly (Knuth's branch-free two-sum; no magnitude precondition). */
@@ -197,7 +198,7 @@ static inline int fm_expansion_sign(int n, const double *h)
     for (int i = 0; i < n - 1; i++)
         rest += fabs(h[i]);
     const double top = h[n - 1];
-    if (rest * (1.0 + 0x1p-30) < fabs(top))
+    if (rest * (1.0 + 0x1p-30) < fabs(top) && fabs(top) <= DBL_MAX) /* NaN/inf: not decided */
         return top > 0.0 ? 1 : -1;
     return 2;
 }

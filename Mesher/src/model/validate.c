@@ -326,33 +326,20 @@ static int cmp_vertex_key(const void *a, const void *b)
     return (p->v > q->v) - (p->v < q->v);
 }
 
+/* Every vertex becomes a mesh vertex (unused ones too: they may be wells, sensors...),
+ * so no two vertices may share coordinates, used by a face or not. */
 static fm_status check_coincident(vctx *c)
 {
     const fm_model *m = c->m;
-    unsigned char *used = calloc((size_t)m->num_vertices + 1, 1);
-    vertex_key *keys = NULL;
+    const int64_t n = m->num_vertices;
+    vertex_key *keys = malloc((size_t)(n + 1) * sizeof *keys);
     fm_status st = FM_OK;
-    if (!used) {
-        st = no_memory(c, "coincident vertices");
-        goto done;
+    if (!keys)
+        return no_memory(c, "coincident vertices");
+    for (int64_t v = 0; v < n; v++) {
+        memcpy(keys[v].x, X(c, v), sizeof keys[v].x);
+        keys[v].v = v;
     }
-    int64_t n = 0;
-    for (int64_t i = 0; i < m->num_face_vertices; i++) {
-        const int64_t v = m->face_vertices[i];
-        n += !used[v];
-        used[v] = 1;
-    }
-    keys = malloc((size_t)(n + 1) * sizeof *keys);
-    if (!keys) {
-        st = no_memory(c, "coincident vertices");
-        goto done;
-    }
-    int64_t k = 0;
-    for (int64_t v = 0; v < m->num_vertices; v++)
-        if (used[v]) {
-            memcpy(keys[k].x, X(c, v), sizeof keys[k].x);
-            keys[k++].v = v;
-        }
     qsort(keys, (size_t)n, sizeof *keys, cmp_vertex_key);
     for (int64_t i = 1; i < n; i++) {
         const vertex_key *a = &keys[i - 1], *b = &keys[i];
@@ -364,8 +351,6 @@ static fm_status check_coincident(vctx *c)
             break;
         }
     }
-done:
-    free(used);
     free(keys);
     return st;
 }
@@ -1043,8 +1028,16 @@ static fm_status check_volumes(vctx *c, const fm_model_triangles *t)
             hi[k] = fmax(hi[k], x[k]);
         }
     }
-    for (int k = 0; k < 3; k++)
+    double extent = 0;
+    for (int k = 0; k < 3; k++) {
         centre[k] = 0.5 * lo[k] + 0.5 * hi[k];
+        extent = fmax(extent, hi[k] - lo[k]);
+    }
+    /* Scale by a power of two (exact) so that the model's extent is about 1: the cubes of
+     * coordinates of 1e300 would overflow and those of 1e-300 underflow. */
+    int scale_exp = 0;
+    if (extent > 0 && isfinite(extent))
+        frexp(extent, &scale_exp);
     for (int64_t i = 0; i < t->count; i++) {
         const int64_t f = t->face[i];
         const int32_t rp = m->region_positive[f], rn = m->region_negative[f];
@@ -1053,7 +1046,7 @@ static fm_status check_volumes(vctx *c, const fm_model_triangles *t)
         double q[3][3];
         for (int v = 0; v < 3; v++)
             for (int k = 0; k < 3; k++)
-                q[v][k] = X(c, t->vertices[3 * i + v])[k] - centre[k];
+                q[v][k] = ldexp(X(c, t->vertices[3 * i + v])[k] - centre[k], -scale_exp);
         const double det = q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) +
                            q[0][1] * (q[1][2] * q[2][0] - q[1][0] * q[2][2]) +
                            q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
@@ -1085,7 +1078,8 @@ static fm_status check_volumes(vctx *c, const fm_model_triangles *t)
                          "region %d has volume %.9g <= 0 by the divergence theorem: its labels "
                          "are on the wrong sides (the normal of a face points to RegionPositive; "
                          "e.g. face %lld of fragment %d names region %d on its %s side)",
-                         (int)ids[s], v, (long long)f, frag(c, f), (int)ids[s],
+                         (int)ids[s], ldexp(v, 3 * scale_exp), (long long)f, frag(c, f),
+                         (int)ids[s],
                          m->region_positive[f] == ids[s] ? "positive" : "negative");
             break;
         }

@@ -273,10 +273,11 @@ static void test_valid_models(void)
         CHECK(validate(m, &e) == FM_OK);
         fm_model_free(m);
     }
-    { /* a coincident vertex that no face uses is not an error */
+    { /* every vertex goes into the mesh, so an unused copy of a vertex is refused too */
         const double dup[3] = {1, 1, 0};
         fm_model *m = cube_plus(dup, 1, -1);
-        CHECK(validate(m, &e) == FM_OK);
+        CHECK(validate(m, &e) == FM_ERR_COINCIDENT_VERTICES);
+        CHECK(e.vertex == 8);
         fm_model_free(m);
     }
 }

@@ -144,3 +144,64 @@ void free_test_model(test_model *t)
     free(t->vid);
     free(t->tri);
 }
+
+/* ------------------------------------------------------------------------------------
+ * The test's own point-triangle distance: the plane distance when the projection falls
+ * inside (same-side tests with the normal), else the nearest of the three edges.
+ * ---------------------------------------------------------------------------------- */
+static double seg_dist2(const double *p, const double *a, const double *b)
+{
+    double ab[3], ap[3], l2 = 0, t = 0;
+    for (int k = 0; k < 3; k++) {
+        ab[k] = b[k] - a[k];
+        ap[k] = p[k] - a[k];
+        l2 += ab[k] * ab[k];
+        t += ab[k] * ap[k];
+    }
+    t = l2 > 0 ? t / l2 : 0;
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    double d2 = 0;
+    for (int k = 0; k < 3; k++) {
+        const double d = ap[k] - t * ab[k];
+        d2 += d * d;
+    }
+    return d2;
+}
+
+static void cross(const double *u, const double *v, double *w)
+{
+    w[0] = u[1] * v[2] - u[2] * v[1];
+    w[1] = u[2] * v[0] - u[0] * v[2];
+    w[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+double tri_dist(const double *p, const double *t9)
+{
+    const double *v[3] = {t9, t9 + 3, t9 + 6};
+    double e1[3], e2[3], n[3];
+    for (int k = 0; k < 3; k++) {
+        e1[k] = v[1][k] - v[0][k];
+        e2[k] = v[2][k] - v[0][k];
+    }
+    cross(e1, e2, n);
+    const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    int inside = 1;
+    for (int i = 0; i < 3; i++) {
+        const double *a = v[i], *b = v[(i + 1) % 3];
+        double ab[3], ap[3], w[3];
+        for (int k = 0; k < 3; k++) {
+            ab[k] = b[k] - a[k];
+            ap[k] = p[k] - a[k];
+        }
+        cross(ab, ap, w);
+        if (w[0] * n[0] + w[1] * n[1] + w[2] * n[2] < 0)
+            inside = 0;
+    }
+    if (inside)
+        return fabs(n[0] * (p[0] - v[0][0]) + n[1] * (p[1] - v[0][1]) + n[2] * (p[2] - v[0][2])) /
+               nn;
+    double d2 = seg_dist2(p, v[0], v[1]);
+    d2 = fmin(d2, seg_dist2(p, v[1], v[2]));
+    d2 = fmin(d2, seg_dist2(p, v[2], v[0]));
+    return sqrt(d2);
+}

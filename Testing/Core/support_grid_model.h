@@ -36,4 +36,8 @@ void add_fault(test_model *t, double fx, double y0, double y1, double z0, double
                int m, int32_t region);
 void free_test_model(test_model *t);
 
+/* The tests' own distance from point p to the triangle of 9 coordinates t9 (independent of
+ * the core: the plane distance when the projection falls inside, else the nearest edge). */
+double tri_dist(const double *p, const double *t9);
+
 #endif

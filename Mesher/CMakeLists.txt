@@ -22,6 +22,7 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/smooth.c
   src/improve/flip.c
   src/improve/peel.c
+  src/improve/insert.c
   src/improve/schedule.c
   src/improve/stats.c
   src/pipeline.c

@@ -181,7 +181,8 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
 
 /* Runs the improvement on the result arrays: Steiner points on an input triangle move in
  * its plane, those on an input edge along it, input points never. The result's points,
- * tets and regions are replaced by the improved ones; the constrained triangles stay. */
+ * tets and regions are replaced by the improved ones (point insertion adds volume points
+ * and may remove free lattice/volume points); the constrained triangles stay, renumbered. */
 static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_options *o,
                                 fm_statistics *st, fm_error *error)
 {
@@ -227,6 +228,16 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     if (s != FM_OK) {
         fm_improve_result_free(&out);
         return s;
+    }
+    for (int64_t i = 0; i < 3 * r->num_triangles; i++) {
+        const int64_t v = out.point_map[r->triangles[i]];
+        if (v < 0) { /* cannot happen: a wall vertex never moves or disappears */
+            fm_improve_result_free(&out);
+            return fm_fail(error, FM_ERR_INTERNAL, -1, -1, r->triangles[i], -1, -1,
+                           "the improvement removed point %lld of a constrained triangle",
+                           (long long)r->triangles[i]);
+        }
+        r->triangles[i] = v;
     }
     free(r->points);
     free(r->kinds);
@@ -490,10 +501,10 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     st.points = result->num_points;
     st.tets = result->num_tets;
     st.constrained_triangles = result->num_triangles;
-    st.steiner[FM_POINT_INPUT] = nv;
-    st.steiner[FM_POINT_LATTICE] = nl;
-    for (int k = FM_POINT_EDGE; k < FM_POINT_KIND_COUNT; k++)
-        st.steiner[k] = rec.steiner[k];
+    /* counted on the result: the improvement adds and removes points */
+    memset(st.steiner, 0, sizeof st.steiner);
+    for (int64_t v = 0; v < result->num_points; v++)
+        st.steiner[result->kinds[v] < FM_POINT_KIND_COUNT ? result->kinds[v] : FM_POINT_VOLUME]++;
     st.predicates = mesh.pred.counts;
     st.seconds_total = fm_seconds() - t_start;
     result->stats = st;

@@ -22,6 +22,7 @@
 #include "fragmesh.h"
 #include "improve/improve.h"
 #include "reference.h"
+#include "support_improve_check.h"
 
 /* ------------------------------------------------------------------ configurations */
 typedef struct {
@@ -274,6 +275,17 @@ static triple *boundary_faces(const int64_t *tets, int64_t nt, int64_t *nb)
     return b;
 }
 
+/* The boundary faces of the input, renumbered through map (a boundary vertex is never
+ * removed: one that is becomes -1 and fails the comparison), sorted. */
+static triple *mapped_boundary(const int64_t *tets, int64_t nt, const int64_t *map, int64_t *nb)
+{
+    triple *b = boundary_faces(tets, nt, nb);
+    for (int64_t i = 0; i < *nb && map; i++)
+        b[i] = make_triple(map[b[i].v[0]], map[b[i].v[1]], map[b[i].v[2]]);
+    qsort(b, (size_t)*nb, sizeof *b, cmp_triple);
+    return b;
+}
+
 /* ------------------------------------------------------------------ the checks */
 typedef struct {
     int exact_volume;   /* constraints axis-aligned: volumes must be exactly equal */
@@ -285,7 +297,9 @@ static void check_result(const config *c, const fm_improve_result *r, expectatio
                          const char *name)
 {
     int64_t fails0 = ref_failures;
-    CHECK(r->num_points == c->np);
+    /* point insertion renumbers: compare through the map */
+    int64_t *map = check_improve_points(c->np, c->xyz, c->kind, r);
+    int64_t *tri0 = remap_indices(c->tri, 3 * c->ntri, map);
     /* orientation */
     for (int64_t t = 0; t < r->num_tets; t++) {
         const int64_t *v = &r->tets[4 * t];
@@ -319,7 +333,7 @@ static void check_result(const config *c, const fm_improve_result *r, expectatio
     }
     /* conformity and boundary */
     int64_t nb0, nb1;
-    triple *b0 = boundary_faces(c->tets, c->nt, &nb0);
+    triple *b0 = mapped_boundary(c->tets, c->nt, map, &nb0);
     triple *b1 = boundary_faces(r->tets, r->num_tets, &nb1);
     if (ex.same_boundary) {
         CHECK(nb0 == nb1);
@@ -332,13 +346,15 @@ static void check_result(const config *c, const fm_improve_result *r, expectatio
     int64_t nf;
     triple *faces = all_faces(r->tets, r->num_tets, &nf);
     for (int64_t i = 0; i < c->ntri; i++) {
-        triple k = make_triple(c->tri[3 * i], c->tri[3 * i + 1], c->tri[3 * i + 2]);
+        triple k = make_triple(tri0[3 * i], tri0[3 * i + 1], tri0[3 * i + 2]);
         CHECK(bsearch(&k, faces, (size_t)nf, sizeof *faces, cmp_triple) != NULL);
     }
     free(faces);
     /* points on their constraints */
     for (int64_t v = 0; v < c->np; v++) {
-        const double *p = &r->xyz[3 * v], *p0 = &c->xyz[3 * v], *g = &c->geom[9 * v];
+        if (!map || map[v] < 0)
+            continue; /* removed (checked to be a free point) */
+        const double *p = &r->xyz[3 * map[v]], *p0 = &c->xyz[3 * v], *g = &c->geom[9 * v];
         const double scale = fabs(p[0]) + fabs(p[1]) + fabs(p[2]) + fabs(g[0]) + fabs(g[1]) +
                              fabs(g[2]) + 1e-300;
         if (c->kind[v] == FM_POINT_INPUT) {
@@ -383,13 +399,15 @@ static void check_result(const config *c, const fm_improve_result *r, expectatio
     CHECK(q1.bad <= q0.bad);
     CHECK(r->stats.bad_before == q0.bad);
     CHECK(r->stats.bad_after == q1.bad);
+    free(map);
+    free(tri0);
     printf("%-28s tets %4lld -> %4lld  bad %3lld -> %3lld (forced %lld -> %lld)  worst sine "
-           "%.4f -> %.4f  smooth %lld 2-3 %lld 3-2 %lld 4-4 %lld peel %lld  %.3f s%s\n",
+           "%.4f -> %.4f  smooth %lld 2-3 %lld 3-2 %lld 4-4 %lld ins %lld peel %lld  %.3f s%s\n",
            name, (long long)c->nt, (long long)r->num_tets, (long long)q0.bad, (long long)q1.bad,
            (long long)r->stats.forced_before, (long long)r->stats.forced_after, q0.worst_sine,
            q1.worst_sine, (long long)r->stats.smoothed, (long long)r->stats.flips23,
            (long long)r->stats.flips32, (long long)r->stats.flips44,
-           (long long)r->stats.peeled, r->stats.seconds, ref_failures > fails0 ? "  FAILED" : "");
+           (long long)r->stats.inserted, (long long)r->stats.peeled, r->stats.seconds, ref_failures > fails0 ? "  FAILED" : "");
 }
 
 static fm_improve_input input_of(const config *c)
@@ -827,13 +845,15 @@ static void test_random_delaunay(int n, uint64_t seed)
     snprintf(name, sizeof name, "random Delaunay n=%d", n);
     if (run(c, &in, &r, (expectations){1, 1, 0}, name)) {
         CHECK(r.stats.bad_after < r.stats.bad_before);
-        /* hull vertices did not move (their boundary faces are walls) */
+        /* hull vertices stayed, unmoved (their boundary faces are walls) */
         int64_t nb;
         triple *b = boundary_faces(c->tets, c->nt, &nb);
         for (int64_t i = 0; i < nb; i++)
             for (int k = 0; k < 3; k++) {
-                const int64_t v = b[i].v[k];
-                CHECK(memcmp(&r.xyz[3 * v], &c->xyz[3 * v], 3 * sizeof(double)) == 0);
+                const int64_t v = b[i].v[k], w = r.point_map[v];
+                CHECK(w >= 0);
+                if (w >= 0)
+                    CHECK(memcmp(&r.xyz[3 * w], &c->xyz[3 * v], 3 * sizeof(double)) == 0);
             }
         free(b);
         fm_improve_result_free(&r);

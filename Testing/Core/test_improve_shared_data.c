@@ -21,6 +21,7 @@
 #include "fragmesh.h"
 #include "improve/improve.h"
 #include "reference.h"
+#include "support_improve_check.h"
 #include "support_vtp_reader.h"
 
 typedef struct {
@@ -209,6 +210,8 @@ static void check_model(const char *name)
         return;
     }
     const long fails0 = ref_failures;
+    int64_t *map = check_improve_points(np, xyz, in.kind, &r);
+    int64_t *tri0 = remap_indices(tri, 3 * ntri, map);
     for (int64_t t = 0; t < r.num_tets; t++) {
         const int64_t *v = &r.tets[4 * t];
         CHECK(ref_orient3d(&r.xyz[3 * v[0]], &r.xyz[3 * v[1]], &r.xyz[3 * v[2]],
@@ -233,6 +236,9 @@ static void check_model(const char *name)
     free(v1);
     int64_t nb0, nb1;
     triple *b0 = boundary_faces(tets, nt, &nb0), *b1 = boundary_faces(r.tets, r.num_tets, &nb1);
+    for (int64_t i = 0; i < nb0 && map; i++) /* renumbered as the result numbers points */
+        b0[i] = make_triple(map[b0[i].v[0]], map[b0[i].v[1]], map[b0[i].v[2]]);
+    qsort(b0, (size_t)nb0, sizeof *b0, cmp_triple);
     CHECK(nb0 == nb1);
     for (int64_t i = 0; i < nb0 && i < nb1; i++)
         CHECK(cmp_triple(&b0[i], &b1[i]) == 0);
@@ -240,12 +246,16 @@ static void check_model(const char *name)
     free(b1);
     triple *faces = all_faces(r.tets, r.num_tets);
     for (int64_t i = 0; i < ntri; i++) {
-        const triple k = make_triple(tri[3 * i], tri[3 * i + 1], tri[3 * i + 2]);
+        const triple k = make_triple(tri0[3 * i], tri0[3 * i + 1], tri0[3 * i + 2]);
         CHECK(bsearch(&k, faces, (size_t)(4 * r.num_tets), sizeof *faces, cmp_triple) != NULL);
     }
     free(faces);
-    CHECK(r.num_points == np);
-    CHECK(memcmp(r.xyz, xyz, (size_t)np * 3 * sizeof *xyz) == 0);
+    /* without constraint geometry, points on faces and edges stay where they are */
+    for (int64_t v = 0; v < np && map; v++)
+        if (in.kind[v] == FM_POINT_FACE || in.kind[v] == FM_POINT_EDGE)
+            CHECK(map[v] >= 0 && memcmp(&r.xyz[3 * map[v]], &xyz[3 * v], 3 * sizeof *xyz) == 0);
+    free(map);
+    free(tri0);
     const int64_t bad0 = count_bad(xyz, tets, nt), bad1 = count_bad(r.xyz, r.tets, r.num_tets);
     CHECK(bad1 <= bad0);
     CHECK(r.stats.bad_before == bad0 && r.stats.bad_after == bad1);

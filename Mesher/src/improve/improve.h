@@ -44,7 +44,7 @@ typedef struct fm_improve_input {
     double bad_max_dihedral;     /* degrees (default 165) */
     double seconds_budget;       /* <= 0: no time limit */
     int max_passes;              /* passes over the bad tets (default 20) */
-    int smooth, flip;            /* enable the operations (default on) */
+    int smooth, flip, insert;    /* enable the operations (default on) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
     fm_progress_fn progress;     /* stage "Improving"; may be NULL */
@@ -61,6 +61,7 @@ typedef struct fm_improve_stats {
     int64_t min_dihedral_hist_before[FM_HISTOGRAM_BINS], min_dihedral_hist_after[FM_HISTOGRAM_BINS];
     int64_t max_dihedral_hist_before[FM_HISTOGRAM_BINS], max_dihedral_hist_after[FM_HISTOGRAM_BINS];
     int64_t smoothed, flips23, flips32, flips44, peeled;  /* accepted operations */
+    int64_t inserted, removed;               /* points added / swallowed by insertion */
     int64_t movable_vertices, passes;
     int budget_exhausted;                     /* stopped by time or passes, not by convergence */
     double seconds;
@@ -68,8 +69,11 @@ typedef struct fm_improve_stats {
 
 typedef struct fm_improve_result {
     int64_t num_points;
-    double *xyz;                 /* 3 per point (the input points, some moved) */
-    uint8_t *kind;               /* copy of the input kinds (FM_POINT_VOLUME if NULL) */
+    double *xyz;                 /* 3 per point: the input points that remain, in input
+                                    order (some moved), then the inserted points */
+    uint8_t *kind;               /* their kinds; inserted points are FM_POINT_VOLUME */
+    int64_t *point_map;          /* per input point: its index in xyz, -1 when removed
+                                    (only free lattice/volume points are ever removed) */
     int64_t num_tets;
     int64_t *tets;               /* 4 per tet, positively oriented */
     int32_t *regions;
@@ -78,7 +82,8 @@ typedef struct fm_improve_result {
     fm_improve_stats stats;
 } fm_improve_result;
 
-/* Defaults: 10 / 165 degrees, no time limit, 20 passes, smoothing and flips on, peel off;
+/* Defaults: 10 / 165 degrees, no time limit, 20 passes, smoothing, flips and point
+ * insertion on, peel off;
  * every array NULL and every count 0. */
 void fm_improve_input_default(fm_improve_input *in);
 

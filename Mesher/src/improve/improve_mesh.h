@@ -23,9 +23,10 @@ typedef enum fm_im_mode {
 } fm_im_mode;
 
 typedef struct fm_im_mesh {
-    int64_t nv;
+    int64_t nv, vcap;      /* vertices in use, capacity of the per-vertex arrays */
     double *xyz;
     uint8_t *kind, *mode;
+    uint8_t *removed;      /* per vertex: 1 when point insertion swallowed it */
     double *geom;          /* 6 per vertex: FM_IM_PLANE a, n; FM_IM_LINE a, b */
     int64_t *vtet;         /* one live tet containing the vertex, -1 if none */
     int64_t nt, tcap;      /* slots in use (live or free), capacity */
@@ -87,6 +88,10 @@ int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_de
 
 /* Records that tet t (and so every vertex of it) changed at the current clock. */
 void fm_im_touch_tet(fm_im_mesh *m, int64_t t);
+/* Appends a free vertex of the given kind at x (no tet uses it yet); returns its index,
+ * or -1 when out of memory. fm_im_pop_vertex takes back the last one while still unused. */
+int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind);
+void fm_im_pop_vertex(fm_im_mesh *m);
 
 /* ---- smooth.c ---- */
 /* Smart smoothing of vertex v: returns 1 when it moved (the worst quality of its star
@@ -103,6 +108,15 @@ int fm_im_flip44(fm_im_mesh *m, int64_t t, int i, int j);
  * a wall-free path to the boundary (open ring) or the ring is longer than max. */
 int fm_im_edge_ring(const fm_im_mesh *m, int64_t t, int i, int j, int64_t *around,
                     int64_t *ring, int max, int64_t *a, int64_t *b);
+
+/* ---- insert.c ---- */
+/* Point insertion for bad tet t: tries a few candidate points, grows for each a cavity
+ * that p sees (from its Delaunay cavity, through non-wall faces, greedily swallowing the
+ * tet behind the worst new tet), joins p to the best cavity's boundary, and keeps the
+ * change only when the worst quality of the cavity rises; then smooths p. Free lattice
+ * and volume vertices inside the cavity disappear. 1 when applied, 0 when not, -1 out of
+ * memory. */
+int fm_im_insert(fm_im_mesh *m, int64_t t);
 
 /* ---- peel.c ---- */
 /* Removes bad tet t when it has a boundary face, none of its boundary faces is a

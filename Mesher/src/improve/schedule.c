@@ -29,6 +29,7 @@ void fm_improve_input_default(fm_improve_input *in)
     in->max_passes = 20;
     in->smooth = 1;
     in->flip = 1;
+    in->insert = 1;
     in->peel = 0;
 }
 
@@ -42,6 +43,7 @@ void fm_improve_result_free(fm_improve_result *out)
     free(out->regions);
     free(out->bad);
     free(out->forced);
+    free(out->point_map);
     memset(out, 0, sizeof *out);
 }
 
@@ -131,6 +133,49 @@ void fm_im_touch_tet(fm_im_mesh *m, int64_t t)
 {
     for (int i = 0; i < 4; i++)
         m->changed[m->tv[4 * t + i]] = m->clock;
+}
+
+/* Grows one per-vertex array to cap elements of size bytes; 0 when out of memory. */
+static int grow_array(void **a, size_t size, int64_t old, int64_t cap)
+{
+    void *b = realloc(*a, (size_t)cap * size);
+    if (!b)
+        return 0;
+    memset((char *)b + (size_t)old * size, 0, (size_t)(cap - old) * size);
+    *a = b;
+    return 1;
+}
+
+int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
+{
+    if (m->nv == m->vcap) {
+        const int64_t cap = m->vcap + m->vcap / 2 + 64, old = m->vcap;
+        if (!grow_array((void **)&m->xyz, 3 * sizeof *m->xyz, old, cap) ||
+            !grow_array((void **)&m->kind, 1, old, cap) ||
+            !grow_array((void **)&m->mode, 1, old, cap) ||
+            !grow_array((void **)&m->removed, 1, old, cap) ||
+            !grow_array((void **)&m->geom, 6 * sizeof *m->geom, old, cap) ||
+            !grow_array((void **)&m->vtet, sizeof *m->vtet, old, cap) ||
+            !grow_array((void **)&m->changed, sizeof *m->changed, old, cap) ||
+            !grow_array((void **)&m->smooth_tried, sizeof *m->smooth_tried, old, cap))
+            return -1;
+        m->vcap = cap;
+    }
+    const int64_t v = m->nv++;
+    memcpy(&m->xyz[3 * v], x, 3 * sizeof *x);
+    m->kind[v] = kind;
+    m->mode[v] = FM_IM_FREE;
+    m->removed[v] = 0;
+    m->vtet[v] = -1;
+    m->changed[v] = m->clock;
+    m->smooth_tried[v] = 0;
+    return v;
+}
+
+void fm_im_pop_vertex(fm_im_mesh *m)
+{
+    if (m->nv > 0 && m->vtet[m->nv - 1] < 0)
+        m->nv--;
 }
 
 /* ---------------------------------------------------------------- stars */
@@ -654,6 +699,7 @@ static void mesh_clear(fm_im_mesh *m)
     free(m->xyz);
     free(m->kind);
     free(m->mode);
+    free(m->removed);
     free(m->geom);
     free(m->vtet);
     free(m->tv);
@@ -681,6 +727,7 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->cos_min = cos(in->bad_min_dihedral * (3.14159265358979323846 / 180.0));
     m->cos_max = cos(in->bad_max_dihedral * (3.14159265358979323846 / 180.0));
     m->nv = in->num_points;
+    m->vcap = m->nv;
     m->nt = in->num_tets;
     m->live = in->num_tets;
     m->tcap = m->nt + m->nt / 8 + 16;
@@ -688,6 +735,7 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->xyz = malloc(nv * 3 * sizeof *m->xyz);
     m->kind = malloc(nv);
     m->mode = calloc(nv, 1);
+    m->removed = calloc(nv, 1);
     m->geom = calloc(nv * 6, sizeof *m->geom);
     m->vtet = malloc(nv * sizeof *m->vtet);
     m->tv = malloc(tc * 4 * sizeof *m->tv);
@@ -698,7 +746,7 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->tried = calloc(tc, sizeof *m->tried);
     m->changed = malloc(nv * sizeof *m->changed);
     m->smooth_tried = calloc(nv, sizeof *m->smooth_tried);
-    if (!m->xyz || !m->kind || !m->mode || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
+    if (!m->xyz || !m->kind || !m->mode || !m->removed || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
         !m->dead || !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory for the improvement of %lld tets", (long long)m->nt);
@@ -794,6 +842,11 @@ static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
                 return r;
             }
     }
+    if (in->insert && (r = fm_im_insert(m, t)) != 0) {
+        if (r > 0)
+            m->stats->inserted++;
+        return r;
+    }
     if (in->peel && (r = fm_im_peel(m, t)) != 0) {
         if (r > 0)
             m->stats->peeled++;
@@ -882,31 +935,44 @@ done:
     return st;
 }
 
-static fm_status make_output(fm_im_mesh *m, fm_improve_result *out, fm_error *error)
+static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result *out,
+                             fm_error *error)
 {
     const size_t nv = (size_t)(m->nv ? m->nv : 1), nt = (size_t)(m->live ? m->live : 1);
-    out->num_points = m->nv;
     out->xyz = malloc(nv * 3 * sizeof *out->xyz);
     out->kind = malloc(nv);
+    int64_t *map = malloc(nv * sizeof *map);
+    out->point_map = malloc((size_t)(num_input ? num_input : 1) * sizeof *out->point_map);
     out->tets = malloc(nt * 4 * sizeof *out->tets);
     out->regions = malloc(nt * sizeof *out->regions);
     out->bad = calloc(nt, 1);
     out->forced = calloc(nt, 1);
     uint8_t *bad = calloc((size_t)m->nt + 1, 1), *forced = calloc((size_t)m->nt + 1, 1);
-    if (!out->xyz || !out->kind || !out->tets || !out->regions || !out->bad || !out->forced ||
-        !bad || !forced) {
+    if (!out->xyz || !out->kind || !map || !out->point_map || !out->tets || !out->regions ||
+        !out->bad || !out->forced || !bad || !forced) {
         free(bad);
         free(forced);
+        free(map);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
-    memcpy(out->xyz, m->xyz, (size_t)m->nv * 3 * sizeof *m->xyz);
-    memcpy(out->kind, m->kind, (size_t)m->nv);
+    /* the points insertion swallowed go; the others keep their order */
+    int64_t np = 0;
+    for (int64_t v = 0; v < m->nv; v++) {
+        map[v] = m->removed[v] ? -1 : np;
+        if (m->removed[v])
+            continue;
+        memcpy(&out->xyz[3 * np], &m->xyz[3 * v], 3 * sizeof *out->xyz);
+        out->kind[np++] = m->kind[v];
+    }
+    out->num_points = np;
+    memcpy(out->point_map, map, (size_t)num_input * sizeof *map);
     fm_im_collect(m, m->stats, 1, bad, forced);
     int64_t k = 0;
     for (int64_t t = 0; t < m->nt; t++) {
         if (m->dead[t])
             continue;
-        memcpy(&out->tets[4 * k], &m->tv[4 * t], 4 * sizeof *out->tets);
+        for (int i = 0; i < 4; i++)
+            out->tets[4 * k + i] = map[m->tv[4 * t + i]];
         out->regions[k] = m->reg[t];
         out->bad[k] = bad[t];
         out->forced[k] = forced[t];
@@ -915,6 +981,7 @@ static fm_status make_output(fm_im_mesh *m, fm_improve_result *out, fm_error *er
     out->num_tets = k;
     free(bad);
     free(forced);
+    free(map);
     return FM_OK;
 }
 
@@ -947,9 +1014,9 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
         s = run(&m, in, &rs, error);
     }
     if (s == FM_OK)
-        s = make_output(&m, out, error);
+        s = make_output(&m, in->num_points, out, error);
     stats.budget_exhausted = rs.stopped;
-    stats.points = m.nv;
+    stats.points = out->num_points;
     stats.tets = m.live;
     stats.seconds = fm_seconds() - rs.t_start;
     mesh_clear(&m);

@@ -27,6 +27,8 @@ typedef struct fm_im_mesh {
     double *xyz;
     uint8_t *kind, *mode;
     uint8_t *removed;      /* per vertex: 1 when point insertion swallowed it */
+    uint32_t *vmark;       /* per vertex: marks of a search (insert.c), see vmark_now */
+    uint32_t vmark_now;
     double *geom;          /* 6 per vertex: FM_IM_PLANE a, n; FM_IM_LINE a, b */
     int64_t *vtet;         /* one live tet containing the vertex, -1 if none */
     int64_t nt, tcap;      /* slots in use (live or free), capacity */
@@ -42,6 +44,7 @@ typedef struct fm_im_mesh {
     fm_predicates pred;
     double bad_min, bad_max;
     double cos_min, cos_max;   /* their cosines, for the angle-free bad test */
+    double sine_safe;          /* a tet whose smallest sine exceeds this is not bad */
     /* scratch shared by the operations */
     int64_t *star;
     int64_t star_cap;
@@ -86,6 +89,8 @@ double fm_im_quality(const fm_im_mesh *m, int64_t t);
 /* Whether live tet t is bad; with min_deg/max_deg not NULL also its dihedral range. */
 int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_deg);
 
+/* A fresh value for m->stamp marks (a search marks its tets with it). */
+uint32_t fm_im_next_stamp(fm_im_mesh *m);
 /* Records that tet t (and so every vertex of it) changed at the current clock. */
 void fm_im_touch_tet(fm_im_mesh *m, int64_t t);
 /* Appends a free vertex of the given kind at x (no tet uses it yet); returns its index,

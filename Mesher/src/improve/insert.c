@@ -22,77 +22,80 @@
  * rises and no bad tet is added. The new vertex is then smoothed.
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "improve/improve_mesh.h"
 
 /* Cavity size limits: FM_IM_MAX_OLD tets, and at most FM_IM_MAX_NEW boundary faces. */
 #define CAVITY_MAX FM_IM_MAX_OLD
-/* Greedy growth steps beyond the star-shaped Delaunay cavity. */
+/* Greedy growth steps beyond the star-shaped starting cavity. */
 #define GROW_STEPS 10
 /* Steps of the visibility walk that locates a candidate. */
 #define WALK_STEPS 64
 
 typedef struct {
-    int64_t t[CAVITY_MAX];
-    int n;
-} cavity;
-
-typedef struct {
     int64_t t;
     int f;
+    int visible;   /* p lies strictly inside, behind this outward face */
+    double q;      /* quality of the new tet (face, p) */
 } face_ref;
 
-static int in_cavity(const cavity *c, int64_t t)
+/* A cavity with its boundary kept up to date as tets are added. Membership is the tet
+ * stamp `mark`, valid only while this cavity is the one being grown: a copy keeps its
+ * tets and boundary, which is all that the replacement needs. */
+typedef struct {
+    int64_t t[CAVITY_MAX];
+    int n;
+    face_ref b[FM_IM_MAX_NEW];
+    int nb;
+    uint32_t mark;
+} cavity;
+
+static void cavity_init(fm_im_mesh *m, cavity *c)
 {
-    for (int i = 0; i < c->n; i++)
-        if (c->t[i] == t)
-            return 1;
-    return 0;
+    c->n = 0;
+    c->nb = 0;
+    c->mark = fm_im_next_stamp(m);
 }
 
-static int cavity_add(cavity *c, int64_t t)
+static int in_cavity(const fm_im_mesh *m, const cavity *c, int64_t t)
 {
-    if (in_cavity(c, t))
+    return m->stamp[t] == c->mark;
+}
+
+/* Adds tet t: its faces against the cavity leave the boundary, the others join it with
+ * their visibility from p and new-tet quality. 0 when a size limit is reached. */
+static int cavity_add(fm_im_mesh *m, cavity *c, int64_t t, const double *p)
+{
+    if (in_cavity(m, c, t))
         return 1;
     if (c->n == CAVITY_MAX)
         return 0;
     c->t[c->n++] = t;
-    return 1;
-}
-
-/* The boundary faces of the cavity; -1 when there are more than FM_IM_MAX_NEW. */
-static int boundary(const fm_im_mesh *m, const cavity *c, face_ref *out)
-{
-    int n = 0;
-    for (int i = 0; i < c->n; i++)
-        for (int f = 0; f < 4; f++) {
-            const int64_t r = m->tn[4 * c->t[i] + f];
-            if (r >= 0 && in_cavity(c, r >> 2))
-                continue;
-            if (n == FM_IM_MAX_NEW)
-                return -1;
-            out[n].t = c->t[i];
-            out[n].f = f;
-            n++;
+    m->stamp[t] = c->mark;
+    for (int f = 0; f < 4; f++) {
+        const int64_t r = m->tn[4 * t + f];
+        if (r >= 0 && in_cavity(m, c, r >> 2)) {
+            for (int i = 0; i < c->nb; i++)
+                if (c->b[i].t == (r >> 2) && c->b[i].f == (int)(r & 3)) {
+                    c->b[i] = c->b[--c->nb];
+                    break;
+                }
+            continue;
         }
-    return n;
-}
-
-/* Whether p lies strictly inside, behind outward face f of t. */
-static int sees(fm_im_mesh *m, int64_t t, int f, const double *p)
-{
-    int64_t v[3];
-    fm_im_face_out(m, t, f, v);
-    return fm_orient3d(&m->pred, &m->xyz[3 * v[0]], &m->xyz[3 * v[2]], &m->xyz[3 * v[1]], p) > 0;
-}
-
-static double new_quality(const fm_im_mesh *m, int64_t t, int f, const double *p)
-{
-    int64_t v[3];
-    fm_im_face_out(m, t, f, v);
-    const double *q[4] = {&m->xyz[3 * v[0]], &m->xyz[3 * v[2]], &m->xyz[3 * v[1]], p};
-    return fm_tet_min_sine(q);
+        if (c->nb == FM_IM_MAX_NEW)
+            return 0;
+        int64_t v[3];
+        fm_im_face_out(m, t, f, v);
+        const double *q[4] = {&m->xyz[3 * v[0]], &m->xyz[3 * v[2]], &m->xyz[3 * v[1]], p};
+        face_ref *b = &c->b[c->nb++];
+        b->t = t;
+        b->f = f;
+        b->visible = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]) > 0;
+        b->q = fm_tet_min_sine(q);
+    }
+    return 1;
 }
 
 /* The tet containing p, walking from t without crossing a wall; -1 when the walk meets a
@@ -119,117 +122,112 @@ static int64_t locate(fm_im_mesh *m, int64_t t, const double *p)
     return -1;
 }
 
-/* Takes in the tet behind every boundary face that p does not see. 0 when a wall or the
+/* Takes in the tet behind every boundary face that p does not see. 0 when a wall or a
  * size limit is in the way. */
 static int make_visible(fm_im_mesh *m, cavity *c, const double *p)
 {
-    face_ref b[FM_IM_MAX_NEW];
-    for (int round = 0; round < CAVITY_MAX; round++) {
-        const int nb = boundary(m, c, b);
-        if (nb < 0)
-            return 0;
-        int added = 0;
-        for (int i = 0; i < nb; i++) {
-            if (sees(m, b[i].t, b[i].f, p))
-                continue;
-            if (fm_im_is_wall(m, b[i].t, b[i].f) || !cavity_add(c, m->tn[4 * b[i].t + b[i].f] >> 2))
-                return 0;
-            added = 1;
-        }
-        if (!added)
+    for (;;) {
+        int i = 0;
+        while (i < c->nb && c->b[i].visible)
+            i++;
+        if (i == c->nb)
             return 1;
+        const face_ref b = c->b[i];
+        if (fm_im_is_wall(m, b.t, b.f) || !cavity_add(m, c, m->tn[4 * b.t + b.f] >> 2, p))
+            return 0;
     }
-    return 0;
 }
 
 /* Whether every vertex of the cavity's tets that is not on its boundary may disappear. */
-static int swallow_ok(const fm_im_mesh *m, const cavity *c, const face_ref *b, int nb)
+static int swallow_ok(fm_im_mesh *m, const cavity *c)
 {
+    if (++m->vmark_now == 0) {
+        memset(m->vmark, 0, (size_t)m->nv * sizeof *m->vmark);
+        m->vmark_now = 1;
+    }
+    const uint32_t mark = m->vmark_now;
+    for (int i = 0; i < c->nb; i++)
+        for (int x = 0; x < 4; x++)
+            if (x != c->b[i].f)
+                m->vmark[m->tv[4 * c->b[i].t + x]] = mark;
     for (int i = 0; i < c->n; i++)
         for (int j = 0; j < 4; j++) {
             const int64_t v = m->tv[4 * c->t[i] + j];
-            int on = 0;
-            for (int k = 0; k < nb && !on; k++) {
-                const int64_t *w = &m->tv[4 * b[k].t];
-                for (int x = 0; x < 4 && !on; x++)
-                    on = x != b[k].f && w[x] == v;
-            }
-            if (!on && (m->mode[v] != FM_IM_FREE ||
-                        (m->kind[v] != FM_POINT_LATTICE && m->kind[v] != FM_POINT_VOLUME)))
+            if (m->vmark[v] != mark &&
+                (m->mode[v] != FM_IM_FREE ||
+                 (m->kind[v] != FM_POINT_LATTICE && m->kind[v] != FM_POINT_VOLUME)))
                 return 0;
         }
     return 1;
 }
 
-/* The worst new tet's quality for the cavity (-HUGE_VAL when invalid) and its face. */
-static double evaluate(fm_im_mesh *m, const cavity *c, const double *p, face_ref *worst)
+/* The worst new tet's quality for the cavity (-HUGE_VAL when not star-shaped) and the
+ * index of its boundary face. */
+static double worst_new(const cavity *c, int *worst)
 {
-    face_ref b[FM_IM_MAX_NEW];
-    const int nb = boundary(m, c, b);
-    if (nb < 0 || !swallow_ok(m, c, b, nb))
-        return -HUGE_VAL;
     double q = HUGE_VAL;
-    for (int i = 0; i < nb; i++) {
-        const double x = new_quality(m, b[i].t, b[i].f, p);
-        if (x < q) {
-            q = x;
-            *worst = b[i];
+    *worst = -1;
+    for (int i = 0; i < c->nb; i++) {
+        if (!c->b[i].visible)
+            return -HUGE_VAL;
+        if (c->b[i].q < q) {
+            q = c->b[i].q;
+            *worst = i;
         }
     }
-    return q;
+    return *worst < 0 ? -HUGE_VAL : q;
 }
 
 /* Greedy growth from cavity c (star-shaped from p): the best cavity met on the way into
- * *best; returns its worst new quality, or -HUGE_VAL. */
-static double grow(fm_im_mesh *m, cavity c, const double *p, cavity *best)
+ * *best (if better than q_best); returns the best quality so far. */
+static double grow(fm_im_mesh *m, cavity *c, const double *p, cavity *best, double q_best)
 {
-    double q_best = -HUGE_VAL;
     for (int step = 0; step <= GROW_STEPS; step++) {
-        face_ref w = {-1, 0};
-        const double q = evaluate(m, &c, p, &w);
-        if (q > q_best) {
+        int w;
+        const double q = worst_new(c, &w);
+        if (q > q_best && swallow_ok(m, c)) {
             q_best = q;
-            *best = c;
+            *best = *c;
         }
-        if (w.t < 0 || fm_im_is_wall(m, w.t, w.f) ||
-            !cavity_add(&c, m->tn[4 * w.t + w.f] >> 2) || !make_visible(m, &c, p))
+        if (w < 0)
+            break;
+        const face_ref b = c->b[w];
+        if (fm_im_is_wall(m, b.t, b.f) || !cavity_add(m, c, m->tn[4 * b.t + b.f] >> 2, p) ||
+            !make_visible(m, c, p))
             break;
     }
     return q_best;
 }
 
 /* The best cavity for p found from bad tet t, growing from the smallest cavity (the tet
- * containing p and t) and from the Delaunay cavity of p; its worst new quality, or
- * -HUGE_VAL. */
+ * containing p, and t) and from the Delaunay cavity of p; its worst new quality, or
+ * -HUGE_VAL (then *best is untouched). */
 static double best_cavity(fm_im_mesh *m, int64_t t, const double *p, cavity *best)
 {
     const int64_t start = locate(m, t, p);
     if (start < 0)
         return -HUGE_VAL;
-    cavity c = {{0}, 0}, b2;
-    cavity_add(&c, start);
-    cavity_add(&c, t);
+    cavity c;
     double q = -HUGE_VAL;
-    if (make_visible(m, &c, p))
-        q = grow(m, c, p, best);
+    cavity_init(m, &c);
+    if (cavity_add(m, &c, start, p) && cavity_add(m, &c, t, p) && make_visible(m, &c, p))
+        q = grow(m, &c, p, best, q);
+    cavity_init(m, &c);
+    if (!cavity_add(m, &c, start, p) || !cavity_add(m, &c, t, p))
+        return q;
     for (int i = 0; i < c.n; i++) /* the Delaunay cavity, within the region's walls */
         for (int f = 0; f < 4; f++) {
             const int64_t r = m->tn[4 * c.t[i] + f];
-            if (r < 0 || fm_im_is_wall(m, c.t[i], f) || in_cavity(&c, r >> 2))
+            if (r < 0 || fm_im_is_wall(m, c.t[i], f) || in_cavity(m, &c, r >> 2))
                 continue;
             const int64_t *w = &m->tv[4 * (r >> 2)];
             if (fm_insphere(&m->pred, &m->xyz[3 * w[0]], &m->xyz[3 * w[1]], &m->xyz[3 * w[2]],
                             &m->xyz[3 * w[3]], p) > 0 &&
-                !cavity_add(&c, r >> 2))
+                !cavity_add(m, &c, r >> 2, p))
                 return q;
         }
-    if (!make_visible(m, &c, p))
-        return q;
-    const double q2 = grow(m, c, p, &b2);
-    if (q2 > q) {
-        q = q2;
-        *best = b2;
-    }
+    if (make_visible(m, &c, p))
+        q = grow(m, &c, p, best, q);
     return q;
 }
 
@@ -310,25 +308,20 @@ int fm_im_insert(fm_im_mesh *m, int64_t t)
 {
     double cand[6][3];
     const int nc = candidates(m, t, cand);
-    cavity best = {{0}, 0}, c;
+    cavity best, c;
     double q_best = -HUGE_VAL;
     int which = -1;
     for (int i = 0; i < nc; i++) {
         const double q = best_cavity(m, t, cand[i], &c);
-        if (q == -HUGE_VAL)
+        if (q == -HUGE_VAL || !(q > cavity_worst(m, &c)))
             continue;
-        const double gain = q - cavity_worst(m, &c);
-        if (gain > 0 && (which < 0 || q > q_best)) {
+        if (which < 0 || q > q_best) {
             q_best = q;
             best = c;
             which = i;
         }
     }
     if (which < 0)
-        return 0;
-    face_ref b[FM_IM_MAX_NEW];
-    const int nb = boundary(m, &best, b);
-    if (nb <= 0)
         return 0;
     /* remember the cavity's vertices: those not on the boundary disappear */
     int64_t inner[4 * CAVITY_MAX];
@@ -340,15 +333,15 @@ int fm_im_insert(fm_im_mesh *m, int64_t t)
     if (pv < 0)
         return -1;
     int64_t nv[FM_IM_MAX_NEW][4];
-    for (int i = 0; i < nb; i++) {
+    for (int i = 0; i < best.nb; i++) {
         int64_t v[3];
-        fm_im_face_out(m, b[i].t, b[i].f, v);
+        fm_im_face_out(m, best.b[i].t, best.b[i].f, v);
         nv[i][0] = v[0];
         nv[i][1] = v[1];
         nv[i][2] = v[2];
         nv[i][3] = pv;
     }
-    const int r = fm_im_replace(m, best.t, best.n, (const int64_t(*)[4])nv, nb,
+    const int r = fm_im_replace(m, best.t, best.n, (const int64_t(*)[4])nv, best.nb,
                                 cavity_worst(m, &best), 1, NULL);
     if (r <= 0) {
         fm_im_pop_vertex(m);

@@ -154,6 +154,7 @@ int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
             !grow_array((void **)&m->kind, 1, old, cap) ||
             !grow_array((void **)&m->mode, 1, old, cap) ||
             !grow_array((void **)&m->removed, 1, old, cap) ||
+            !grow_array((void **)&m->vmark, sizeof *m->vmark, old, cap) ||
             !grow_array((void **)&m->geom, 6 * sizeof *m->geom, old, cap) ||
             !grow_array((void **)&m->vtet, sizeof *m->vtet, old, cap) ||
             !grow_array((void **)&m->changed, sizeof *m->changed, old, cap) ||
@@ -179,7 +180,7 @@ void fm_im_pop_vertex(fm_im_mesh *m)
 }
 
 /* ---------------------------------------------------------------- stars */
-static uint32_t next_stamp(fm_im_mesh *m)
+uint32_t fm_im_next_stamp(fm_im_mesh *m)
 {
     if (++m->stamp_now == 0) {
         memset(m->stamp, 0, (size_t)m->tcap * sizeof *m->stamp);
@@ -207,7 +208,7 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
     const int64_t t0 = m->vtet[v];
     if (t0 < 0)
         return 0;
-    const uint32_t s = next_stamp(m);
+    const uint32_t s = fm_im_next_stamp(m);
     int64_t n = 0;
     if (!push_star(m, &n, t0))
         return -1;
@@ -398,9 +399,9 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
         return 0;
     /* never more bad tets than before among those touched */
     int bad_old = 0, bad_new = 0;
-    for (int i = 0; i < nold; i++)
+    for (int i = 0; i < nold && !(worst > m->sine_safe); i++)
         bad_old += fm_im_is_bad(m, old[i], NULL, NULL);
-    for (int k = 0; k < nnew; k++) {
+    for (int k = 0; k < nnew && !(worst > m->sine_safe); k++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)
             p[i] = &m->xyz[3 * nt[k][i]];
@@ -700,6 +701,7 @@ static void mesh_clear(fm_im_mesh *m)
     free(m->kind);
     free(m->mode);
     free(m->removed);
+    free(m->vmark);
     free(m->geom);
     free(m->vtet);
     free(m->tv);
@@ -726,6 +728,12 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->bad_max = in->bad_max_dihedral;
     m->cos_min = cos(in->bad_min_dihedral * (3.14159265358979323846 / 180.0));
     m->cos_max = cos(in->bad_max_dihedral * (3.14159265358979323846 / 180.0));
+    /* sin(angle) >= sin(bad_min) keeps every angle within [bad_min, 180 - bad_min] and
+     * sin(angle) >= sin(180 - bad_max) within [180 - bad_max, bad_max]; the margin covers
+     * the rounding of the two computations */
+    m->sine_safe = fmax(sin(in->bad_min_dihedral * (3.14159265358979323846 / 180.0)),
+                        sin((180.0 - in->bad_max_dihedral) * (3.14159265358979323846 / 180.0))) +
+                   1e-9;
     m->nv = in->num_points;
     m->vcap = m->nv;
     m->nt = in->num_tets;
@@ -736,6 +744,7 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->kind = malloc(nv);
     m->mode = calloc(nv, 1);
     m->removed = calloc(nv, 1);
+    m->vmark = calloc(nv, sizeof *m->vmark);
     m->geom = calloc(nv * 6, sizeof *m->geom);
     m->vtet = malloc(nv * sizeof *m->vtet);
     m->tv = malloc(tc * 4 * sizeof *m->tv);
@@ -746,7 +755,7 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->tried = calloc(tc, sizeof *m->tried);
     m->changed = malloc(nv * sizeof *m->changed);
     m->smooth_tried = calloc(nv, sizeof *m->smooth_tried);
-    if (!m->xyz || !m->kind || !m->mode || !m->removed || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
+    if (!m->xyz || !m->kind || !m->mode || !m->removed || !m->vmark || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
         !m->dead || !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory for the improvement of %lld tets", (long long)m->nt);
@@ -793,6 +802,11 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
 }
 
 /* ---------------------------------------------------------------- schedule */
+/* The first smoothing round visits the vertices of tets whose smallest sine is below this
+ * (sin 30 degrees): well inside the good range for the default thresholds, so that it
+ * still lifts the near-bad tets, while skipping the bulk of a lattice mesh. */
+#define SMOOTH_WORTH 0.5
+
 typedef struct {
     const fm_improve_input *in;
     double t_start;
@@ -861,18 +875,32 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
     const int passes = in->max_passes > 0 ? in->max_passes : 1;
     if (in->progress && in->progress(in->progress_user, "Improving", 0))
         return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+    /* the first round smooths every movable vertex of a tet worse than SMOOTH_WORTH: a
+     * vertex whose star is all good gains little for the bad tets and costs as much */
+    uint8_t *worth = in->smooth ? calloc((size_t)(m->nv ? m->nv : 1), 1) : NULL;
+    if (in->smooth && !worth)
+        return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < m->nt && worth; t++)
+        if (!m->dead[t] && fm_im_quality(m, t) < SMOOTH_WORTH)
+            for (int i = 0; i < 4; i++)
+                worth[m->tv[4 * t + i]] = 1;
     if (in->smooth)
         for (int64_t v = 0; v < m->nv; v++) {
-            if (m->mode[v] == FM_IM_FIXED)
+            if (m->mode[v] == FM_IM_FIXED || !worth[v])
                 continue;
             const int r = fm_im_smooth_vertex(m, v);
-            if (r < 0)
+            if (r < 0) {
+                free(worth);
                 return fm_fail(error, oom, -1, -1, v, -1, -1, "out of memory smoothing vertex %lld",
                                (long long)v);
+            }
             m->stats->smoothed += r;
-            if ((v & 1023) == 0 && out_of_time(rs))
+            if ((v & 1023) == 0 && out_of_time(rs)) {
+                free(worth);
                 return FM_OK;
+            }
         }
+    free(worth);
     int64_t *list = NULL, cap = 0;
     fm_status st = FM_OK;
     int changed = 1;

@@ -4,7 +4,7 @@
  * The objective is the worst smallest-sine quality over the vertex's star, a maximum of
  * minima, so it is not smooth where several tets tie. Each step takes the active set (the
  * tets within ACTIVE_BAND of the worst), their quality gradients with respect to the
- * vertex (central differences, projected onto the plane or line the vertex may move in),
+ * vertex (forward differences, projected onto the plane or line the vertex may move in),
  * and the direction of steepest ascent of their minimum: the point of smallest norm in the
  * convex hull of the gradients (Gilbert's iteration). A line search along it, halving the
  * step, accepts the first position where the worst quality rises and every tet of the star
@@ -24,7 +24,7 @@
 /* Ascent steps per call and halvings per line search. */
 #define MAX_STEPS 8
 #define MAX_HALVINGS 10
-/* Central-difference step, relative to the shortest edge at the vertex. */
+/* Finite-difference step, relative to the shortest edge at the vertex. */
 #define GRADIENT_STEP 1e-6
 /* A step must raise the worst quality by at least this much (relative) to count, and a
  * whole call by CALL_GAIN relative plus CALL_GAIN_FLOOR absolute: smaller gains are not
@@ -68,11 +68,14 @@ static int star_valid_at(const star_view *s)
     return 1;
 }
 
-/* Bad tets of the star with v at the trial position. */
-static int64_t star_bad_at(const star_view *s)
+/* Bad tets of the star with v at the trial position; q (may be NULL) holds the star's
+ * qualities there, and a tet above m->sine_safe is not bad, which spares the test. */
+static int64_t star_bad_at(const star_view *s, const double *q)
 {
     int64_t bad = 0;
     for (int64_t k = 0; k < s->n; k++) {
+        if (q && q[k] > s->m->sine_safe)
+            continue;
         const double *p[4];
         const int64_t t = s->star[k];
         for (int i = 0; i < 4; i++) {
@@ -164,14 +167,14 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
     const int64_t n = fm_im_vertex_star(m, v);
     if (n <= 0)
         return (int)n;
-    if (n > m->qbuf_cap) {
-        double *b = realloc(m->qbuf, (size_t)(2 * n) * sizeof *b);
+    if (2 * n > m->qbuf_cap) {
+        double *b = realloc(m->qbuf, (size_t)(4 * n) * sizeof *b);
         if (!b)
             return -1;
         m->qbuf = b;
-        m->qbuf_cap = 2 * n;
+        m->qbuf_cap = 4 * n;
     }
-    double *q = m->qbuf;
+    double *q = m->qbuf, *qt = m->qbuf + n; /* qualities at x, at the trial position */
     double x[3], best[3];
     memcpy(x, &m->xyz[3 * v], sizeof x);
     memcpy(best, x, sizeof best);
@@ -193,10 +196,11 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
         worst = fmin(worst, q[k]);
     }
     const double start = worst;
-    const int64_t bad_start = star_bad_at(&s);
+    const int64_t bad_start = star_bad_at(&s, q);
     const double h = GRADIENT_STEP * shortest;
     for (int step = 0; step < MAX_STEPS; step++) {
         double g[MAX_ACTIVE][3];
+        int64_t act[MAX_ACTIVE];
         int na = 0;
         double second = HUGE_VAL; /* the best quality outside the active set */
         for (int64_t k = 0; k < n; k++) {
@@ -205,16 +209,14 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
                 continue;
             }
             const double keep[3] = {x[0], x[1], x[2]};
-            for (int c = 0; c < 3; c++) {
+            for (int c = 0; c < 3; c++) { /* forward differences: a direction is enough */
                 x[c] = keep[c] + h;
                 const double up = tet_quality_at(&s, k);
-                x[c] = keep[c] - h;
-                const double down = tet_quality_at(&s, k);
                 x[c] = keep[c];
-                g[na][c] = (up - down) / (2 * h);
+                g[na][c] = (up - q[k]) / h;
             }
             project_direction(m, v, g[na]);
-            na++;
+            act[na++] = k;
         }
         double d[3];
         min_norm_point((const double(*)[3])g, na, d);
@@ -233,10 +235,16 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
             for (int c = 0; c < 3; c++)
                 x[c] = here[c] + alpha * d[c];
             project_point(m, v, x);
+            /* the active tets first: a trial that fails usually fails on one of them */
             double w = HUGE_VAL;
-            for (int64_t k = 0; k < n && w > worst; k++)
-                w = fmin(w, tet_quality_at(&s, k));
-            if (w > worst + MIN_GAIN * fabs(worst) && star_bad_at(&s) <= bad_start &&
+            for (int a = 0; a < na && w > worst; a++)
+                w = fmin(w, tet_quality_at(&s, act[a]));
+            for (int64_t k = 0; k < n && w > worst; k++) {
+                qt[k] = tet_quality_at(&s, k);
+                w = fmin(w, qt[k]);
+            }
+            /* the loop ran to the end when w > worst, so qt is complete then */
+            if (w > worst + MIN_GAIN * fabs(worst) && star_bad_at(&s, qt) <= bad_start &&
                 star_valid_at(&s))
                 accepted = 1;
         }
@@ -246,7 +254,7 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
         }
         worst = HUGE_VAL;
         for (int64_t k = 0; k < n; k++) {
-            q[k] = tet_quality_at(&s, k);
+            q[k] = qt[k];
             worst = fmin(worst, q[k]);
         }
         memcpy(best, x, sizeof best);

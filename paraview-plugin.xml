@@ -54,7 +54,7 @@
       </InputProperty>
 
       <IntVectorProperty name="Lattice" command="SetLattice" number_of_elements="1"
-                         default_values="0">
+                         default_values="2">
         <EnumerationDomain name="enum">
           <Entry value="0" text="None"/>
           <Entry value="1" text="Cubic"/>
@@ -65,7 +65,8 @@
           Auxiliary Steiner points inserted before the Delaunay step: none, a cubic lattice, a
           close-packed (hexagonal) lattice giving near-regular tets, or an octree-graded adaptive
           lattice, fine near the surfaces and coarser away from them. Points too close to an input
-          face are rejected so that they create no slivers against it.
+          face are rejected so that they create no slivers against it. The default, hexagonal
+          at the median input edge length, gives a good mesh without tuning.
         </Documentation>
       </IntVectorProperty>
 
@@ -73,17 +74,20 @@
                             default_values="0">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
-          Lattice spacing in model units. 0 uses Relative Spacing instead.
+          Lattice spacing in model units; for the adaptive lattice the smallest spacing (a
+          floor under the local input edge length). 0 uses Relative Spacing instead.
         </Documentation>
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="RelativeSpacing" label="Relative Spacing"
                             command="SetRelativeSpacing" number_of_elements="1"
-                            default_values="0.05">
+                            default_values="0">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>
-          Lattice spacing as a fraction of the diagonal of the model's bounding box; used when
-          Spacing is 0.
+          Lattice spacing (adaptive lattice: its floor) as a fraction of the diagonal of the
+          model's bounding box; used when Spacing is 0. 0 means automatic: the cubic and
+          hexagonal lattices take the median input edge length, the adaptive lattice follows
+          the local input edge length near the surfaces with a floor of 0.002 of the diagonal.
         </Documentation>
       </DoubleVectorProperty>
 
@@ -93,7 +97,8 @@
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           Adaptive lattice only: the largest spacing, reached away from the surfaces (the lattice
-          coarsens by at most 2:1 per octree level). 0 means 8 times the spacing.
+          coarsens by at most 2:1 per octree level), in model units. 0 means 0.1 of the
+          bounding-box diagonal.
         </Documentation>
       </DoubleVectorProperty>
 

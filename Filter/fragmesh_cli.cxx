@@ -218,13 +218,17 @@ std::vector<Flag> CoreFlags()
     },
     [](M* m) { return std::string(LatticeNames[m->GetLattice()]); } });
   flags.push_back(DoubleFlag("--spacing", "X",
-    "lattice spacing in model units (0: use --relative-spacing)", &M::SetSpacing, &M::GetSpacing,
+    "lattice spacing in model units, the floor for adaptive (0: use --relative-spacing)",
+    &M::SetSpacing, &M::GetSpacing,
     0.0, 1e300));
   flags.push_back(DoubleFlag("--relative-spacing", "F",
-    "lattice spacing as a fraction of the bounding-box diagonal", &M::SetRelativeSpacing,
+    "lattice spacing (adaptive: floor) as a fraction of the bounding-box diagonal (0: "
+    "automatic: the median input edge length; adaptive: the local edge length, floor "
+    "0.002)", &M::SetRelativeSpacing,
     &M::GetRelativeSpacing, 0.0, 1.0));
   flags.push_back(DoubleFlag("--lattice-coarse", "X",
-    "adaptive lattice: largest spacing (0: 8 x spacing)", &M::SetLatticeCoarse,
+    "adaptive lattice: largest spacing (0: 0.1 x the bounding-box diagonal)",
+    &M::SetLatticeCoarse,
     &M::GetLatticeCoarse, 0.0, 1e300));
   flags.push_back(DoubleFlag("--lattice-guard", "F",
     "reject lattice points closer to a face than F x the local spacing (0: 0.5)",

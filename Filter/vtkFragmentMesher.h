@@ -63,7 +63,8 @@ public:
 
   ///@{
   /**
-   * Lattice spacing in model units; 0 means RelativeSpacing is used.
+   * Lattice spacing in model units (adaptive lattice: its smallest spacing, the floor);
+   * 0 means RelativeSpacing is used.
    */
   vtkSetClampMacro(Spacing, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(Spacing, double);
@@ -71,7 +72,10 @@ public:
 
   ///@{
   /**
-   * Lattice spacing as a fraction of the bounding-box diagonal (used when Spacing is 0).
+   * Lattice spacing (adaptive: floor) as a fraction of the bounding-box diagonal, used when
+   * Spacing is 0. 0 means automatic: cubic and hexagonal take the median input edge
+   * length; adaptive follows the local input edge length near the surfaces, with a floor
+   * of 0.002 x the diagonal.
    */
   vtkSetClampMacro(RelativeSpacing, double, 0.0, 1.0);
   vtkGetMacro(RelativeSpacing, double);
@@ -79,7 +83,8 @@ public:
 
   ///@{
   /**
-   * Adaptive lattice: the largest spacing (0 means 8 x the spacing).
+   * Adaptive lattice: the largest spacing, in model units (0 means 0.1 x the bounding-box
+   * diagonal).
    */
   vtkSetClampMacro(LatticeCoarse, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(LatticeCoarse, double);

@@ -167,8 +167,12 @@ typedef enum fm_lattice {
 typedef struct fm_options {
     fm_lattice lattice;
     double spacing;            /* lattice spacing; <= 0: relative_spacing is used */
-    double relative_spacing;   /* spacing as a fraction of the bounding-box diagonal */
-    double lattice_coarse;     /* adaptive lattice: largest spacing; <= 0: 8 x spacing */
+    double relative_spacing;   /* spacing as a fraction of the bounding-box diagonal; both
+                                  <= 0: automatic (cubic, hexagonal: the median input edge
+                                  length; adaptive: the local input edge length near the
+                                  surfaces, floor 0.002 x the diagonal) */
+    double lattice_coarse;     /* adaptive lattice: largest spacing; <= 0: 0.1 x the
+                                  bounding-box diagonal */
     double lattice_guard;      /* lattice points closer to a face than this fraction of the
                                   local spacing are not inserted; <= 0: 0.5 */
     int improve;               /* run mesh improvement (non-zero) */

@@ -30,9 +30,11 @@ struct fm_mesh {
 void fm_options_default(fm_options *o)
 {
     memset(o, 0, sizeof *o);
-    o->lattice = FM_LATTICE_NONE;
+    /* the hexagonal (bcc) lattice at the median input edge length: near-regular tets
+     * inside, within 10% of the meshing time (issue 5 figures) */
+    o->lattice = FM_LATTICE_HEXAGONAL;
     o->spacing = 0.0;
-    o->relative_spacing = 0.05;
+    o->relative_spacing = 0.0;
     o->improve = 1;
     o->bad_min_dihedral = 10.0;
     o->bad_max_dihedral = 165.0;
@@ -478,12 +480,13 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         goto done;
     }
     st.seconds_classify = fm_seconds() - t_classify;
-    st.bad_before = st.bad_after = dihedral_histograms(
-        result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
-        options->bad_max_dihedral);
-    memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
-    memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
-    if (options->improve) {
+    if (!options->improve) { /* the improvement measures before and after itself */
+        st.bad_before = st.bad_after = dihedral_histograms(
+            result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
+            options->bad_max_dihedral);
+        memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
+        memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
+    } else {
         if (report(options, "Improving", 0)) {
             s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
             goto done;

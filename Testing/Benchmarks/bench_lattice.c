@@ -2,8 +2,14 @@
  * bench_lattice.c -- issue 5's figures: for each model and each lattice (none, cubic,
  * hexagonal, adaptive; improvement off) the point and tet counts, the share of tets with a
  * minimum dihedral angle below 10 degrees, the min-dihedral histogram, and the time of the
- * lattice stage against the whole meshing time.
- *   bench_lattice [--spacing REL] MODEL.vtp ...
+ * lattice stage (generation and guard) against the whole meshing time (improvement off).
+ *   bench_lattice [--spacing REL] [--coarse X] [--guard F] [--lattices LIST] [--improve 0|1]
+ *                 MODEL.vtp ...
+ * --spacing sets options.relative_spacing (0: the automatic default), --coarse
+ * options.lattice_coarse (model units), --guard options.lattice_guard, and --lattices a
+ * comma-separated subset of none,cubic,hexagonal,adaptive (default: all four); --improve 1
+ * runs the improvement too (the histogram and <10deg share stay those before it, the
+ * times include it).
  * Built and run by bench_lattice.sh. Not a test: it prints figures.
  */
 #include <stdio.h>
@@ -17,11 +23,29 @@ static const char *const names[] = {"none", "cubic", "hexagonal", "adaptive"};
 
 int main(int argc, char **argv)
 {
-    double rel = 0.0;
+    double rel = -1.0, coarse = -1.0, guard = -1.0;
+    int want[4] = {1, 1, 1, 1}, improve = 0;
     int first = 1;
-    if (argc > 2 && strcmp(argv[1], "--spacing") == 0) {
-        rel = atof(argv[2]);
-        first = 3;
+    while (first + 1 < argc && strncmp(argv[first], "--", 2) == 0) {
+        const char *flag = argv[first], *value = argv[first + 1];
+        if (strcmp(flag, "--spacing") == 0)
+            rel = atof(value);
+        else if (strcmp(flag, "--coarse") == 0)
+            coarse = atof(value);
+        else if (strcmp(flag, "--guard") == 0)
+            guard = atof(value);
+        else if (strcmp(flag, "--improve") == 0)
+            improve = atoi(value);
+        else if (strcmp(flag, "--lattices") == 0) {
+            for (int k = 0; k < 4; k++) {
+                const char *hit = strstr(value, names[k]);
+                want[k] = hit != NULL;
+            }
+        } else {
+            fprintf(stderr, "bench_lattice: unknown option %s\n", flag);
+            return 2;
+        }
+        first += 2;
     }
     printf("%-20s %-10s %8s %8s %9s %7s %8s %8s %7s  min-dihedral histogram (10-degree bins)\n",
            "model", "lattice", "points", "lattice", "tets", "<10deg", "mesh s", "latt s", "latt %");
@@ -34,11 +58,18 @@ int main(int argc, char **argv)
         }
         const char *base = strrchr(argv[a], '/') ? strrchr(argv[a], '/') + 1 : argv[a];
         for (int k = 0; k < 4; k++) {
+            if (!want[k])
+                continue;
             fm_options o;
             fm_options_default(&o);
             o.lattice = (fm_lattice)k;
-            if (rel > 0)
+            o.improve = improve;
+            if (rel >= 0)
                 o.relative_spacing = rel;
+            if (coarse >= 0)
+                o.lattice_coarse = coarse;
+            if (guard >= 0)
+                o.lattice_guard = guard;
             fm_mesh *r = NULL;
             fm_error e;
             fm_status s = fm_mesh_build(m, &o, &r, &e);

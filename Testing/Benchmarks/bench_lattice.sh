@@ -1,6 +1,9 @@
 #!/bin/bash
 # Issue 5's lattice figures on shared models (improvement off). Not part of the test run.
-#   Testing/Benchmarks/bench_lattice.sh [--build DIR] [--spacing REL] [MODEL ...]
+#   Testing/Benchmarks/bench_lattice.sh [--build DIR] [--spacing REL] [--coarse X] [--guard F]
+#                                       [--lattices none,cubic,hexagonal,adaptive] [--improve 0|1]
+#                                       [MODEL ...]
+# --spacing 0 is the automatic spacing (see Mesher/src/model/lattice.h).
 set -euo pipefail
 src=$(cd "$(dirname "$0")/../.." && pwd)
 build=$src/build-tests/core
@@ -8,7 +11,7 @@ spacing=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
-    --spacing) spacing=(--spacing "$2"); shift 2 ;;
+    --spacing|--coarse|--guard|--lattices|--improve) spacing+=("$1" "$2"); shift 2 ;;
     *) break ;;
   esac
 done

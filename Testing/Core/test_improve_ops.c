@@ -423,6 +423,7 @@ static fm_improve_input input_of(const config *c)
     in.regions = c->reg;
     in.num_triangles = c->ntri;
     in.triangles = c->tri;
+    in.smooth_worth = 2; /* the operations are under test: smooth every movable vertex */
     return in;
 }
 

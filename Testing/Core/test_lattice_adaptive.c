@@ -1,13 +1,16 @@
 /*
  * test_lattice_adaptive.c -- the graded octree of the adaptive lattice.
  *
- * On boxes whose faces are fine grids of triangles (edge 0.25, so the surface target
- * is the fine size), with fine size 0.25:
- *  - the leaves tile the root cube exactly (every fine cell covered once);
- *  - 2:1 grading: every leaf's 26-neighbourhood (the fine cells around it) lies in
+ * On boxes whose faces are grids of triangles (cells 0.25 x 0.25 x 0.25, or 0.25 x 0.25
+ * x 0.5 so that the input edge length differs between faces), with several floors:
+ *  - the leaves tile the root cube exactly (every floor cell covered once);
+ *  - 2:1 grading: every leaf's 26-neighbourhood (the floor cells around it) lies in
  *    leaves at most twice and at least half its size;
- *  - leaves touching the surfaces have the fine size, sizes are fine x 2^k <= coarse,
- *    and the mean leaf size grows with the distance from the surfaces;
+ *  - the spacing rule of lattice.h, from the test's own triangles: every leaf holding a
+ *    point of triangle t (vertices, edge midpoints, centroid) has spacing at most
+ *    FM_LATTICE_LEVEL_ROUND x clamp(mean edge of t, floor, coarse); sizes are
+ *    floor x 2^k <= coarse; the leaves at the finer faces are finer; the mean leaf size
+ *    grows with the distance from the surfaces;
  *  - the points: on the half-fine lattice, at least guard x local spacing from the
  *    surfaces (distance to a box's faces computed here from its coordinates), inside,
  *    the nearest-neighbour spacing grows away from the surfaces, and the lattice has
@@ -80,8 +83,22 @@ static double box_surface_distance(const double *blo, const double *bhi, const d
     return d;
 }
 
-static void check_cells(const char *name, const fm_lattice_points *pts, double fine,
-                        double coarse, const double *lo, const double *hi, double zh)
+/* The leaf edge the rule allows at triangle t9 (9 coordinates): the clamped mean edge
+ * length, rounded up by FM_LATTICE_LEVEL_ROUND, as a bcc leaf edge (2^(1/3) x spacing). */
+static double allowed_leaf(const double *t9, double floor_s, double coarse_s)
+{
+    double len = 0;
+    for (int k = 0; k < 3; k++) {
+        const double *a = t9 + 3 * k, *b = t9 + 3 * ((k + 1) % 3);
+        len += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                    (a[2] - b[2]) * (a[2] - b[2]));
+    }
+    return cbrt(2.0) * FM_LATTICE_LEVEL_ROUND * fmin(fmax(len / 3, floor_s), coarse_s);
+}
+
+static void check_cells(const char *name, const test_model *t, const fm_lattice_points *pts,
+                        double fine, double coarse, const double *lo, const double *hi,
+                        double zh)
 {
     const int64_t nc = pts->num_cells;
     CHECK(nc > 0);
@@ -151,7 +168,61 @@ static void check_cells(const char *name, const fm_lattice_points *pts, double f
         }
     }
     CHECK(bad_grading == 0);
-    CHECK(bad_surface == 0);
+    (void)bad_surface;
+    /* the rule at every triangle: the leaves holding its sample points (closed boxes, so
+     * the floor cells on both sides of a sample on a cell boundary) */
+    int64_t bad_rule = 0;
+    double finer_sum = 0, finer_n = 0, coarser_sum = 0, coarser_n = 0;
+    const double floor_s = fine / cbrt(2.0), coarse_s = coarse / cbrt(2.0);
+    for (int64_t tr = 0; tr < t->ntri && !overlaps && !holes; tr++) {
+        const double *t9 = t->tri + 9 * tr;
+        const double allowed = allowed_leaf(t9, floor_s, coarse_s);
+        double smallest_at_centroid = INFINITY;
+        for (int sp = 0; sp < 7; sp++) {
+            double p[3];
+            for (int a = 0; a < 3; a++) {
+                if (sp < 3)
+                    p[a] = t9[3 * sp + a];
+                else if (sp < 6)
+                    p[a] = 0.5 * (t9[3 * (sp - 3) + a] + t9[3 * ((sp - 2) % 3) + a]);
+                else
+                    p[a] = (t9[a] + t9[3 + a] + t9[6 + a]) / 3;
+            }
+            int64_t g0[3], g1[3];
+            for (int a = 0; a < 3; a++) {
+                const double u = (p[a] - rlo[a]) / fine;
+                g0[a] = g1[a] = (int64_t)floor(u);
+                if (fabs(u - round(u)) < 1e-9) {
+                    g1[a] = llround(u);
+                    g0[a] = g1[a] - 1;
+                }
+                g0[a] = g0[a] < 0 ? 0 : g0[a];
+                g1[a] = g1[a] >= M[a] ? M[a] - 1 : g1[a];
+            }
+            for (int64_t z = g0[2]; z <= g1[2]; z++)
+                for (int64_t y = g0[1]; y <= g1[1]; y++)
+                    for (int64_t x = g0[0]; x <= g1[0]; x++) {
+                        const double ls = pts->cells[4 * owner[x + M[0] * (y + M[1] * z)] + 3];
+                        bad_rule += ls > allowed * (1 + 1e-9);
+                        if (sp == 6)
+                            smallest_at_centroid = fmin(smallest_at_centroid, ls);
+                    }
+        }
+        /* triangles in a plane z = const are the finer ones of the anisotropic box */
+        const int flat = t9[2] == t9[5] && t9[5] == t9[8];
+        if (flat) {
+            finer_sum += smallest_at_centroid;
+            finer_n++;
+        } else {
+            coarser_sum += smallest_at_centroid;
+            coarser_n++;
+        }
+    }
+    CHECK(bad_rule == 0);
+    printf("%s: mean leaf edge at the centroids of z = const triangles %.4f, of the others "
+           "%.4f\n", name, finer_n ? finer_sum / finer_n : 0, coarser_n ? coarser_sum / coarser_n : 0);
+    if (t->size[2] > t->size[0] * 1.5 && fine < 0.2) /* the anisotropic box: edges differ */
+        CHECK(finer_n > 0 && coarser_n > 0 && finer_sum / finer_n < 0.75 * coarser_sum / coarser_n);
     /* growth: mean leaf size per band of distance (of the leaf box) from the surface */
     const double band[5] = {0, 0.01, 1, 2, 3};
     double sum[5] = {0}, count[5] = {0};
@@ -183,7 +254,7 @@ static void check_cells(const char *name, const fm_lattice_points *pts, double f
         prev = mean;
     }
     printf("\n");
-    CHECK(count[0] > 0 && fabs(sum[0] / count[0] - fine) < 1e-12);
+    CHECK(count[0] > 0);
     CHECK(biggest >= 4 * fine);
     free(owner);
 }
@@ -256,21 +327,22 @@ static int64_t count_points(const test_model *t, fm_lattice kind, double h)
     return n;
 }
 
-static void check_box(const char *name, int horizon)
+/* An 8^3 box of 32 x 32 x 32 cells (or 32 x 32 x 16 when anisotropic), adaptive lattice
+ * of floor `fine`. */
+static void check_box(const char *name, int horizon, int anisotropic, double fine)
 {
-    const int n[3] = {32, 32, 32};
-    const double origin[3] = {0, 0, 0}, size[3] = {0.25, 0.25, 0.25};
+    const int n[3] = {32, 32, anisotropic ? 16 : 32};
+    const double origin[3] = {0, 0, 0}, size[3] = {0.25, 0.25, anisotropic ? 0.5 : 0.25};
     const double lo[3] = {0, 0, 0}, hi[3] = {8, 8, 8};
     const double zh = horizon ? 4.0 : INFINITY;
-    int *lab = malloc(32 * 32 * 32 * sizeof *lab);
-    for (int i = 0; i < 32 * 32 * 32; i++)
-        lab[i] = horizon && i / (32 * 32) >= 16;
+    int *lab = malloc((size_t)(n[0] * n[1] * n[2]) * sizeof *lab);
+    for (int i = 0; i < n[0] * n[1] * n[2]; i++)
+        lab[i] = horizon && i / (n[0] * n[1]) >= n[2] / 2;
     test_model t;
     build_grid_model(&t, n, origin, size, lab, 0);
     free(lab);
     fm_error err;
     CHECK(fm_model_validate(t.m, &err) == FM_OK);
-    const double fine = 0.25;
     fm_lattice_params par;
     fm_lattice_params_from_options(NULL, &par);
     par.kind = FM_LATTICE_ADAPTIVE;
@@ -288,8 +360,10 @@ static void check_box(const char *name, int horizon)
         CHECK(st.proposed == st.rejected_guard + st.rejected_exterior + st.rejected_unresolved +
                                  st.inserted);
         /* a leaf's edge is 2^(1/3) x its spacing (bcc of the cubic lattice's density) */
-        check_cells(name, &pts, cbrt(2.0) * fine, FM_LATTICE_COARSE_FACTOR * cbrt(2.0) * fine, lo,
-                    hi, zh);
+        /* the default coarse limit: FM_LATTICE_COARSE_RELATIVE x the diagonal 8 sqrt(3) */
+        const double coarse = fmax(fine, FM_LATTICE_COARSE_RELATIVE * 8 * sqrt(3.0));
+        CHECK(fabs(st.coarse - coarse) <= 1e-12 * coarse);
+        check_cells(name, &t, &pts, cbrt(2.0) * fine, cbrt(2.0) * coarse, lo, hi, zh);
         check_points(name, &pts, &st, fine, lo, hi, zh);
         int64_t nnear, nfar;
         const double near = mean_nn(&pts, lo, hi, zh, 0, 0.75, &nnear);
@@ -299,12 +373,16 @@ static void check_box(const char *name, int horizon)
                name, (long long)pts.count, (long long)st.proposed, (long long)st.rejected_guard,
                st.seconds, near, (long long)nnear, far, (long long)nfar);
         CHECK(nnear > 0 && nfar > 0 && far > 1.5 * near);
+        /* the same near-surface spacing: with floor 0.25 above the edge length / sqrt(2),
+         * every leaf at the surface has the floor spacing (checked by the rule above) */
+        if (fine >= 0.25) {
         const int64_t cubic = count_points(&t, FM_LATTICE_CUBIC, fine);
         const int64_t bcc = count_points(&t, FM_LATTICE_HEXAGONAL, fine);
         printf("%s: points at near-surface spacing %g: adaptive %lld, cubic %lld, bcc %lld\n", name,
                fine, (long long)pts.count, (long long)cubic, (long long)bcc);
         CHECK(3 * pts.count < 2 * cubic);
         CHECK(3 * pts.count < 2 * bcc);
+        }
     }
     fm_lattice_points_free(&pts);
     fm_lattice_points_free(&again);
@@ -313,7 +391,9 @@ static void check_box(const char *name, int horizon)
 
 int main(void)
 {
-    check_box("box 8^3, faces of edge 0.25", 0);
-    check_box("box 8^3 with horizon", 1);
+    check_box("box 8^3, faces of edge 0.25, floor 0.25", 0, 0, 0.25);
+    check_box("box 8^3 with horizon, floor 0.25", 1, 0, 0.25);
+    check_box("box 8^3 of 0.25 x 0.25 x 0.5 cells, floor 0.06", 0, 1, 0.06);
+    check_box("box 8^3 of 0.25 x 0.25 x 0.5 cells with horizon, floor 0.06", 1, 1, 0.06);
     return ref_report("test_lattice_adaptive");
 }

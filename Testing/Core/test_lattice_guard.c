@@ -140,7 +140,39 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
         origin[a] = 0.5 * (lo[a] + hi[a]);
         d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
     }
-    const double h = spacing > 0 ? spacing : relative * sqrt(d2);
+    /* the spacing rule of lattice.h; automatic: the median of the triangles' mean edge
+     * lengths (from the test's own triangles), at least the floor */
+    const double floor_auto = FM_LATTICE_FLOOR_RELATIVE * sqrt(d2);
+    double h = spacing > 0 ? spacing : relative * sqrt(d2);
+    if (spacing <= 0 && relative <= 0) {
+        double *len = malloc((size_t)t->ntri * sizeof *len);
+        for (int64_t i = 0; i < t->ntri; i++) {
+            const double *t9 = t->tri + 9 * i;
+            len[i] = 0;
+            for (int k = 0; k < 3; k++) {
+                const double *a = t9 + 3 * k, *b = t9 + 3 * ((k + 1) % 3);
+                len[i] += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                               (a[2] - b[2]) * (a[2] - b[2])) / 3;
+            }
+        }
+        /* the median by selection: the element with count(<) <= n/2 < count(<=) */
+        double median = 0;
+        for (int64_t i = 0; i < t->ntri; i++) {
+            int64_t less = 0, leq = 0;
+            for (int64_t j = 0; j < t->ntri; j++) {
+                less += len[j] < len[i];
+                leq += len[j] <= len[i];
+            }
+            if (less <= t->ntri / 2 && t->ntri / 2 < leq)
+                median = len[i];
+        }
+        free(len);
+        CHECK(fabs(st.median_edge - median) <= 1e-12 * median);
+        h = kind == FM_LATTICE_ADAPTIVE ? floor_auto : fmax(floor_auto, median);
+    }
+    const double coarse = fmax(h, FM_LATTICE_COARSE_RELATIVE * sqrt(d2));
+    if (kind == FM_LATTICE_ADAPTIVE)
+        CHECK(fabs(st.coarse - coarse) <= 1e-12 * coarse);
     /* the bcc cube edge is 2^(1/3) h: one point per h^3, as the cubic lattice */
     const double unit = kind == FM_LATTICE_CUBIC ? h : cbrt(2.0) * h / 2;
     const double factor = FM_LATTICE_GUARD_FACTOR;
@@ -151,17 +183,19 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
     CHECK(st.inserted == pts.count);
     CHECK(st.rejected_unresolved == 0);
     total_recast += st.recast;
-    if (kind != FM_LATTICE_ADAPTIVE) /* adaptive cells near 12 big triangles are coarse */
+    /* adaptive cells near 12 big triangles are coarse; an automatic spacing of the order
+     * of the model (12 triangles) leaves no room for a point */
+    if (kind != FM_LATTICE_ADAPTIVE && h <= 0.2 * sqrt(d2))
         CHECK(pts.count > 0);
     key3 *keys = malloc((size_t)(pts.count + 1) * sizeof *keys);
     double closest = INFINITY;
     for (int64_t i = 0; i < pts.count; i++) {
         const double *p = pts.xyz + 3 * i;
         const double s = pts.spacing[i];
-        /* local spacing: h for uniform lattices, h * 2^k <= 8 h for adaptive */
+        /* local spacing: h for uniform lattices, h * 2^k <= coarse for adaptive */
         if (kind == FM_LATTICE_ADAPTIVE) {
             const double r = log2(s / h);
-            CHECK(fabs(r - round(r)) < 1e-9 && r > -1e-9 && s <= 8 * h * (1 + 1e-12));
+            CHECK(fabs(r - round(r)) < 1e-9 && r > -1e-9 && s <= coarse * (1 + 1e-12));
         } else {
             CHECK(s == h);
         }
@@ -247,6 +281,7 @@ static void check_all_kinds(const char *name, const test_model *t)
         check_model(name, t, kinds[k], 0.1, 0);
         check_model(name, t, kinds[k], 0.0713, 0);
         check_model(name, t, kinds[k], 0, 0.05);
+        check_model(name, t, kinds[k], 0, 0); /* automatic */
     }
 }
 

@@ -45,6 +45,9 @@ typedef struct fm_improve_input {
     double seconds_budget;       /* <= 0: no time limit */
     int max_passes;              /* passes over the bad tets (default 20) */
     int smooth, flip, insert;    /* enable the operations (default on) */
+    double smooth_worth;         /* the first round smooths the movable vertices of the tets
+                                    whose smallest sine is below this (default 0.3, about
+                                    17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
     fm_progress_fn progress;     /* stage "Improving"; may be NULL */
@@ -104,6 +107,8 @@ int fm_tet_dihedral_angles(const double *const p[4], double angles[6]);
 double fm_tet_min_sine(const double *const p[4]);
 /* Smallest and largest dihedral angle in degrees. */
 void fm_tet_dihedral_range(const double *const p[4], double *min_deg, double *max_deg);
+/* Both at once: the range into *min_deg, *max_deg, and the smallest sine returned. */
+double fm_tet_quality_range(const double *const p[4], double *min_deg, double *max_deg);
 /* Adds tet quality to 10-degree histograms (FM_HISTOGRAM_BINS bins, either may be NULL). */
 void fm_dihedral_histogram_add(double min_deg, double max_deg, int64_t *min_hist,
                                int64_t *max_hist);

@@ -55,6 +55,11 @@ typedef struct fm_im_mesh {
      * worth repeating only when something at its vertices changed after it. */
     uint64_t clock;
     uint64_t *changed, *tried, *smooth_tried;
+    /* the tets changed since the schedule last looked (fm_im_touch_tet), with
+     * repetitions; dirty_lost when a push ran out of memory (then everything is looked at) */
+    int64_t *dirty;
+    int64_t ndirty, dirty_cap;
+    int dirty_lost;
     double *qbuf;          /* per star tet qualities (smooth.c) */
     int64_t qbuf_cap;
     fm_improve_stats *stats;

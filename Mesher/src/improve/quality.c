@@ -87,17 +87,43 @@ double fm_tet_min_sine(const double *const p[4])
     return best;
 }
 
+double fm_tet_quality_range(const double *const p[4], double *min_deg, double *max_deg)
+{
+    /* the angles folded to [0, 180] (as fm_tet_dihedral_angles reports them) are the
+     * arccosines of -N_k . N_l / (|N_k| |N_l|): the extremes need two acos, not six atan2 */
+    tet_frame f;
+    frame(p, &f);
+    double cmax = -HUGE_VAL, cmin = HUGE_VAL, sine = HUGE_VAL;
+    for (int e = 0; e < 6; e++) {
+        const int i = EDGE[e][0], j = EDGE[e][1], k = EDGE[e][2], l = EDGE[e][3];
+        const double den = f.len[k] * f.len[l];
+        /* the smallest sine exactly as fm_tet_min_sine computes it */
+        if (den == 0)
+            sine = fmin(sine, f.det < 0 ? -1.0 : 0.0);
+        else
+            sine = fmin(sine, f.det * edge_length(p[i], p[j]) / den);
+    }
+    for (int e = 0; e < 6; e++) {
+        const int k = EDGE[e][2], l = EDGE[e][3];
+        const double den = f.len[k] * f.len[l];
+        if (den == 0 || f.det == 0) { /* degenerate: as fm_tet_dihedral_angles, angle 0 */
+            cmax = 1;
+            cmin = fmin(cmin, 1);
+            continue;
+        }
+        double c = -(f.n[k][0] * f.n[l][0] + f.n[k][1] * f.n[l][1] + f.n[k][2] * f.n[l][2]) / den;
+        c = c > 1 ? 1 : (c < -1 ? -1 : c);
+        cmax = fmax(cmax, c);
+        cmin = fmin(cmin, c);
+    }
+    *min_deg = acos(cmax) * DEGREES_PER_RADIAN;
+    *max_deg = acos(cmin) * DEGREES_PER_RADIAN;
+    return sine;
+}
+
 void fm_tet_dihedral_range(const double *const p[4], double *min_deg, double *max_deg)
 {
-    double a[6];
-    fm_tet_dihedral_angles(p, a);
-    double lo = a[0], hi = a[0];
-    for (int e = 1; e < 6; e++) {
-        lo = a[e] < lo ? a[e] : lo;
-        hi = a[e] > hi ? a[e] : hi;
-    }
-    *min_deg = lo;
-    *max_deg = hi;
+    (void)fm_tet_quality_range(p, min_deg, max_deg);
 }
 
 static int bin_of(double deg)

@@ -20,6 +20,14 @@ static const int OUT_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
  * not describe that vertex's neighbourhood, and the vertex is kept fixed. */
 #define CONSTRAINT_TOLERANCE 1e-9
 
+/* The first smoothing round visits the vertices of tets whose smallest sine is below this
+ * (about 17.5 degrees, just above the 15 degrees that the default thresholds make safe):
+ * it lifts the bad and near-bad tets and skips the bulk of a lattice mesh, whose
+ * smoothing cost as much as the whole generation for no change in the bad tets
+ * (measured: polyhedral_complex, elephant with the hexagonal lattice; 0.5 doubled the
+ * improvement's instructions, 0 left the same zero bad tets). */
+#define SMOOTH_WORTH 0.3
+
 void fm_improve_input_default(fm_improve_input *in)
 {
     memset(in, 0, sizeof *in);
@@ -30,6 +38,7 @@ void fm_improve_input_default(fm_improve_input *in)
     in->smooth = 1;
     in->flip = 1;
     in->insert = 1;
+    in->smooth_worth = SMOOTH_WORTH;
     in->peel = 0;
 }
 
@@ -133,6 +142,18 @@ void fm_im_touch_tet(fm_im_mesh *m, int64_t t)
 {
     for (int i = 0; i < 4; i++)
         m->changed[m->tv[4 * t + i]] = m->clock;
+    if (m->ndirty == m->dirty_cap) {
+        const int64_t cap = m->dirty_cap ? 2 * m->dirty_cap : 1024;
+        int64_t *d = realloc(m->dirty, (size_t)cap * sizeof *d);
+        if (!d) {
+            m->dirty_lost = 1;
+            m->ndirty = 0;
+            return;
+        }
+        m->dirty = d;
+        m->dirty_cap = cap;
+    }
+    m->dirty[m->ndirty++] = t;
 }
 
 /* Grows one per-vertex array to cap elements of size bytes; 0 when out of memory. */
@@ -715,6 +736,7 @@ static void mesh_clear(fm_im_mesh *m)
     free(m->ckey);
     free(m->star);
     free(m->qbuf);
+    free(m->dirty);
     fm_predicates_clear(&m->pred);
     memset(m, 0, sizeof *m);
 }
@@ -802,10 +824,6 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
 }
 
 /* ---------------------------------------------------------------- schedule */
-/* The first smoothing round visits the vertices of tets whose smallest sine is below this
- * (sin 30 degrees): well inside the good range for the default thresholds, so that it
- * still lifts the near-bad tets, while skipping the bulk of a lattice mesh. */
-#define SMOOTH_WORTH 0.5
 
 typedef struct {
     const fm_improve_input *in;
@@ -875,13 +893,12 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
     const int passes = in->max_passes > 0 ? in->max_passes : 1;
     if (in->progress && in->progress(in->progress_user, "Improving", 0))
         return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
-    /* the first round smooths every movable vertex of a tet worse than SMOOTH_WORTH: a
-     * vertex whose star is all good gains little for the bad tets and costs as much */
+    /* the first round smooths every movable vertex of a tet worse than smooth_worth */
     uint8_t *worth = in->smooth ? calloc((size_t)(m->nv ? m->nv : 1), 1) : NULL;
     if (in->smooth && !worth)
         return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
     for (int64_t t = 0; t < m->nt && worth; t++)
-        if (!m->dead[t] && fm_im_quality(m, t) < SMOOTH_WORTH)
+        if (!m->dead[t] && fm_im_quality(m, t) < in->smooth_worth)
             for (int i = 0; i < 4; i++)
                 worth[m->tv[4 * t + i]] = 1;
     if (in->smooth)
@@ -901,25 +918,35 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
             }
         }
     free(worth);
-    int64_t *list = NULL, cap = 0;
+    int64_t *list = NULL, cap = 0, n = 0;
     fm_status st = FM_OK;
     int changed = 1;
     for (int pass = 0; pass < passes && changed && !rs->stopped; pass++) {
-        int64_t n = 0;
-        for (int64_t t = 0; t < m->nt; t++) {
-            if (m->dead[t] || !fm_im_is_bad(m, t, NULL, NULL))
-                continue;
-            if (n == cap) {
-                cap = cap ? 2 * cap : 1024;
-                int64_t *l = realloc(list, (size_t)cap * sizeof *l);
-                if (!l) {
-                    free(list);
-                    return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
-                }
-                list = l;
+        /* the bad tets: all of them in the first pass, then those of the last pass and
+         * the changed ones (nothing else can have turned bad) */
+        const int full = pass == 0 || m->dirty_lost;
+        const int64_t from_list = full ? 0 : n, from_dirty = full ? 0 : m->ndirty;
+        const int64_t total = full ? m->nt : from_list + from_dirty;
+        if (total > cap) {
+            int64_t *l = realloc(list, (size_t)total * sizeof *l);
+            if (!l) {
+                free(list);
+                return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
             }
-            list[n++] = t;
+            list = l;
+            cap = total;
         }
+        const uint32_t seen = fm_im_next_stamp(m);
+        n = 0;
+        for (int64_t i = 0; i < total; i++) {
+            const int64_t t = full ? i : (i < from_list ? list[i] : m->dirty[i - from_list]);
+            if (m->dead[t] || m->stamp[t] == seen || !fm_im_is_bad(m, t, NULL, NULL))
+                continue;
+            m->stamp[t] = seen;
+            list[n++] = t; /* n <= i: the entries still to be read are not overwritten */
+        }
+        m->ndirty = 0;
+        m->dirty_lost = 0;
         if (n == 0)
             break;
         m->stats->passes++;

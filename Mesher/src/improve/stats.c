@@ -100,12 +100,15 @@ void fm_im_collect(const fm_im_mesh *m, fm_improve_stats *s, int after, uint8_t 
         if (m->dead[t])
             continue;
         double a, b;
-        const int is_bad = fm_im_is_bad(m, t, &a, &b);
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        sine = fmin(sine, fm_tet_quality_range(p, &a, &b));
+        const int is_bad = fm_dihedral_is_bad(a, b, m->bad_min, m->bad_max);
         const int is_forced = is_bad && fm_im_is_forced(m, t);
         fm_dihedral_histogram_add(a, b, hmin, hmax);
         lo = fmin(lo, a);
         hi = fmax(hi, b);
-        sine = fmin(sine, fm_im_quality(m, t));
         nbad += is_bad;
         nforced += is_forced;
         if (bad)

@@ -64,6 +64,7 @@ static const double recast_offset[LATTICE_RECASTS][2] = {
  * nearest-neighbour distance is then 0.866 a = 1.09 h. A literal, not cbrt(), so that
  * every libm gives the same points. */
 #define LATTICE_CBRT2 1.2599210498948731648
+
 #define REGION_AMBIGUOUS (-3)
 
 typedef struct candidate {
@@ -84,14 +85,48 @@ typedef struct lattice_ctx {
     fm_octree *tree;
     double lo[3], hi[3], diag, origin[3], unit, h, coarse, factor, slack;
     double cell_scale; /* cube edge of the lattice / spacing: 1 cubic, 2^(1/3) bcc */
-    double *target; /* adaptive: per triangle, the cell size wanted near it */
+    double *target; /* per triangle: its mean edge length (setup), then for adaptive the
+                     * leaf edge wanted near it */
+    double median_edge; /* of the triangles' mean edge lengths */
     int64_t leaves; /* adaptive: leaves of the balanced octree */
     int labelled;
+    /* The lattice works on the triangles' corners times `scale`, a power of two that
+     * brings the largest coordinate into [1, 2): exact, so every predicate keeps its sign,
+     * and squared lengths neither overflow (1e300 models) nor underflow (1e-300). Lengths
+     * in the context (h, coarse, diag, ...) are scaled; the output is scaled back. */
+    double scale;
+    double *corner; /* 9 per triangle */
 } lattice_ctx;
 
 static const double *tri_vertex(const lattice_ctx *c, int64_t t, int k)
 {
-    return fm_model_vertex(c->m, c->tris->vertices[3 * t + k]);
+    return &c->corner[9 * t + 3 * k];
+}
+
+/* Fills c->corner and c->scale. */
+static fm_status scale_corners(lattice_ctx *c, fm_error *e)
+{
+    const int64_t n = c->tris->count;
+    c->corner = malloc((size_t)(n ? n : 1) * 9 * sizeof *c->corner);
+    if (!c->corner)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    double big = 0;
+    for (int64_t t = 0; t < n; t++)
+        for (int k = 0; k < 3; k++) {
+            const double *p = fm_model_vertex(c->m, c->tris->vertices[3 * t + k]);
+            for (int a = 0; a < 3; a++)
+                big = fmax(big, fabs(p[a]));
+        }
+    int ex = big > 0 && isfinite(big) ? -ilogb(big) : 0;
+    ex = ex > 1000 ? 1000 : (ex < -1000 ? -1000 : ex); /* 2^ex and 2^-ex both normal */
+    c->scale = ldexp(1.0, ex);
+    for (int64_t t = 0; t < n; t++)
+        for (int k = 0; k < 3; k++) {
+            const double *p = fm_model_vertex(c->m, c->tris->vertices[3 * t + k]);
+            for (int a = 0; a < 3; a++)
+                c->corner[9 * t + 3 * k + a] = p[a] * c->scale;
+        }
+    return FM_OK;
 }
 
 static void world(const lattice_ctx *c, const int32_t ijk[3], double p[3])
@@ -116,6 +151,12 @@ static int progress(const lattice_ctx *c, double fraction)
 static fm_status aborted(fm_error *e)
 {
     return fm_fail(e, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted while generating the lattice");
+}
+
+static int cmp_double(const void *x, const void *y)
+{
+    const double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
 }
 
 static int push_candidate(cand_buf *b, const int32_t ijk[3], double s)
@@ -257,6 +298,7 @@ typedef struct cell {
     int32_t lo[3];
     int32_t size;  /* in units; the finest cells have size 2 (so centres are integer) */
     int64_t child; /* the first of 8 consecutive children, -1 for a leaf */
+    int64_t parent; /* -1 for the root */
 } cell;
 
 typedef struct cell_tree {
@@ -266,7 +308,7 @@ typedef struct cell_tree {
     int64_t nwork, capwork;
 } cell_tree;
 
-static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size)
+static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size, int64_t parent)
 {
     if (t->n == t->cap) {
         int64_t cap = t->cap ? 2 * t->cap : 4096;
@@ -279,6 +321,7 @@ static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size)
     memcpy(t->v[t->n].lo, lo, sizeof t->v[t->n].lo);
     t->v[t->n].size = size;
     t->v[t->n].child = -1;
+    t->v[t->n].parent = parent;
     t->n++;
     return 0;
 }
@@ -308,7 +351,7 @@ static int split_cell(cell_tree *t, int64_t id)
         int32_t lo[3];
         for (int a = 0; a < 3; a++)
             lo[a] = base[a] + (((k >> a) & 1) ? half : 0);
-        if (add_cell(t, lo, half) < 0)
+        if (add_cell(t, lo, half, id) < 0)
             return -1;
     }
     t->v[id].child = first; /* after the reallocs */
@@ -415,7 +458,18 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
             }
             if (outside)
                 continue;
-            int64_t node = 0;
+            /* up from L to the first ancestor holding the probe (the root holds every
+             * probe inside it), then down: neighbours are mostly near in the tree */
+            int64_t node = id;
+            for (;;) {
+                const cell *nd = &t->v[node];
+                int holds = 1;
+                for (int a = 0; a < 3; a++)
+                    holds &= probe[a] >= nd->lo[a] && probe[a] < nd->lo[a] + nd->size;
+                if (holds || nd->parent < 0)
+                    break;
+                node = nd->parent;
+            }
             while (t->v[node].size > 2 * L.size) {
                 if (t->v[node].child < 0) {
                     if (split_cell(t, node) < 0)
@@ -463,31 +517,44 @@ static void unpack_key(uint64_t key, int32_t ijk[3])
     ijk[2] = (int32_t)((int64_t)(key >> 42) - off);
 }
 
-static int cmp_keyed(const void *x, const void *y)
+/* Sorts v[0..n) by key, stably (LSD radix sort, 11-bit digits; a digit that is the
+ * same in every key is skipped). tmp holds n entries. qsort's comparisons were most of
+ * the adaptive lattice's time. Returns the sorted array (v or tmp). */
+static keyed *radix_sort_keyed(keyed *v, keyed *tmp, int64_t n)
 {
-    const keyed *a = x, *b = y;
-    if (a->key != b->key)
-        return a->key < b->key ? -1 : 1;
-    return (a->size > b->size) - (a->size < b->size);
+    enum { BITS = 11, MASK = (1 << BITS) - 1 };
+    int64_t count[1 << BITS]; /* on the stack: the library may run in several threads */
+    for (int shift = 0; shift < 64; shift += BITS) {
+        memset(count, 0, sizeof count);
+        for (int64_t i = 0; i < n; i++)
+            count[(v[i].key >> shift) & MASK]++;
+        if (n == 0 || count[(v[0].key >> shift) & MASK] == n)
+            continue;
+        int64_t sum = 0;
+        for (int d = 0; d < (1 << BITS); d++) {
+            const int64_t k = count[d];
+            count[d] = sum;
+            sum += k;
+        }
+        for (int64_t i = 0; i < n; i++)
+            tmp[count[(v[i].key >> shift) & MASK]++] = v[i];
+        keyed *w = v;
+        v = tmp;
+        tmp = w;
+    }
+    return v;
 }
 
 static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_points *pts,
                                      fm_error *e)
 {
-    /* Targets: the mean edge length of each triangle, within [fine, coarse]. */
+    /* Targets: the edge length of each triangle (setup), within [fine, coarse], as a leaf
+     * edge; a leaf is split while it is more than FM_LATTICE_LEVEL_ROUND x a target it meets,
+     * so the leaf size is the target rounded to the nearest power-of-two level. */
     const int64_t nt = c->tris->count;
-    c->target = malloc((size_t)(nt ? nt : 1) * sizeof *c->target);
-    if (!c->target)
-        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    for (int64_t t = 0; t < nt; t++) {
-        double len = 0;
-        for (int k = 0; k < 3; k++) {
-            const double *a = tri_vertex(c, t, k), *b = tri_vertex(c, t, (k + 1) % 3);
-            len += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
-                        (b[2] - a[2]) * (b[2] - a[2]));
-        }
-        c->target[t] = c->cell_scale * fmin(fmax(len / 3, c->h), c->coarse);
-    }
+    for (int64_t t = 0; t < nt; t++)
+        c->target[t] = c->cell_scale * fmin(fmax(c->target[t], c->h), c->coarse) *
+                       FM_LATTICE_LEVEL_ROUND;
     /* The root: the cube of side fine * 2^D centred at the origin that holds the box. */
     double ext = 0;
     for (int a = 0; a < 3; a++)
@@ -504,7 +571,7 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     const int32_t root_half = (int32_t)1 << depth;
     const int32_t root_lo[3] = {-root_half, -root_half, -root_half};
     keyed *keys = NULL;
-    if (add_cell(&t, root_lo, 2 * root_half) < 0) {
+    if (add_cell(&t, root_lo, 2 * root_half, -1) < 0) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
@@ -516,7 +583,7 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     int64_t leaves = 0;
     for (int64_t id = 0; id < t.n; id++)
         leaves += t.v[id].child < 0;
-    keys = malloc((size_t)(9 * leaves + 1) * sizeof *keys);
+    keys = malloc((size_t)(18 * leaves + 1) * sizeof *keys); /* and the sort's scratch */
     if (!keys) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
@@ -554,13 +621,17 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     }
     pts->num_cells = pts->cells ? nl : 0;
     c->leaves = nl;
-    qsort(keys, (size_t)nk, sizeof *keys, cmp_keyed);
-    for (int64_t i = 0; i < nk; i++) {
-        if (i > 0 && keys[i].key == keys[i - 1].key)
-            continue; /* the first of a key has the smallest size */
+    const keyed *sorted = radix_sort_keyed(keys, keys + nk, nk);
+    for (int64_t i = 0; i < nk;) {
+        /* a point shared by several leaves takes the smallest one's spacing */
+        int32_t size = sorted[i].size;
+        int64_t j = i + 1;
+        for (; j < nk && sorted[j].key == sorted[i].key; j++)
+            size = sorted[j].size < size ? sorted[j].size : size;
         int32_t ijk[3];
-        unpack_key(keys[i].key, ijk);
-        if (push_candidate(out, ijk, c->unit * (double)keys[i].size / c->cell_scale) < 0) {
+        unpack_key(sorted[i].key, ijk);
+        i = j;
+        if (push_candidate(out, ijk, c->unit * (double)size / c->cell_scale) < 0) {
             s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
             goto done;
         }
@@ -787,6 +858,9 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
     if (tris->count == 0)
         return fm_fail(e, FM_ERR_EMPTY_MODEL, -1, -1, -1, -1, -1,
                        "the model has no triangles to fill with a lattice");
+    fm_status sc = scale_corners(c, e);
+    if (sc != FM_OK)
+        return sc;
     for (int a = 0; a < 3; a++) {
         c->lo[a] = INFINITY;
         c->hi[a] = -INFINITY;
@@ -818,17 +892,44 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
         c->origin[a] = 0.5 * (c->lo[a] + c->hi[a]);
     }
     c->diag = sqrt(d2);
-    const double rel = par->relative_spacing > 0 ? par->relative_spacing
-                                                 : FM_LATTICE_RELATIVE_DEFAULT;
-    c->h = par->spacing > 0 ? par->spacing : rel * c->diag;
-    if (!isfinite(c->h) || !isfinite(c->diag) || !(c->diag > 0) ||
-        c->h < LATTICE_MIN_RELATIVE * c->diag)
+    if (!isfinite(c->diag) || !(c->diag > 0))
+        return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "the model's bounding-box diagonal %g is unusable for a lattice",
+                       c->diag / c->scale);
+    /* The local input edge length: per triangle, the mean of its three edges. */
+    c->target = malloc((size_t)tris->count * sizeof *c->target);
+    double *sorted = malloc((size_t)tris->count * sizeof *sorted);
+    if (!c->target || !sorted) {
+        free(sorted);
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    for (int64_t t = 0; t < tris->count; t++) {
+        double len = 0;
+        for (int k = 0; k < 3; k++) {
+            const double *a = tri_vertex(c, t, k), *b = tri_vertex(c, t, (k + 1) % 3);
+            len += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
+                        (b[2] - a[2]) * (b[2] - a[2]));
+        }
+        c->target[t] = sorted[t] = len / 3;
+    }
+    qsort(sorted, (size_t)tris->count, sizeof *sorted, cmp_double);
+    c->median_edge = sorted[tris->count / 2];
+    free(sorted);
+    const double floor_auto = FM_LATTICE_FLOOR_RELATIVE * c->diag;
+    if (par->spacing > 0)
+        c->h = par->spacing * c->scale;
+    else if (par->relative_spacing > 0)
+        c->h = par->relative_spacing * c->diag;
+    else /* automatic: the floor (adaptive) or the median input edge length */
+        c->h = par->kind == FM_LATTICE_ADAPTIVE ? floor_auto : fmax(floor_auto, c->median_edge);
+    if (!isfinite(c->h) || c->h < LATTICE_MIN_RELATIVE * c->diag)
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "lattice spacing %g is unusable for a model of bounding-box diagonal %g "
                        "(it must be finite and at least %g of the diagonal)",
-                       c->h, c->diag, LATTICE_MIN_RELATIVE);
+                       c->h / c->scale, c->diag / c->scale, LATTICE_MIN_RELATIVE);
     c->factor = par->guard_factor > 0 ? par->guard_factor : FM_LATTICE_GUARD_FACTOR;
-    c->coarse = par->coarse > 0 ? fmax(par->coarse, c->h) : FM_LATTICE_COARSE_FACTOR * c->h;
+    c->coarse = fmax(par->coarse > 0 ? par->coarse * c->scale : FM_LATTICE_COARSE_RELATIVE * c->diag,
+                     c->h);
     c->cell_scale = par->kind == FM_LATTICE_CUBIC ? 1.0 : LATTICE_CBRT2;
     c->unit = par->kind == FM_LATTICE_CUBIC ? c->h : 0.5 * LATTICE_CBRT2 * c->h;
     c->slack = LATTICE_RAY_SLACK * c->diag;
@@ -836,35 +937,28 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
     return FM_OK;
 }
 
-/* Drops the candidates the guard rejects (in place, order kept). */
-static fm_status run_guard(lattice_ctx *c, cand_buf *b, fm_lattice_stats *st, fm_error *e)
+/* Whether candidate v is closer to an input triangle than the guard threshold. */
+static int guarded(const lattice_ctx *c, const candidate *v)
 {
-    int64_t kept = 0;
+    double p[3], lo[3], hi[3];
+    world(c, v->ijk, p);
+    const double r = c->factor * v->s;
+    for (int a = 0; a < 3; a++) {
+        lo[a] = p[a] - r;
+        hi[a] = p[a] + r;
+    }
     guard_query g;
     g.c = c;
-    for (int64_t i = 0; i < b->n; i++) {
-        if ((i & 16383) == 16383 && progress(c, 0.2 + 0.4 * (double)i / (double)b->n))
-            return aborted(e);
-        double p[3], lo[3], hi[3];
-        world(c, b->v[i].ijk, p);
-        const double r = c->factor * b->v[i].s;
-        for (int a = 0; a < 3; a++) {
-            lo[a] = p[a] - r;
-            hi[a] = p[a] + r;
-        }
-        g.p = p;
-        g.r2 = r * r;
-        if (fm_octree_query(c->tree, lo, hi, too_close, &g)) {
-            st->rejected_guard++;
-            continue;
-        }
-        b->v[kept++] = b->v[i];
-    }
-    b->n = kept;
-    return FM_OK;
+    g.p = p;
+    g.r2 = r * r;
+    return fm_octree_query(c->tree, lo, hi, too_close, &g) != 0;
 }
 
-static fm_status run_exterior(lattice_ctx *c, const cand_buf *b, fm_lattice_points *out,
+/* The guard and the exterior test, per lattice line: the line's ray first (cheap per
+ * point), then the guard only for the points inside a region (most candidates of a
+ * thin model are exterior) and for the ambiguous ones before re-casting them (a point
+ * on a face is ambiguous for every ray, and the guard always drops it). */
+static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattice_points *out,
                               fm_lattice_stats *st, fm_error *e)
 {
     const int64_t n = b->n;
@@ -884,7 +978,7 @@ static fm_status run_exterior(lattice_ctx *c, const cand_buf *b, fm_lattice_poin
         int64_t i1 = i0 + 1;
         while (i1 < n && b->v[i1].ijk[1] == b->v[i0].ijk[1] && b->v[i1].ijk[2] == b->v[i0].ijk[2])
             i1++;
-        if ((++lines & 255) == 0 && progress(c, 0.6 + 0.4 * (double)i0 / (double)n)) {
+        if ((++lines & 255) == 0 && progress(c, 0.2 + 0.8 * (double)i0 / (double)n)) {
             s = aborted(e);
             goto done;
         }
@@ -901,6 +995,14 @@ static fm_status run_exterior(lattice_ctx *c, const cand_buf *b, fm_lattice_poin
         for (int64_t i = i0; i < i1 && !oom; i++) {
             world(c, b->v[i].ijk, p);
             int32_t reg = region_on_ray(&line, p);
+            if (reg != REGION_AMBIGUOUS && reg < 0) {
+                st->rejected_exterior++;
+                continue;
+            }
+            if (guarded(c, &b->v[i])) {
+                st->rejected_guard++;
+                continue;
+            }
             if (reg == REGION_AMBIGUOUS) {
                 st->recast++;
                 reg = region_by_recast(&r, p, b->v[i].s, xfar);
@@ -975,23 +1077,33 @@ fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
     if (s == FM_OK && progress(&c, 0.2))
         s = aborted(e);
     if (s == FM_OK)
-        s = run_guard(&c, &cand, &st, e);
-    if (s == FM_OK)
-        s = run_exterior(&c, &cand, out, &st, e);
+        s = run_guard_exterior(&c, &cand, out, &st, e);
     if (s == FM_OK && progress(&c, 1))
         s = aborted(e);
     free(cand.v);
     free(c.target);
+    free(c.corner);
     fm_octree_free(c.tree);
     if (s != FM_OK) {
         fm_lattice_points_free(out);
         return s;
     }
+    /* back to model units (exact: a power of two) */
+    const double inv = 1.0 / c.scale;
+    for (int64_t i = 0; i < 3 * out->count; i++)
+        out->xyz[i] *= inv;
+    for (int64_t i = 0; i < out->count && out->spacing; i++)
+        out->spacing[i] *= inv;
+    for (int64_t i = 0; i < 4 * out->num_cells && out->cells; i++)
+        out->cells[i] *= inv;
     st.inserted = out->count;
-    st.spacing = c.h;
-    st.threshold = c.factor * c.h;
-    memcpy(st.origin, c.origin, sizeof st.origin);
-    st.unit = c.unit;
+    st.spacing = c.h * inv;
+    st.median_edge = c.median_edge * inv;
+    st.coarse = c.coarse * inv;
+    st.threshold = c.factor * c.h * inv;
+    for (int a = 0; a < 3; a++)
+        st.origin[a] = c.origin[a] * inv;
+    st.unit = c.unit * inv;
     st.cells = c.leaves;
     st.seconds = fm_seconds() - t0;
     if (stats)

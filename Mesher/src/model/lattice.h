@@ -18,10 +18,26 @@
  *               (edges 0.87 a and a, dihedral angles 60 and 90 degrees) and no five of
  *               its points are cospherical, unlike the cubic and close-packed lattices;
  *   adaptive:   the same bcc pattern in the leaves of a 2:1-graded octree: the corners
- *               and centres of every leaf; unit = 2^(1/3) fine / 2. A leaf has edge
- *               2^(1/3) s for a local spacing s = fine x 2^k: s is the fine size near the
- *               surfaces (or the local input edge length when larger) and grows by 2:1
- *               levels up to `coarse` away from them.
+ *               and centres of every leaf; unit = 2^(1/3) floor / 2. A leaf has edge
+ *               2^(1/3) s for its local spacing s = floor x 2^k.
+ *
+ * The spacing rule (h: the spacing of cubic/hexagonal; floor: the adaptive lattice's
+ * smallest spacing):
+ *   - spacing > 0: h = floor = spacing; else relative_spacing > 0: h = floor =
+ *     relative_spacing x diagonal; else (automatic) floor = FM_LATTICE_FLOOR_RELATIVE x
+ *     diagonal and h = max(floor, median input edge length), the input edge length of a
+ *     triangle being the mean of its three edges.
+ *   - adaptive: near a triangle t the spacing is target(t) = clamp(edge length of t,
+ *     floor, coarse); every leaf that meets t (its plane and bounding box) is split while
+ *     its spacing exceeds FM_LATTICE_LEVEL_ROUND x target(t) (so the leaf spacing is
+ *     target(t) rounded to the nearest power-of-two level: in (0.71, 1.41] x target, or
+ *     the floor), and every leaf meeting the bounding box while its spacing exceeds
+ *     coarse. coarse = max(floor, lattice_coarse) when given, else max(floor,
+ *     FM_LATTICE_COARSE_RELATIVE x diagonal). Then the tree is 2:1 balanced over all 26
+ *     neighbours, so the spacing grows by at most 2:1 per level away from the surfaces.
+ *     The floor keeps a very finely triangulated surface from exploding the count (at
+ *     most ~ area / floor^2 leaves along it); above it the count near the surfaces is
+ *     proportional to the number of input triangles.
  * The output is in lexicographic (K, J, I) order and bit-identical between runs.
  */
 #ifndef FM_LATTICE_H
@@ -39,16 +55,23 @@
  *   to the face is arbitrary), i.e. on average one spacing away, as inside the lattice;
  *   a point at 0.5 h over a face triangle of edge ~h still makes a tet whose height is
  *   ~0.6 x that of a regular one, while points much closer (0.2 h) are what makes
- *   slivers and needles against the face. Larger factors (0.8) leave gaps up to 1.8 h
- *   that the Delaunay step fills with long tets.
- * - FM_LATTICE_COARSE_FACTOR: adaptive leaves grow to at most 8 x the fine size (three
- *   2:1 levels): beyond that the interior tets dwarf the boundary layer for little gain.
- * - The spacing default (options->relative_spacing = 0.05 of the bounding-box diagonal)
- *   is set in fm_options_default; a non-positive relative spacing also falls back to
- *   FM_LATTICE_RELATIVE_DEFAULT here. */
+ *   slivers and needles against the face. Measured (bench_lattice.sh, adaptive, seven
+ *   shared models): neither 0.4 nor 0.65 is better than 0.5 on all of them.
+ * - FM_LATTICE_FLOOR_RELATIVE: 0.002 of the diagonal, below the shortest input edges of
+ *   the shared models (0.003 to 0.006 of the diagonal, t16: 0.0003), so that it only
+ *   bounds pathological inputs; 2^9 floor cells per side at most.
+ * - FM_LATTICE_COARSE_RELATIVE: adaptive leaves grow to at most 0.1 of the diagonal, so
+ *   that the interior of a bulky model still has a few points per direction.
+ * - FM_LATTICE_LEVEL_ROUND: sqrt(2), the target rounded to the nearest level in log
+ *   scale. Measured: 1 (leaf <= target) gives 1.6 to 2.9 x the lattice points for 0.03
+ *   to 0.6 points less of tets below 10 degrees; 2 gives 0.2 to 0.7 x the points and up
+ *   to 3.1 % of tets below 10 degrees (knot1).
+ * The spacing defaults themselves (options->spacing, relative_spacing) are in
+ * fm_options_default; relative_spacing 0 selects the automatic rule above. */
 #define FM_LATTICE_GUARD_FACTOR 0.5
-#define FM_LATTICE_COARSE_FACTOR 8.0
-#define FM_LATTICE_RELATIVE_DEFAULT 0.05
+#define FM_LATTICE_FLOOR_RELATIVE 0.002
+#define FM_LATTICE_COARSE_RELATIVE 0.1
+#define FM_LATTICE_LEVEL_ROUND 1.4142135623730951
 /* Refuse more candidates than this (the spacing is then far too small for the model). */
 #define FM_LATTICE_MAX_CANDIDATES ((int64_t)1 << 27)
 
@@ -62,7 +85,9 @@ typedef struct fm_lattice_stats {
     int64_t recast;             /* points whose lattice-line ray was inconclusive and that
                                  * were cast again on their own (a cost figure) */
     double seconds;             /* wall time of the whole generation */
-    double spacing;             /* h (cubic, hexagonal) or the fine size (adaptive) */
+    double spacing;             /* h (cubic, hexagonal) or the floor (adaptive) */
+    double median_edge;         /* median input edge length (see the spacing rule) */
+    double coarse;              /* adaptive: the largest spacing allowed */
     /* h is the spacing of equal density: one point per h^3 in every lattice */
     double threshold;           /* the guard threshold at that spacing */
     double origin[3], unit;     /* every point is origin + unit * integer vector */
@@ -72,9 +97,11 @@ typedef struct fm_lattice_stats {
 /* The parameters that fm_options does not (yet) carry; see fm_lattice_params_default. */
 typedef struct fm_lattice_params {
     fm_lattice kind;
-    double spacing;          /* > 0: absolute h (the fine size for adaptive) */
-    double relative_spacing; /* used when spacing <= 0: h = relative_spacing x diagonal */
-    double coarse;           /* adaptive: largest leaf; <= 0: FM_LATTICE_COARSE_FACTOR x h */
+    double spacing;          /* > 0: absolute h (the floor for adaptive) */
+    double relative_spacing; /* used when spacing <= 0: h = relative_spacing x diagonal;
+                              * both <= 0: automatic (see the spacing rule) */
+    double coarse;           /* adaptive: largest spacing; <= 0: FM_LATTICE_COARSE_RELATIVE
+                              * x diagonal */
     double guard_factor;     /* threshold = guard_factor x local spacing; <= 0: default */
     int keep_cells;          /* adaptive: return the octree leaves (tests, debugging) */
     fm_progress_fn progress; /* may be NULL; stage "Lattice" */

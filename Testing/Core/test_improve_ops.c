@@ -810,7 +810,7 @@ static void test_bad_input(void)
 /* ------------------------------------------------------------------ bigger meshes */
 /* The Delaunay tetrahedralization of random points in a cube, one region, no
  * constraints: the hull vertices are fixed (boundary), the others free. */
-static void test_random_delaunay(int n, uint64_t seed)
+static void test_random_delaunay(int n, uint64_t seed, int only_insert)
 {
     uint64_t st = seed;
     double *xyz = malloc((size_t)n * 3 * sizeof *xyz);
@@ -841,11 +841,19 @@ static void test_random_delaunay(int n, uint64_t seed)
     c->nt = nt;
     fm_delaunay_free(dt);
     fm_improve_input in = input_of(c);
+    if (only_insert) /* point insertion alone: nothing else may change the mesh */
+        in.smooth = in.flip = 0;
     fm_improve_result r;
     char name[64];
-    snprintf(name, sizeof name, "random Delaunay n=%d", n);
+    snprintf(name, sizeof name, "random Delaunay n=%d%s", n, only_insert ? " ins." : "");
     if (run(c, &in, &r, (expectations){1, 1, 0}, name)) {
         CHECK(r.stats.bad_after < r.stats.bad_before);
+        if (only_insert) {
+            CHECK(r.stats.smoothed == 0 && r.stats.flips23 + r.stats.flips32 + r.stats.flips44 == 0);
+            CHECK(r.stats.inserted > 0);
+            printf("    inserted %lld, removed %lld\n", (long long)r.stats.inserted,
+                   (long long)r.stats.removed);
+        }
         /* hull vertices stayed, unmoved (their boundary faces are walls) */
         int64_t nb;
         triple *b = boundary_faces(c->tets, c->nt, &nb);
@@ -1002,8 +1010,9 @@ int main(void)
     test_forced();
     test_peel();
     test_bad_input();
-    test_random_delaunay(500, 7);
-    test_random_delaunay(3000, 11);
+    test_random_delaunay(500, 7, 0);
+    test_random_delaunay(500, 7, 1);
+    test_random_delaunay(3000, 11, 0);
     test_constrained_grid(6, 3, 0);
     test_constrained_grid(8, 5, 1);
     return ref_report("test_improve_ops");

@@ -435,17 +435,31 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
 /* 2:1 balance over all 26 neighbours: the leaf holding a neighbour position of leaf L
  * is split while it is more than twice L's size. Splits only ever refine, and each is
  * forced, so the result is the unique coarsest balanced refinement. */
+/* 2:1 balance over all 26 neighbours. Every neighbour of a leaf L lies in its parent P
+ * or in one of P's 26 neighbours of P's size, and L's neighbours must be no larger than
+ * 2 L.size = P.size: so it is enough that the cells around each such parent P are no
+ * larger than P, which checks the 8 children of P at once. Splits only shrink cells, so a
+ * parent once checked stays balanced. */
 static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
 {
     const int32_t rootlo = t->v[0].lo[0], roothi = t->v[0].lo[0] + t->v[0].size;
+    int64_t done_cap = t->n + t->n / 2 + 64;
+    uint8_t *done = calloc((size_t)done_cap, 1); /* per node: its neighbourhood checked */
+    if (!done)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    fm_status st = FM_OK;
     for (int64_t id = 0; id < t->n; id++)
-        if (t->v[id].child < 0 && push_work(t, id) < 0)
-            return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        if (t->v[id].child < 0 && push_work(t, id) < 0) {
+            st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            goto out;
+        }
     while (t->nwork > 0) {
         const int64_t id = t->work[--t->nwork];
-        const cell L = t->v[id];
-        if (L.child >= 0)
+        if (t->v[id].child >= 0 || t->v[id].parent < 0 || done[t->v[id].parent])
             continue;
+        const int64_t pid = t->v[id].parent;
+        done[pid] = 1;
+        const cell P = t->v[pid];
         for (int d = 0; d < 27; d++) {
             if (d == 13)
                 continue;
@@ -453,14 +467,14 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
             int outside = 0;
             for (int a = 0; a < 3; a++) {
                 const int off = (a == 0 ? d % 3 : (a == 1 ? (d / 3) % 3 : d / 9)) - 1;
-                probe[a] = L.lo[a] + off * L.size + L.size / 2;
+                probe[a] = P.lo[a] + off * P.size + P.size / 2;
                 outside |= probe[a] <= rootlo || probe[a] >= roothi;
             }
             if (outside)
                 continue;
-            /* up from L to the first ancestor holding the probe (the root holds every
+            /* up from P to the first ancestor holding the probe (the root holds every
              * probe inside it), then down: neighbours are mostly near in the tree */
-            int64_t node = id;
+            int64_t node = pid;
             for (;;) {
                 const cell *nd = &t->v[node];
                 int holds = 1;
@@ -470,15 +484,29 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
                     break;
                 node = nd->parent;
             }
-            while (t->v[node].size > 2 * L.size) {
+            while (t->v[node].size > P.size) {
                 if (t->v[node].child < 0) {
-                    if (split_cell(t, node) < 0)
-                        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                    if (split_cell(t, node) < 0) {
+                        st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                        goto out;
+                    }
+                    if (t->n > done_cap) {
+                        const int64_t cap = t->n + t->n / 2 + 64;
+                        uint8_t *dn = realloc(done, (size_t)cap);
+                        if (!dn) {
+                            st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                            goto out;
+                        }
+                        memset(dn + done_cap, 0, (size_t)(cap - done_cap));
+                        done = dn;
+                        done_cap = cap;
+                    }
                     const int64_t first = t->v[node].child;
                     for (int k = 0; k < 8; k++)
-                        if (push_work(t, first + k) < 0)
-                            return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                                           "out of memory");
+                        if (push_work(t, first + k) < 0) {
+                            st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                            goto out;
+                        }
                 }
                 const cell *nd = &t->v[node];
                 const int32_t half = nd->size / 2;
@@ -489,12 +517,16 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
                 node = nd->child + k;
             }
         }
-        if (t->n > FM_LATTICE_MAX_CANDIDATES / 8)
-            return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
-                           "the adaptive lattice of fine size %g needs too many cells (%lld)",
-                           c->h, (long long)t->n);
+        if (t->n > FM_LATTICE_MAX_CANDIDATES / 8) {
+            st = fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                         "the adaptive lattice of fine size %g needs too many cells (%lld)",
+                         c->h / c->scale, (long long)t->n);
+            goto out;
+        }
     }
-    return FM_OK;
+out:
+    free(done);
+    return st;
 }
 
 typedef struct keyed {

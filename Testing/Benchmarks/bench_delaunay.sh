@@ -122,13 +122,18 @@ for c in "${cases[@]}"; do
   fm_wall=$(to_seconds "$(time_field "$workdir/$c.fm.time" 'Elapsed (wall clock) time (h:mm:ss or m:ss)')")
   fm_rss=$(time_field "$workdir/$c.fm.time" 'Maximum resident set size (kbytes)')
   fm_tets=$(sed -n 's/^tets: //p' "$workdir/$c.fm.log")
-  fm_del=$(sed -n 's/^delaunay seconds: //p' "$workdir/$c.fm.log")
+  # TetGen's "Delaunay seconds" is clock(), i.e. CPU time: compare with our CPU seconds
+  # (the wall seconds of a shared machine measure the other users too).
+  fm_del=$(sed -n 's/^delaunay cpu seconds: //p' "$workdir/$c.fm.log")
+  [ -n "$fm_del" ] || fm_del=$(sed -n 's/^delaunay seconds: //p' "$workdir/$c.fm.log")
+  fm_cpu=$(awk -F': ' '/User time \(seconds\)|System time \(seconds\)/ { s += $2 } END { print s + 0 }' "$workdir/$c.fm.time")
   fm_exact=$(awk '/^orient3d calls/ { o = $5 } /^insphere calls/ { i = $5 } /^perturbed/ { p = $2 }
                   END { printf "o%s/i%s/p%s", o, i, p }' "$workdir/$c.fm.log")
   tg_wall=$(to_seconds "$(time_field "$workdir/$c.tg.time" 'Elapsed (wall clock) time (h:mm:ss or m:ss)')")
   tg_rss=$(time_field "$workdir/$c.tg.time" 'Maximum resident set size (kbytes)')
   tg_tets=$(sed -n 's/^[[:space:]]*Mesh tetrahedra: //p' "$workdir/$c.tg.log")
   tg_del=$(sed -n 's/^Delaunay seconds:[[:space:]]*//p' "$workdir/$c.tg.log")
+  tg_cpu=$(awk -F': ' '/User time \(seconds\)|System time \(seconds\)/ { s += $2 } END { print s + 0 }' "$workdir/$c.tg.time")
 
   row() { # tool tets wall delaunay rss_kib extra
     awk -v c="$c" -v n="$npts" -v tool="$1" -v t="${2:-0}" -v w="${3:-0}" -v d="${4:-0}" -v r="${5:-0}" -v x="$6" 'BEGIN {
@@ -138,9 +143,10 @@ for c in "${cases[@]}"; do
   rows+=("$(row fragmesh "$fm_tets" "$fm_wall" "$fm_del" "$fm_rss" "$fm_exact")")
   rows+=("$(row tetgen "$tg_tets" "$tg_wall" "$tg_del" "$tg_rss" "")")
   ratios+=("$(awk -v c="$c" -v fw="${fm_wall:-0}" -v tw="${tg_wall:-0}" -v fd="${fm_del:-0}" -v td="${tg_del:-0}" \
+      -v fc="${fm_cpu:-0}" -v tc="${tg_cpu:-0}" \
       -v fr="${fm_rss:-0}" -v tr="${tg_rss:-0}" -v ft="${fm_tets:-0}" -v tt="${tg_tets:-0}" 'BEGIN {
-      printf "%-5s  wall %5.2f   delaunay %5.2f   peak RSS %5.2f   bytes/tet %5.2f   tets %d vs %d\n", c,
-        (tw > 0 ? fw / tw : 0), (td > 0 ? fd / td : 0), (tr > 0 ? fr / tr : 0),
+      printf "%-5s  wall %5.2f   cpu %5.2f   delaunay %5.2f   peak RSS %5.2f   bytes/tet %5.2f   tets %d vs %d\n", c,
+        (tw > 0 ? fw / tw : 0), (tc > 0 ? fc / tc : 0), (td > 0 ? fd / td : 0), (tr > 0 ? fr / tr : 0),
         (tr > 0 && ft > 0 && tt > 0 ? (fr / ft) / (tr / tt) : 0), ft, tt }')")
 
   # Validation: ours against tetgen's on the general-position case, structure elsewhere.
@@ -170,7 +176,8 @@ done
 echo
 echo "fragmesh-delaunay: $driver"
 echo "tetgen: $(command -v tetgen) (tetgen -VF, plain Delaunay)"
-echo "wall = whole process (/usr/bin/time -v), delaunay = the program's own Delaunay seconds,"
+echo "wall = whole process (/usr/bin/time -v), cpu = its user + system seconds, delaunay = the"
+echo "program's own Delaunay CPU seconds (tetgen's are clock(); fragmesh's 'delaunay cpu seconds'),"
 echo "tets/s over each, peak RSS of the whole process, bytes/tet = peak RSS / tets;"
 echo "exact = orient3d / insphere calls that took the exact path, and perturbed zeros."
 printf "%-5s %8s %-9s %9s %8s %8s %10s %10s %9s %7s  %s\n" case points tool tets "wall s" "del s" \

@@ -10,6 +10,18 @@
 #include "kernel/delaunay.h"
 #include "kernel/hilbert.h"
 
+/* The insertion is mostly double arithmetic in two-operand SSE2 form, where a quarter of
+ * the instructions are register copies; on x86-64 Linux it is also compiled for AVX2
+ * (three-operand forms) and the loader picks the version the processor runs. The
+ * arithmetic is the same IEEE operations in the same order (no FMA: -ffp-contract=off),
+ * so the results are identical. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) &&  \
+    !defined(__SANITIZE_ADDRESS__)
+#define FM_HOT __attribute__((target_clones("avx2", "default"), flatten))
+#else
+#define FM_HOT
+#endif
+
 void fm_dt_init(fm_dt *dt, fm_tetmesh *mesh)
 {
     memset(dt, 0, sizeof *dt);
@@ -25,6 +37,9 @@ void fm_dt_clear(fm_dt *dt)
     free(dt->tested);
     free(dt->bfaces);
     free(dt->edges);
+    free(dt->vertex_local);
+    free(dt->local_vertex);
+    free(dt->edge_table);
     fm_tetmesh *m = dt->mesh;
     fm_dt_init(dt, m);
 }
@@ -48,31 +63,35 @@ static int grow(void **array, size_t *cap, size_t need, size_t elem)
 /* Conflict test                                                                       */
 /* ---------------------------------------------------------------------------------- */
 
-static int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int32_t pid)
+/* The perturbed answer for a tet whose exact insphere with p is 0 (rare: cospherical
+ * input). Kept out of line so the hot test stays small. */
+static __attribute__((noinline)) int symbolic_conflict(fm_tetmesh *m, const int32_t *v,
+                                                       const double *p, int32_t pid)
 {
-    const double *a = fm_vertex(m, v[0]), *b = fm_vertex(m, v[1]), *c = fm_vertex(m, v[2]),
-                 *d = fm_vertex(m, v[3]);
-    int s = fm_insphere(&m->pred, a, b, c, d, p);
-    if (s == 0) {
-        const int64_t ids[5] = {fm_vertex_id(m, v[0]), fm_vertex_id(m, v[1]),
-                                fm_vertex_id(m, v[2]), fm_vertex_id(m, v[3]),
-                                fm_vertex_id(m, pid)};
-        s = fm_insphere_symbolic(&m->pred, a, b, c, d, p, ids);
-    }
-    return s > 0;
+    const int64_t ids[5] = {fm_vertex_id(m, v[0]), fm_vertex_id(m, v[1]), fm_vertex_id(m, v[2]),
+                            fm_vertex_id(m, v[3]), fm_vertex_id(m, pid)};
+    return fm_insphere_symbolic(&m->pred, fm_vertex(m, v[0]), fm_vertex(m, v[1]),
+                                fm_vertex(m, v[2]), fm_vertex(m, v[3]), p, ids) > 0;
 }
 
-/* Whether point p (vertex pid) is in conflict with tet t: inside its perturbed
- * circumsphere, or for an infinite tet, strictly beyond its hull face -- or in that
- * face's plane and in conflict with the finite tet behind it, which keeps the two
- * decisions consistent for cocircular points (the perturbed answer then depends only on
- * the hull face and p). */
-static int in_conflict(fm_tetmesh *m, uint32_t t, const double *p, int32_t pid)
+static inline int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int32_t pid)
+{
+    int s = fm_insphere(&m->pred, fm_vertex(m, v[0]), fm_vertex(m, v[1]), fm_vertex(m, v[2]),
+                        fm_vertex(m, v[3]), p);
+    if (__builtin_expect(s != 0, 1))
+        return s > 0;
+    return symbolic_conflict(m, v, p, pid);
+}
+
+/* in_conflict for an infinite tet: p strictly beyond its hull face -- or in that face's
+ * plane and in conflict with the finite tet behind it, which keeps the two decisions
+ * consistent for cocircular points (the perturbed answer then depends only on the hull
+ * face and p). */
+static __attribute__((noinline)) int infinite_conflict(fm_tetmesh *m, uint32_t t, const double *p,
+                                                       int32_t pid)
 {
     const int32_t *v = m->tets[t].v;
-    int k = v[0] == FM_VINF ? 0 : v[1] == FM_VINF ? 1 : v[2] == FM_VINF ? 2 : v[3] == FM_VINF ? 3 : -1;
-    if (k < 0)
-        return finite_conflict(m, v, p, pid);
+    int k = v[0] == FM_VINF ? 0 : v[1] == FM_VINF ? 1 : v[2] == FM_VINF ? 2 : 3;
     const double *q[4];
     for (int i = 0; i < 4; i++)
         q[i] = i == k ? p : fm_vertex(m, v[i]);
@@ -81,6 +100,17 @@ static int in_conflict(fm_tetmesh *m, uint32_t t, const double *p, int32_t pid)
         return o > 0;
     uint32_t behind = fm_ref_tet(m->tets[t].n[k]);
     return finite_conflict(m, m->tets[behind].v, p, pid);
+}
+
+/* Whether point p (vertex pid) is in conflict with the live tet t: inside its perturbed
+ * circumsphere, or for an infinite tet, see infinite_conflict. */
+static inline int in_conflict(fm_tetmesh *m, uint32_t t, const double *p, int32_t pid)
+{
+    const int32_t *v = m->tets[t].v;
+    /* Only FM_VINF is negative in a live tet: one test for "finite". */
+    if (__builtin_expect((v[0] | v[1] | v[2] | v[3]) >= 0, 1))
+        return finite_conflict(m, v, p, pid);
+    return infinite_conflict(m, t, p, pid);
 }
 
 /* ---------------------------------------------------------------------------------- */
@@ -132,7 +162,7 @@ static uint32_t locate_by_scan(fm_tetmesh *m, const double *p)
     return FM_NOREF;
 }
 
-uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start)
+FM_HOT uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start)
 {
     fm_tetmesh *m = dt->mesh;
     uint32_t t = start;
@@ -200,22 +230,34 @@ static inline uint64_t edge_hash(uint64_t key)
     return key ^ (key >> 32);
 }
 
-/* For a new tet whose apex (the new point) is at position a, its face j != a contains
- * the apex and the edge of the cavity boundary at the two positions other than a and j. */
-static const int8_t boundary_edge[4][4][2] = {
-    {{-1, -1}, {2, 3}, {1, 3}, {1, 2}},
-    {{2, 3}, {-1, -1}, {0, 3}, {0, 2}},
-    {{1, 3}, {0, 3}, {-1, -1}, {0, 1}},
-    {{1, 2}, {0, 2}, {0, 1}, {-1, -1}},
-};
+/* The boundary triangle of a new tet whose apex (the new point) is at position a, as the
+ * positions (x, y, z) taken so that (x, y, z, a) is an even permutation of (0, 1, 2, 3).
+ * Face x of the tet holds the apex and the boundary edge y -> z, face y the edge z -> x,
+ * face z the edge x -> y. The tet (v[y], v[z], apex, v[x]) is then positively oriented
+ * (an even permutation of the tet), and the new tet on the other side of face x, whose
+ * opposite vertex is on the other side, sees the same edge as z -> y: a directed
+ * boundary edge names one face of one new tet. */
+static const int8_t face_cycle[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-/* Links the faces of the new tets that contain the new point: each such face is the
- * point joined with an edge of the cavity boundary, shared by exactly two new tets.
+/* Fallback of link_by_table for cavities with too many boundary vertices for the
+ * directed-edge table: a hash of undirected edges, each shared by exactly two new tets.
  * The slots of the edge table are valid only with the current stamp, so the table is
  * never cleared between insertions. */
-static void link_new_faces(fm_dt *dt, fm_tetmesh *m, const uint32_t *tets, size_t count,
-                           const int *apex)
+static int link_by_hash(fm_dt *dt, fm_tetmesh *m)
 {
+    const size_t nb = dt->bface_len;
+    size_t need_edges = 1;
+    while (need_edges < 4 * nb)
+        need_edges *= 2;
+    if (need_edges > dt->edge_cap) {
+        fm_edge_slot *e = calloc(need_edges, sizeof *e); /* stamps 0: all free */
+        if (!e)
+            return 0;
+        free(dt->edges);
+        dt->edges = e;
+        dt->edge_cap = need_edges;
+        dt->edge_stamp = 0;
+    }
     size_t cap = dt->edge_cap;
     if (++dt->edge_stamp == 0) { /* wrapped: forget every old stamp */
         for (size_t i = 0; i < cap; i++)
@@ -223,44 +265,105 @@ static void link_new_faces(fm_dt *dt, fm_tetmesh *m, const uint32_t *tets, size_
         dt->edge_stamp = 1;
     }
     const uint32_t stamp = dt->edge_stamp;
-    for (size_t n = 0; n < count; n++) {
-        uint32_t t = tets[n];
-        const int32_t *v = m->tets[t].v;
-        const int a = apex[n];
-        for (int j = 0; j < 4; j++) {
-            if (j == a)
-                continue;
-            uint64_t key = edge_key(v[boundary_edge[a][j][0]], v[boundary_edge[a][j][1]]);
+    for (size_t n = 0; n < nb; n++) {
+        const fm_bface *b = &dt->bfaces[n];
+        const int8_t *cyc = face_cycle[b->face];
+        for (int q = 0; q < 3; q++) {
+            const int j = cyc[q];
+            uint64_t key = edge_key(b->v[cyc[(q + 1) % 3]], b->v[cyc[(q + 2) % 3]]);
             size_t h = edge_hash(key) & (cap - 1);
             for (;;) {
                 fm_edge_slot *s = &dt->edges[h];
                 if (s->stamp != stamp) {
                     s->stamp = stamp;
                     s->key = key;
-                    s->ref = fm_make_ref(t, j);
+                    s->ref = fm_make_ref(b->tet, j);
                     break;
                 }
                 if (s->key == key) {
-                    fm_tet_link(m, s->ref, fm_make_ref(t, j));
+                    fm_tet_link(m, s->ref, fm_make_ref(b->tet, j));
                     break;
                 }
                 h = (h + 1) & (cap - 1);
             }
         }
     }
+    return 1;
 }
 
-fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *error)
+/* The index of the directed boundary edge i -> j (local numbers) in the edge table. */
+static inline uint32_t edge_slot(uint32_t i, uint32_t j) { return (i << FM_DT_TABLE_SHIFT) | j; }
+
+/* Links the faces of the new tets that contain the new point (see face_cycle). With the
+ * boundary vertices numbered 0..V-1 (V <= FM_DT_TABLE_SIDE), the creation of the new tets
+ * has filled the table indexed by directed edge; each new tet reads its neighbours at the
+ * reversed edges. No hashing, no clearing: the cavity boundary is a closed surface, so
+ * every entry read was written. */
+static void link_by_table(fm_dt *dt, fm_tetmesh *m)
+{
+    const fm_ref *table = dt->edge_table;
+    const fm_bface *bf = dt->bfaces;
+    fm_tet *tets = m->tets;
+    for (size_t n = 0, nb = dt->bface_len; n < nb; n++) {
+        const int8_t *cyc = face_cycle[bf[n].face];
+        const uint32_t x = bf[n].local[0], y = bf[n].local[1], z = bf[n].local[2];
+        fm_ref *nbr = tets[bf[n].tet].n;
+        nbr[cyc[0]] = table[edge_slot(z, y)];
+        nbr[cyc[1]] = table[edge_slot(x, z)];
+        nbr[cyc[2]] = table[edge_slot(y, x)];
+    }
+}
+
+/* The number of vertex v (FM_VINF included) among the cavity's boundary vertices, given a
+ * new one if it has none yet (room in lv is the caller's). vl is vertex_local + 1, so
+ * that FM_VINF = -1 has its entry too; an entry is FM_NOREF except during an insertion
+ * (the insertion resets the ones it set). */
+static inline uint32_t local_number(uint32_t *vl, int32_t *lv, size_t *nloc, int32_t v)
+{
+    uint32_t k = vl[v];
+    if (k != FM_NOREF)
+        return k;
+    k = (uint32_t)*nloc;
+    lv[(*nloc)++] = v;
+    vl[v] = k;
+    return k;
+}
+
+/* vertex_local covers every vertex of the mesh, and FM_VINF at its index 0. */
+static int cover_vertices(fm_dt *dt, const fm_tetmesh *m)
+{
+    int64_t cap = m->vertex_capacity > m->num_vertices ? m->vertex_capacity : m->num_vertices;
+    int64_t old = dt->vertex_local ? dt->vertex_local_cap + 1 : 0;
+    uint32_t *a = fm_big_realloc(dt->vertex_local, (size_t)(cap + 1) * sizeof *a);
+    if (!a)
+        return 0;
+    memset(a + old, 0xFF, (size_t)(cap + 1 - old) * sizeof *a); /* FM_NOREF */
+    dt->vertex_local = a;
+    dt->vertex_local_cap = cap;
+    return 1;
+}
+
+/* Makes room for `extra` more elements in a scratch array held in a local copy (ptr, len)
+ * of the dt's (array, cap). */
+#define FM_ROOM(ptr, len, array, cap, extra)                                               \
+    (__builtin_expect((len) + (extra) <= (cap), 1) ||                                      \
+     (grow((void **)&(array), &(cap), (len) + (extra), sizeof *(array)) &&                 \
+      ((ptr) = (array), 1)))
+
+FM_HOT fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *error)
 {
     fm_tetmesh *m = dt->mesh;
     const double *p = fm_vertex(m, pid);
     *duplicate = -1;
+    if (m->num_vertices > dt->vertex_local_cap && !cover_vertices(dt, m))
+        goto oom;
     uint32_t t0 = fm_dt_locate(dt, p, dt->hint);
     if (t0 == FM_NOREF)
         return fm_fail(error, FM_ERR_INTERNAL, -1, -1, pid, -1, -1,
                        "point %d at (%.17g, %.17g, %.17g) could not be located", pid, p[0],
                        p[1], p[2]);
-    if (!fm_tet_is_infinite(m, t0)) {
+    const int t0_infinite = fm_tet_is_infinite(m, t0);
+    if (!t0_infinite) {
         const int32_t *v = m->tets[t0].v;
         for (int i = 0; i < 4; i++) {
             const double *q = fm_vertex(m, v[i]);
@@ -271,97 +374,136 @@ fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_error *err
             }
         }
     }
-    if (!in_conflict(m, t0, p, pid))
+    /* A finite t0 contains p, which is none of its vertices: every point of a closed tet
+     * but its vertices is strictly inside the circumsphere (a strict convex combination
+     * of points of the sphere), so t0 conflicts with p whatever the perturbation, and
+     * only an infinite t0 needs the test. */
+    if (t0_infinite && !in_conflict(m, t0, p, pid))
         return fm_fail(error, FM_ERR_INTERNAL, -1, -1, pid, -1, -1,
                        "point %d at (%.17g, %.17g, %.17g): the tet located for it is not in "
                        "conflict",
                        pid, p[0], p[1], p[2]);
-    /* Grow the cavity by breadth-first search over conflicting neighbours. */
-    dt->cavity_len = dt->tested_len = dt->bface_len = 0;
-    if (!grow((void **)&dt->cavity, &dt->cavity_cap, 1, sizeof *dt->cavity))
+    /* Grow the cavity by breadth-first search over conflicting neighbours; every face
+     * from a cavity tet to a tet outside is a boundary face and becomes a new tet. The
+     * scratch arrays live in locals here (they cannot alias anything the loop writes). */
+    fm_tet *const tets = m->tets;
+    uint8_t *const mark = m->tet_mark;
+    uint32_t *const vlocal = dt->vertex_local + 1;
+    int (*const blocked)(void *, fm_ref) = dt->blocked;
+    uint32_t *cav = dt->cavity, *tested = dt->tested;
+    fm_bface *bf = dt->bfaces;
+    int32_t *lv = dt->local_vertex;
+    size_t ncav = 0, ntested = 0, nb = 0, nloc = 0;
+    if (!FM_ROOM(cav, ncav, dt->cavity, dt->cavity_cap, 1))
         goto oom;
-    dt->cavity[dt->cavity_len++] = t0;
-    m->tet_mark[t0] = 1;
-    for (size_t c = 0; c < dt->cavity_len; c++) {
-        uint32_t t = dt->cavity[c];
+    cav[ncav++] = t0;
+    mark[t0] = 1;
+    for (size_t c = 0; c < ncav; c++) {
+        const uint32_t t = cav[c];
         for (int i = 0; i < 4; i++) {
-            fm_ref r = m->tets[t].n[i];
-            uint32_t n = fm_ref_tet(r);
-            uint8_t mark = m->tet_mark[n];
-            if (mark == 1)
+            const fm_ref r = tets[t].n[i];
+            const uint32_t n = fm_ref_tet(r);
+            const uint8_t mk = mark[n];
+            if (mk == 1)
                 continue;
-            int blocked = dt->blocked && dt->blocked(dt->blocked_user, fm_make_ref(t, i));
-            if (mark == 0 && !blocked) {
+            if (mk == 0 && !(blocked && blocked(dt->blocked_user, fm_make_ref(t, i)))) {
                 if (in_conflict(m, n, p, pid)) {
-                    if (!grow((void **)&dt->cavity, &dt->cavity_cap, dt->cavity_len + 1,
-                              sizeof *dt->cavity))
-                        goto oom;
-                    m->tet_mark[n] = 1;
-                    dt->cavity[dt->cavity_len++] = n;
+                    if (!FM_ROOM(cav, ncav, dt->cavity, dt->cavity_cap, 1))
+                        goto oom_search;
+                    mark[n] = 1;
+                    cav[ncav++] = n;
+                    /* Its neighbours are tested when the search reaches it: start
+                     * fetching their records (often far away in memory) now. */
+                    const fm_ref *nn = tets[n].n;
+                    __builtin_prefetch(&tets[fm_ref_tet(nn[0])]);
+                    __builtin_prefetch(&tets[fm_ref_tet(nn[1])]);
+                    __builtin_prefetch(&tets[fm_ref_tet(nn[2])]);
+                    __builtin_prefetch(&tets[fm_ref_tet(nn[3])]);
                     continue;
                 }
-                if (!grow((void **)&dt->tested, &dt->tested_cap, dt->tested_len + 1,
-                          sizeof *dt->tested))
-                    goto oom;
-                m->tet_mark[n] = 2;
-                dt->tested[dt->tested_len++] = n;
+                if (!FM_ROOM(tested, ntested, dt->tested, dt->tested_cap, 1))
+                    goto oom_search;
+                mark[n] = 2;
+                tested[ntested++] = n;
             }
-            if (!grow((void **)&dt->bfaces, &dt->bface_cap, dt->bface_len + 1,
-                      sizeof *dt->bfaces))
-                goto oom;
-            fm_bface *b = &dt->bfaces[dt->bface_len++];
-            memcpy(b->v, m->tets[t].v, sizeof b->v);
+            if (!FM_ROOM(bf, nb, dt->bfaces, dt->bface_cap, 1) ||
+                !FM_ROOM(lv, nloc, dt->local_vertex, dt->local_cap, 3))
+                goto oom_search;
+            fm_bface *b = &bf[nb++];
+            memcpy(b->v, tets[t].v, sizeof b->v);
             b->v[i] = pid;
             b->outer = r;
             b->face = i;
+            const int8_t *cyc = face_cycle[i];
+            for (int q = 0; q < 3; q++)
+                b->local[q] = (uint16_t)local_number(vlocal, lv, &nloc, b->v[cyc[q]]);
         }
     }
-    for (size_t i = 0; i < dt->tested_len; i++)
-        m->tet_mark[dt->tested[i]] = 0;
-    /* Replace the cavity by the new tets; freed slots are reused first. */
-    size_t nb = dt->bface_len;
-    size_t need_edges = 1;
-    while (need_edges < 4 * nb)
-        need_edges *= 2;
-    if (need_edges > dt->edge_cap) {
-        fm_edge_slot *e = calloc(need_edges, sizeof *e); /* stamps 0: all free */
-        if (!e)
+    for (size_t i = 0; i < ntested; i++)
+        mark[tested[i]] = 0;
+    for (size_t i = 0; i < nloc; i++)
+        vlocal[lv[i]] = FM_NOREF;
+    dt->cavity_len = ncav;
+    dt->tested_len = ntested;
+    dt->bface_len = nb;
+    dt->num_local = nloc;
+    /* Replace the cavity by the new tets: the cavity's slots are reused in place (no trip
+     * through the free list), further ones come from the mesh. */
+    const int by_table = nloc <= FM_DT_TABLE_SIDE;
+    if (by_table && !dt->edge_table) {
+        dt->edge_table = malloc(FM_DT_TABLE_SIDE * FM_DT_TABLE_SIDE * sizeof *dt->edge_table);
+        if (!dt->edge_table)
             goto oom;
-        free(dt->edges);
-        dt->edges = e;
-        dt->edge_cap = need_edges;
-        dt->edge_stamp = 0;
     }
-    /* The cavity array is reused for the new tets (it is at least as long: nb >= cavity). */
-    if (!grow((void **)&dt->cavity, &dt->cavity_cap, nb, sizeof *dt->cavity) ||
-        !grow((void **)&dt->tested, &dt->tested_cap, nb, sizeof *dt->tested))
-        goto oom;
-    for (size_t c = 0; c < dt->cavity_len; c++) {
-        m->tet_mark[dt->cavity[c]] = 0;
-        fm_tetmesh_free_tet(m, dt->cavity[c]);
-    }
-    int *apex = (int *)dt->tested; /* same size as uint32_t: the apex position per new tet */
+    fm_ref *const table = dt->edge_table;
     for (size_t k = 0; k < nb; k++) {
         uint32_t t;
-        fm_status s = fm_tetmesh_new_tet(m, &t, error);
-        if (s != FM_OK)
-            return s;
-        const fm_bface *b = &dt->bfaces[k];
-        memcpy(m->tets[t].v, b->v, sizeof b->v);
-        fm_tet_link(m, fm_make_ref(t, b->face), b->outer);
-        if (dt->all_hints) {
-            for (int i = 0; i < 4; i++)
-                if (b->v[i] >= 0)
-                    m->vertex_tet[b->v[i]] = t;
+        if (k < ncav) {
+            t = cav[k];
+            m->tet_mark[t] = 0; /* (new_tet may have moved the marks) */
         } else {
-            m->vertex_tet[pid] = t;
+            fm_status s = fm_tetmesh_new_tet(m, &t, error);
+            if (s != FM_OK)
+                return s;
         }
-        dt->cavity[k] = t;
-        apex[k] = b->face;
+        fm_bface *b = &bf[k];
+        fm_tet *nt = &m->tets[t]; /* (and the tets) */
+        memcpy(nt->v, b->v, sizeof b->v);
+        nt->n[b->face] = b->outer;
+        m->tets[fm_ref_tet(b->outer)].n[fm_ref_face(b->outer)] = fm_make_ref(t, b->face);
+        b->tet = t;
+        if (by_table) {
+            const int8_t *cyc = face_cycle[b->face];
+            const uint32_t x = b->local[0], y = b->local[1], z = b->local[2];
+            table[edge_slot(y, z)] = fm_make_ref(t, cyc[0]);
+            table[edge_slot(z, x)] = fm_make_ref(t, cyc[1]);
+            table[edge_slot(x, y)] = fm_make_ref(t, cyc[2]);
+        }
     }
-    link_new_faces(dt, m, dt->cavity, nb, apex);
-    dt->hint = dt->cavity[nb - 1];
+    for (size_t k = nb; k < ncav; k++) { /* a cavity with more tets than boundary faces */
+        m->tet_mark[cav[k]] = 0;
+        fm_tetmesh_free_tet(m, cav[k]);
+    }
+    if (by_table)
+        link_by_table(dt, m);
+    else if (!link_by_hash(dt, m))
+        goto oom;
+    const uint32_t last = bf[nb - 1].tet;
+    m->vertex_tet[pid] = last;
+    if (dt->all_hints)
+        for (size_t k = 0; k < nb; k++)
+            for (int i = 0; i < 4; i++)
+                if (bf[k].v[i] >= 0)
+                    m->vertex_tet[bf[k].v[i]] = bf[k].tet;
+    dt->hint = last;
     return FM_OK;
+oom_search: /* leave the marks and numbers clean: the mesh is unchanged so far */
+    for (size_t i = 0; i < ncav; i++)
+        mark[cav[i]] = 0;
+    for (size_t i = 0; i < ntested; i++)
+        mark[tested[i]] = 0;
+    for (size_t i = 0; i < nloc; i++)
+        vlocal[lv[i]] = FM_NOREF;
 oom:
     return fm_fail(error, FM_ERR_MEMORY, -1, -1, pid, -1, -1,
                    "out of memory inserting point %d", pid);
@@ -433,8 +575,8 @@ static fm_status make_first_tet(fm_tetmesh *m, const int32_t v[4], fm_error *err
  * nearby in memory) and remembers each one's caller index as its id. */
 static fm_status renumber_vertices(fm_tetmesh *m, int64_t n, int32_t *order, fm_error *error)
 {
-    double *xyz = malloc((size_t)n * 3 * sizeof *xyz);
-    int32_t *id = malloc((size_t)n * sizeof *id);
+    double *xyz = fm_big_malloc((size_t)n * 3 * sizeof *xyz);
+    int32_t *id = fm_big_malloc((size_t)n * sizeof *id);
     if (!xyz || !id) {
         free(xyz);
         free(id);
@@ -456,7 +598,7 @@ fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_prog
                       void *progress_user, int32_t *dup_of, fm_error *error)
 {
     fm_tetmesh *m = dt->mesh;
-    int32_t *order = malloc((size_t)(n > 0 ? n : 1) * sizeof *order);
+    int32_t *order = fm_big_malloc((size_t)(n > 0 ? n : 1) * sizeof *order);
     if (!order)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory ordering %lld points", (long long)n);
@@ -527,7 +669,8 @@ fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_prog
         }
     }
     dt->all_hints = saved_hints;
-    fm_tetmesh_rebuild_hints(m);
+    if (!dt->skip_final_hints)
+        fm_tetmesh_rebuild_hints(m);
 done:
     free(order);
     return s;
@@ -584,9 +727,10 @@ fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_opt
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     fm_tetmesh_init(&d->mesh);
     d->num_points = n;
-    d->dup_of = malloc((size_t)n * sizeof *d->dup_of);
-    /* About 6.6 tets per point for uniform points; growth covers the rest. */
-    fm_status s = d->dup_of ? fm_tetmesh_reserve(&d->mesh, n, 13 * n / 2 + 64, error)
+    d->dup_of = fm_big_malloc((size_t)n * sizeof *d->dup_of);
+    /* About 6.75 tets per point for uniform points, plus the hull's infinite ones: 7 per
+     * point avoids growing (a copy) in that case; growth covers the rest. */
+    fm_status s = d->dup_of ? fm_tetmesh_reserve(&d->mesh, n, 7 * n + 64, error)
                             : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                                       "out of memory for %lld points", (long long)n);
     if (s == FM_OK) {
@@ -596,7 +740,8 @@ fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_opt
         d->mesh.num_vertices = n;
         fm_dt dt;
         fm_dt_init(&dt, &d->mesh);
-        int32_t *dup_internal = malloc((size_t)n * sizeof *dup_internal);
+        dt.skip_final_hints = 1; /* the handle reads only tets and neighbours */
+        int32_t *dup_internal = fm_big_malloc((size_t)n * sizeof *dup_internal);
         s = dup_internal ? fm_dt_build(&dt, n, options->seed, 1, options->progress,
                                        options->progress_user, dup_internal, error)
                          : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");

@@ -12,10 +12,17 @@
 
 #include "kernel/mesh.h"
 
+enum { FM_DT_TABLE_SHIFT = 6, FM_DT_TABLE_SIDE = 1 << FM_DT_TABLE_SHIFT };
+
+/* A face of the cavity's boundary, and then the new tet built on it. */
 typedef struct fm_bface {
     int32_t v[4];   /* the new tet's vertices: the cavity tet's with the point at `face` */
     fm_ref outer;   /* the reference across the boundary face, outside the cavity */
-    int face;
+    uint32_t tet;   /* the new tet */
+    /* The numbers in this cavity of the boundary vertices, in the order of delaunay.c's
+     * face_cycle[face]. */
+    uint16_t local[3];
+    int32_t face;
 } fm_bface;
 
 typedef struct fm_edge_slot {
@@ -33,12 +40,24 @@ typedef struct fm_dt {
     size_t tested_len, tested_cap;
     fm_bface *bfaces;
     size_t bface_len, bface_cap;
+    /* The cavity's boundary vertices numbered 0..num_local-1: local_vertex[k] is vertex
+     * number k, and vertex_local[v + 1] is v's number (FM_VINF at 0), FM_NOREF outside
+     * of an insertion. vertex_local_cap counts the vertices covered. */
+    uint32_t *vertex_local;
+    int64_t vertex_local_cap;
+    int32_t *local_vertex;
+    size_t num_local, local_cap;
+    /* The new tets' faces through the new point, by directed boundary edge (local numbers
+     * i -> j at i * FM_DT_TABLE_SIDE + j): no clearing, every entry read is written first. */
+    fm_ref *edge_table;
+    /* Fallback for huge cavities: a hash of undirected edges. */
     fm_edge_slot *edges;
     size_t edge_cap;
     uint32_t edge_stamp;
     uint32_t hint;      /* where the next walk starts */
     uint32_t rng;       /* face order of the walk */
     int all_hints;      /* keep every vertex's hint up to date on insertion (default) */
+    int skip_final_hints; /* fm_dt_build leaves stale hints (for callers that never use them) */
     /* Optional: a face the cavity must not cross (constrained faces of later stages).
      * Returns non-zero when the face `ref` is a constraint. NULL: none. */
     int (*blocked)(void *user, fm_ref ref);

@@ -392,17 +392,95 @@ int fm_orient2d_axis_exact(fm_predicates *p, const double *a, const double *b,
     return s != UNDECIDED ? s : orient2d_gmp(p, a, b, c, i, j);
 }
 
+/* Whether a, b, c, d have integer coordinates below 2^52 in magnitude and every
+ * difference from a is at most 2^16: then orient3d's double evaluation is exact (products
+ * at most 2^32, minors 2^33, terms 2^49, their sum below 2^51). */
+static int small_integer_tet(const double *a, const double *b, const double *c,
+                             const double *d)
+{
+    const double *const pts[3] = {b, c, d};
+    for (int k = 0; k < 3; k++) {
+        const double ak = a[k];
+        if (!(fabs(ak) < 0x1p52) || ak != (double)(int64_t)ak)
+            return 0;
+        for (int i = 0; i < 3; i++) {
+            const double x = pts[i][k];
+            if (!(fabs(x) < 0x1p52) || x != (double)(int64_t)x || !(fabs(x - ak) <= 0x1p16))
+                return 0;
+        }
+    }
+    return 1;
+}
+
 int fm_orient3d_exact(fm_predicates *p, const double *a, const double *b, const double *c,
                       const double *d)
 {
     p->counts.orient3d_exact++;
+    if (small_integer_tet(a, b, c, d)) {
+        const double bax = b[0] - a[0], bay = b[1] - a[1], baz = b[2] - a[2];
+        const double cax = c[0] - a[0], cay = c[1] - a[1], caz = c[2] - a[2];
+        const double dax = d[0] - a[0], day = d[1] - a[1], daz = d[2] - a[2];
+        const double det = bax * (cay * daz - caz * day) + bay * (caz * dax - cax * daz) +
+                           baz * (cax * day - cay * dax);
+        return (det > 0) - (det < 0);
+    }
     const int s = orient3d_expansion(a, b, c, d);
     return s != UNDECIDED ? s : orient3d_gmp(p, a, b, c, d);
+}
+
+/* ---- small integer coordinates -------------------------------------------------------- */
+
+/* Whether the 5 points have integer coordinates below 2^52 in magnitude and every
+ * difference from e is at most 2^9. Then insphere's double evaluation is exact: the
+ * differences are exact integers, the 2x2 minors at most 2^19, the 3x3 ones below 2^30,
+ * the lifts below 2^20, the 4 terms of the determinant at most 2^50 and their partial
+ * sums below 2^53. Cubic lattices (the degenerate case the exact path mostly serves)
+ * take this way instead of GMP. */
+static int small_integer_frame(const double *const pts[4], const double *e)
+{
+    for (int k = 0; k < 3; k++) {
+        const double ek = e[k];
+        if (!(fabs(ek) < 0x1p52) || ek != (double)(int64_t)ek)
+            return 0;
+        for (int i = 0; i < 4; i++) {
+            const double x = pts[i][k];
+            if (!(fabs(x) < 0x1p52) || x != (double)(int64_t)x || !(fabs(x - ek) <= 0x1p9))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* insphere evaluated in doubles, exact under small_integer_frame (same expression as the
+ * filter of predicates.h). */
+static int insphere_small_integer(const double *a, const double *b, const double *c,
+                                  const double *d, const double *e)
+{
+    const double aex = a[0] - e[0], aey = a[1] - e[1], aez = a[2] - e[2];
+    const double bex = b[0] - e[0], bey = b[1] - e[1], bez = b[2] - e[2];
+    const double cex = c[0] - e[0], cey = c[1] - e[1], cez = c[2] - e[2];
+    const double dex = d[0] - e[0], dey = d[1] - e[1], dez = d[2] - e[2];
+    const double ab = aex * bey - bex * aey, bc = bex * cey - cex * bey;
+    const double cd = cex * dey - dex * cey, da = dex * aey - aex * dey;
+    const double ac = aex * cey - cex * aey, bd = bex * dey - dex * bey;
+    const double abc = aez * bc - bez * ac + cez * ab;
+    const double bcd = bez * cd - cez * bd + dez * bc;
+    const double cda = cez * da + dez * ac + aez * cd;
+    const double dab = dez * ab + aez * bd + bez * da;
+    const double alift = aex * aex + aey * aey + aez * aez;
+    const double blift = bex * bex + bey * bey + bez * bez;
+    const double clift = cex * cex + cey * cey + cez * cez;
+    const double dlift = dex * dex + dey * dey + dez * dez;
+    const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
+    return (det > 0) - (det < 0);
 }
 
 int fm_insphere_exact(fm_predicates *p, const double *a, const double *b, const double *c,
                       const double *d, const double *e)
 {
     p->counts.insphere_exact++;
+    const double *const pts[4] = {a, b, c, d};
+    if (small_integer_frame(pts, e))
+        return insphere_small_integer(a, b, c, d, e);
     return insphere_gmp(p, a, b, c, d, e);
 }

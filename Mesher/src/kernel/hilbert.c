@@ -11,38 +11,53 @@
 
 #include "common.h"
 #include "kernel/hilbert.h"
+#include "kernel/mesh.h"
 
-enum { HILBERT_BITS = 19, ROUND_SHIFT = 3 * HILBERT_BITS };
+enum { HILBERT_BITS = 19 };
 
-uint64_t fm_hilbert_index(uint32_t x, uint32_t y, uint32_t z)
+/* The bits of v (at most 21) spread to every third bit: bit b goes to bit 3b. */
+static inline uint64_t spread3(uint32_t v)
+{
+    uint64_t x = v & 0x1FFFFFu;
+    x = (x | x << 32) & 0x001F00000000FFFFull;
+    x = (x | x << 16) & 0x001F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
+/* The Hilbert index of a point with `bits`-bit integer coordinates (3 * bits bits).
+ * Branch-free: the bits of random points make every branch here unpredictable. */
+static inline uint64_t hilbert_index(uint32_t x, uint32_t y, uint32_t z, int bits)
 {
     uint32_t X[3] = {x, y, z};
-    const uint32_t top = 1u << (HILBERT_BITS - 1);
+    const uint32_t top = 1u << (bits - 1);
     for (uint32_t q = top; q > 1; q >>= 1) {
         const uint32_t low = q - 1;
         for (int i = 0; i < 3; i++) {
-            if (X[i] & q) {
-                X[0] ^= low; /* reflect */
-            } else {     /* exchange the low bits of X[0] and X[i] */
-                uint32_t t = (X[0] ^ X[i]) & low;
-                X[0] ^= t;
-                X[i] ^= t;
-            }
+            /* bit q of X[i] set: reflect the low bits of X[0]; else exchange the low
+             * bits of X[0] and X[i] */
+            const uint32_t set = 0u - (uint32_t)((X[i] & q) != 0);
+            const uint32_t t = (X[0] ^ X[i]) & low & ~set;
+            X[0] ^= (low & set) | t;
+            X[i] ^= t;
         }
     }
     X[1] ^= X[0];
     X[2] ^= X[1];
     uint32_t flip = 0;
     for (uint32_t q = top; q > 1; q >>= 1)
-        if (X[2] & q)
-            flip ^= q - 1;
+        flip ^= (q - 1) & (0u - (uint32_t)((X[2] & q) != 0));
     for (int i = 0; i < 3; i++)
         X[i] ^= flip;
-    uint64_t key = 0;
-    for (int b = HILBERT_BITS - 1; b >= 0; b--)
-        for (int i = 0; i < 3; i++)
-            key = (key << 1) | ((X[i] >> b) & 1u);
-    return key;
+    /* bit b of X[0], X[1], X[2] at bits 3b + 2, 3b + 1, 3b */
+    return spread3(X[0]) << 2 | spread3(X[1]) << 1 | spread3(X[2]);
+}
+
+uint64_t fm_hilbert_index(uint32_t x, uint32_t y, uint32_t z)
+{
+    return hilbert_index(x, y, z, HILBERT_BITS);
 }
 
 static uint64_t splitmix64(uint64_t *state)
@@ -85,9 +100,9 @@ fm_status fm_brio_hilbert_order(const double *xyz, int64_t n, uint64_t seed, int
 {
     if (n <= 0)
         return FM_OK;
-    uint64_t *key = malloc((size_t)n * sizeof *key);
-    uint64_t *key_tmp = malloc((size_t)n * sizeof *key_tmp);
-    int32_t *val_tmp = malloc((size_t)n * sizeof *val_tmp);
+    uint64_t *key = fm_big_malloc((size_t)n * sizeof *key);
+    uint64_t *key_tmp = fm_big_malloc((size_t)n * sizeof *key_tmp);
+    int32_t *val_tmp = fm_big_malloc((size_t)n * sizeof *val_tmp);
     if (!key || !key_tmp || !val_tmp) {
         free(key);
         free(key_tmp);
@@ -106,8 +121,16 @@ fm_status fm_brio_hilbert_order(const double *xyz, int64_t n, uint64_t seed, int
             if (x > hi[k])
                 hi[k] = x;
         }
+    /* The grid needs only to separate the points, not to resolve the doubles: with at
+     * least 2^12 cells per point (the smallest such bits, at most 19) a cell rarely holds
+     * two points even when they cluster, and the index's cost and the radix sort's
+     * passes shrink with `bits` (11 instead of 19 for 10^6 points). Points sharing a
+     * cell keep their input order (the sort is stable). */
+    int bits = 4;
+    while (bits < HILBERT_BITS && ((uint64_t)1 << (3 * (bits - 4))) < (uint64_t)n)
+        bits++;
     double scale[3];
-    const double cells = (double)((1u << HILBERT_BITS) - 1);
+    const double cells = (double)((1u << bits) - 1);
     for (int k = 0; k < 3; k++)
         scale[k] = hi[k] > lo[k] ? cells / (hi[k] - lo[k]) : 0.0;
     /* Round r (0 = first inserted) holds about n / 2^(R-r) points: a point lands in the
@@ -128,10 +151,10 @@ fm_status fm_brio_hilbert_order(const double *xyz, int64_t n, uint64_t seed, int
         int round = rounds - 1 - level;
         if (round < 0)
             round = 0;
-        key[i] = ((uint64_t)round << ROUND_SHIFT) | fm_hilbert_index(c[0], c[1], c[2]);
+        key[i] = ((uint64_t)round << (3 * bits)) | hilbert_index(c[0], c[1], c[2], bits);
         order[i] = (int32_t)i;
     }
-    int key_bits = ROUND_SHIFT + 6;
+    int key_bits = 3 * bits + 6;
     radix_sort(key, order, key_tmp, val_tmp, n, key_bits);
     free(key);
     free(key_tmp);

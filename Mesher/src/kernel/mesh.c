@@ -1,11 +1,73 @@
 /*
  * mesh.c -- storage of the tetrahedral mesh (see mesh.h).
  */
+#define _DEFAULT_SOURCE /* madvise */
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "common.h"
 #include "kernel/mesh.h"
+
+/* Large arrays ask for transparent huge pages: the point location and the cavities touch
+ * tets all over an array of hundreds of MB, and with 4 KiB pages nearly every such touch
+ * also misses the TLB. Advice only: without it (or elsewhere than Linux) nothing changes. */
+static void advise_huge(void *p, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (bytes < ((size_t)4 << 20))
+        return;
+    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095;
+    uintptr_t e = ((uintptr_t)p + bytes) & ~(uintptr_t)4095;
+    if (e > a)
+        (void)madvise((void *)a, e - a, MADV_HUGEPAGE);
+#else
+    (void)p;
+    (void)bytes;
+#endif
+}
+
+void *fm_big_realloc(void *old, size_t bytes)
+{
+    /* Huge pages cover only the 2 MiB-aligned part of an array: a fresh large one is
+     * allocated 2 MiB-aligned (and its size rounded up: untouched pages cost nothing). */
+    const size_t huge = (size_t)2 << 20;
+    if (!old && bytes >= 2 * huge && bytes <= SIZE_MAX - huge) {
+        void *p = aligned_alloc(huge, (bytes + huge - 1) / huge * huge);
+        if (p) {
+            advise_huge(p, bytes);
+            return p;
+        }
+    }
+    void *p = realloc(old, bytes ? bytes : 1);
+    if (p)
+        advise_huge(p, bytes);
+    return p;
+}
+
+void *fm_big_malloc(size_t bytes) { return fm_big_realloc(NULL, bytes); }
+
+static void *grow_array(void *old, size_t bytes) { return fm_big_realloc(old, bytes); }
+
+/* The tets are kept 64-byte aligned inside m->tets_block, so that no 32-byte record
+ * straddles two cache lines (malloc aligns to 16 only). realloc keeps the block's
+ * contents at the same offset from its start; when the new block's alignment differs,
+ * the records are moved. */
+static fm_tet *grow_tets(fm_tetmesh *m, size_t count)
+{
+    size_t old_off = m->tets ? (size_t)((char *)m->tets - (char *)m->tets_block) : 0;
+    size_t used = (size_t)m->slot_capacity * sizeof(fm_tet);
+    char *b = grow_array(m->tets_block, count * sizeof(fm_tet) + 64);
+    if (!b)
+        return NULL;
+    size_t off = (64 - ((uintptr_t)b & 63)) & 63;
+    if (off != old_off && used)
+        memmove(b + off, b + old_off, used);
+    m->tets_block = b;
+    return (fm_tet *)(void *)(b + off);
+}
 
 void fm_tetmesh_init(fm_tetmesh *m)
 {
@@ -19,7 +81,7 @@ void fm_tetmesh_clear(fm_tetmesh *m)
     free(m->xyz);
     free(m->vertex_tet);
     free(m->vertex_id);
-    free(m->tets);
+    free(m->tets_block);
     free(m->tet_mark);
     fm_predicates_clear(&m->pred);
     fm_tetmesh_init(m);
@@ -46,22 +108,22 @@ fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_e
                        (long long)vcap, (long long)tcap, bytes_in_use(vcap, tcap) / 1e6,
                        m->memory_limit / 1e6);
     if (vcap > m->vertex_capacity) {
-        double *x = realloc(m->xyz, (size_t)vcap * 3 * sizeof *x);
+        double *x = grow_array(m->xyz, (size_t)vcap * 3 * sizeof *x);
         if (!x)
             goto oom;
         m->xyz = x;
-        uint32_t *h = realloc(m->vertex_tet, (size_t)vcap * sizeof *h);
+        uint32_t *h = grow_array(m->vertex_tet, (size_t)vcap * sizeof *h);
         if (!h)
             goto oom;
         m->vertex_tet = h;
         m->vertex_capacity = vcap;
     }
     if (tcap > (int64_t)m->slot_capacity) {
-        fm_tet *t = realloc(m->tets, (size_t)tcap * sizeof *t);
+        fm_tet *t = grow_tets(m, (size_t)tcap);
         if (!t)
             goto oom;
         m->tets = t;
-        uint8_t *mk = realloc(m->tet_mark, (size_t)tcap);
+        uint8_t *mk = grow_array(m->tet_mark, (size_t)tcap);
         if (!mk)
             goto oom;
         memset(mk + m->slot_capacity, 0, (size_t)tcap - m->slot_capacity);
@@ -150,7 +212,7 @@ int64_t fm_tetmesh_count_finite(const fm_tetmesh *m)
 
 fm_status fm_tetmesh_compact_finite(fm_tetmesh *m, fm_error *error)
 {
-    uint32_t *map = malloc((size_t)(m->num_slots ? m->num_slots : 1) * sizeof *map);
+    uint32_t *map = fm_big_malloc((size_t)(m->num_slots ? m->num_slots : 1) * sizeof *map);
     if (!map)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory compacting %u tets", m->num_slots);
@@ -158,17 +220,18 @@ fm_status fm_tetmesh_compact_finite(fm_tetmesh *m, fm_error *error)
     for (uint32_t t = 0; t < m->num_slots; t++)
         map[t] = (!fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t)) ? n++ : FM_NOREF;
     /* New indices never exceed old ones, so moving forward in slot order is safe. */
-    for (uint32_t t = 0; t < m->num_slots; t++) {
-        uint32_t nt = map[t];
+    fm_tet *const tets = m->tets;
+    for (uint32_t t = 0, slots = m->num_slots; t < slots; t++) {
+        const uint32_t nt = map[t];
         if (nt == FM_NOREF)
             continue;
+        fm_tet rec = tets[t];
         for (int i = 0; i < 4; i++) {
-            fm_ref r = m->tets[t].n[i];
-            uint32_t other = map[fm_ref_tet(r)];
-            m->tets[nt].n[i] =
-                other == FM_NOREF ? FM_NOREF : fm_make_ref(other, fm_ref_face(r));
-            m->tets[nt].v[i] = m->tets[t].v[i];
+            const fm_ref r = rec.n[i];
+            const uint32_t other = map[fm_ref_tet(r)];
+            rec.n[i] = other == FM_NOREF ? FM_NOREF : fm_make_ref(other, fm_ref_face(r));
         }
+        tets[nt] = rec;
     }
     for (int64_t v = 0; v < m->num_vertices; v++) {
         uint32_t h = m->vertex_tet[v];

@@ -13,6 +13,7 @@
 #ifndef FM_MESH_H
 #define FM_MESH_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "fragmesh.h"
@@ -44,7 +45,8 @@ typedef struct fm_tetmesh {
     int32_t *vertex_id;
     int64_t num_vertices, vertex_capacity;
     /* tets: slots [0, num_slots) are in use or on the free list */
-    fm_tet *tets;
+    fm_tet *tets;           /* 64-byte aligned inside tets_block (owned by mesh.c) */
+    void *tets_block;
     uint8_t *tet_mark;      /* scratch marks, 0 outside of an operation */
     uint32_t num_slots, slot_capacity;
     uint32_t free_head;     /* first free slot, FM_NOREF when none */
@@ -52,6 +54,12 @@ typedef struct fm_tetmesh {
     uint64_t memory_limit;  /* bytes, 0: none */
     fm_predicates pred;
 } fm_tetmesh;
+
+/* malloc and realloc for large arrays: the same, plus a request for transparent huge
+ * pages (on a virtual machine a 4 KiB page fault can cost more than the work done on the
+ * page; with 2 MiB pages there are 512 times fewer). Release with free(). */
+void *fm_big_malloc(size_t bytes);
+void *fm_big_realloc(void *old, size_t bytes);
 
 /* Initialises an empty mesh (no allocation). */
 void fm_tetmesh_init(fm_tetmesh *m);

@@ -60,7 +60,7 @@ int fm_orient2d_axis_exact(fm_predicates *p, const double *a, const double *b,
 #define FM_O2D_BOUND ((3.0 + 16.0 * FM_EPS) * FM_EPS)
 #define FM_O3D_BOUND ((7.0 + 56.0 * FM_EPS) * FM_EPS)
 #define FM_ISP_BOUND ((16.0 + 224.0 * FM_EPS) * FM_EPS)
-#define FM_ISP_STATIC (24.0 * FM_ISP_BOUND * (1.0 + 0x1p-48))
+#define FM_ISP_SQRT (24.0 * FM_ISP_BOUND * (1.0 + 0x1p-44))
 
 /* Underflow. The bounds above model every product as x*y*(1+d), |d| <= eps, which fails
  * when the product is subnormal or flushes to 0: then it is x*y*(1+d) + h with
@@ -133,16 +133,20 @@ static inline int fm_insphere(fm_predicates *p, const double *a, const double *b
     const double dlift = dex * dex + dey * dey + dez * dez;
     /* Shewchuk's sign convention is the opposite of ours (his orient3d is -ours). */
     const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
-    const double mx = fm_max_(fm_max_(fabs(aex), fabs(bex)), fm_max_(fabs(cex), fabs(dex)));
-    const double my = fm_max_(fm_max_(fabs(aey), fabs(bey)), fm_max_(fabs(cey), fabs(dey)));
-    const double mz = fm_max_(fm_max_(fabs(aez), fabs(bez)), fm_max_(fabs(cez), fabs(dez)));
-    const double big = fm_max_(fm_max_(mx, my), mz);
     /* Shewchuk's permanent is a sum over the 4 lifts of 6 products |x||y||z| each, so it is
-     * at most 24 * maxlift * mx * my * mz: a slightly looser bound that costs 4 products
-     * instead of 50 operations (FM_ISP_STATIC includes the rounding of those products). */
+     * at most 24 * L * mx * my * mz with L the largest lift and mx, my, mz the largest
+     * |coordinate differences|. Each of mx, my, mz is at most sqrt(L) (up to the rounding
+     * of L), so the permanent is at most 24 * L^2 * sqrt(L): a looser bound than the
+     * per-axis maxima, but 6 operations instead of 30 and no absolute values.
+     * FM_ISP_SQRT carries a 2^-44 relative margin for the rounding of L (3 operations),
+     * of the square root and of the 3 products here, all far below 2^-44. Likewise the
+     * underflow term's M^3 is at most L * sqrt(L) (same margin, absorbed by its 2^5
+     * generous factor). When L itself underflows (differences below 2^-511) the first
+     * term is below 2^-2500 and the underflow term's "+ 1" covers it. */
     const double lift = fm_max_(fm_max_(alift, blift), fm_max_(clift, dlift));
-    const double bound = FM_ISP_STATIC * (lift * (mx * my * mz)) +
-                         FM_ISP_UNDERFLOW * (big * big * big + 1.0);
+    const double root = sqrt(lift);
+    const double bound = FM_ISP_SQRT * ((lift * lift) * root) +
+                         FM_ISP_UNDERFLOW * (lift * root + 1.0);
     if (det > bound)
         return 1;
     if (-det > bound)

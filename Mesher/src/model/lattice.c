@@ -251,7 +251,7 @@ static fm_status uniform_candidates(lattice_ctx *c, int bcc, cand_buf *out, fm_e
         if (n[a] >= LATTICE_COORD_LIMIT - 1)
             return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                            "lattice spacing %g is too small for the model's extent %g along "
-                           "axis %d", c->h, c->hi[a] - c->lo[a], a);
+                           "axis %d", c->h / c->scale, (c->hi[a] - c->lo[a]) / c->scale, a);
         total *= (double)(2 * n[a] + 1);
     }
     if (bcc)
@@ -260,11 +260,11 @@ static fm_status uniform_candidates(lattice_ctx *c, int bcc, cand_buf *out, fm_e
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "lattice spacing %g gives about %.3g candidate points (at most %lld "
                        "are supported): use a larger spacing",
-                       c->h, total, (long long)FM_LATTICE_MAX_CANDIDATES);
+                       c->h / c->scale, total, (long long)FM_LATTICE_MAX_CANDIDATES);
     if (c->par->memory_limit && total * sizeof(candidate) > (double)c->par->memory_limit)
         return fm_fail(e, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
                        "the lattice of spacing %g (about %.3g candidates) exceeds the memory "
-                       "limit of %llu bytes", c->h, total,
+                       "limit of %llu bytes", c->h / c->scale, total,
                        (unsigned long long)c->par->memory_limit);
     int32_t ijk[3];
     double p[3];
@@ -427,19 +427,17 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
             return fm_fail(e, t->n > FM_LATTICE_MAX_CANDIDATES / 8 ? FM_ERR_ARGUMENT : FM_ERR_MEMORY,
                            -1, -1, -1, -1, -1,
                            "the adaptive lattice of fine size %g needs too many cells (%lld)",
-                           c->h, (long long)t->n);
+                           c->h / c->scale, (long long)t->n);
     }
     return FM_OK;
 }
 
-/* 2:1 balance over all 26 neighbours: the leaf holding a neighbour position of leaf L
- * is split while it is more than twice L's size. Splits only ever refine, and each is
- * forced, so the result is the unique coarsest balanced refinement. */
 /* 2:1 balance over all 26 neighbours. Every neighbour of a leaf L lies in its parent P
  * or in one of P's 26 neighbours of P's size, and L's neighbours must be no larger than
  * 2 L.size = P.size: so it is enough that the cells around each such parent P are no
  * larger than P, which checks the 8 children of P at once. Splits only shrink cells, so a
- * parent once checked stays balanced. */
+ * parent once checked stays balanced. Every split is forced, so the result is the unique
+ * coarsest balanced refinement. */
 static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
 {
     const int32_t rootlo = t->v[0].lo[0], roothi = t->v[0].lo[0] + t->v[0].size;
@@ -597,7 +595,8 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     if (depth > LATTICE_MAX_DEPTH)
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "adaptive lattice fine size %g is too small for the model's extent %g "
-                       "(at most 2^%d cells per side)", c->h, ext, LATTICE_MAX_DEPTH);
+                       "(at most 2^%d cells per side)", c->h / c->scale, ext / c->scale,
+                       LATTICE_MAX_DEPTH);
     cell_tree t = {0};
     fm_status s = FM_OK;
     const int32_t root_half = (int32_t)1 << depth;

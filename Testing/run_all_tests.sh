@@ -2,16 +2,21 @@
 # Runs every test of fragmesh on a Debian 12 machine, installing what is missing:
 #   1. the C core and its tests (Release), with the fragmesh-delaunay driver check;
 #   2. the C tests again under AddressSanitizer + UndefinedBehaviorSanitizer;
-#   3. the VTK 9.1 flavour: the VTK module, Python package, CLI and their tests (.ci/vtk.sh);
-#   4. the ParaView 5.11 flavour: the plugin and its pvbatch tests (.ci/paraview.sh).
-# python3-vtk9 and python3-paraview conflict in Debian, so step 4 swaps the packages.
-# Build folders: build-tests/{core,asan,vtk,paraview} beside the sources (or $FRAGMESH_BUILD_ROOT).
-# Usage: Testing/run_all_tests.sh [core|asan|vtk|paraview ...]   (default: all four, in order)
+#   3. valgrind memcheck on the whole pipeline (adaptive lattice + improvement) of bundled
+#      models: no invalid access, no definite or indirect leak (Testing/valgrind_pipeline.sh);
+#   4. the VTK 9.1 flavour: the VTK module, Python package, CLI and their tests (.ci/vtk.sh);
+#   5. the ParaView 5.11 flavour: the plugin and its pvbatch tests (.ci/paraview.sh).
+# python3-vtk9 and python3-paraview conflict in Debian, so step 5 swaps the packages.
+# Build folders: build-tests/{core,asan,valgrind,vtk,paraview} beside the sources (or
+# $FRAGMESH_BUILD_ROOT).
+# Usage: Testing/run_all_tests.sh [core|asan|valgrind|vtk|paraview ...]
+#        (default: all five, in order)
+# Fuzzing is not a step (it runs for a chosen time): Testing/Fuzz/run_fuzz.sh [SECONDS].
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 root=${FRAGMESH_BUILD_ROOT:-$src/build-tests}
 steps=("$@")
-[ ${#steps[@]} -gt 0 ] || steps=(core asan vtk paraview)
+[ ${#steps[@]} -gt 0 ] || steps=(core asan valgrind vtk paraview)
 export DEBIAN_FRONTEND=noninteractive
 
 need() {
@@ -41,6 +46,10 @@ for step in "${steps[@]}"; do
       cmake -S "$src" -B "$root/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFRAGMESH_SANITIZE=ON
       cmake --build "$root/asan" -j"$jobs"
       (cd "$root/asan" && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j"$jobs" -L core)
+      ;;
+    valgrind)
+      need build-essential libgmp-dev valgrind
+      bash "$src/Testing/valgrind_pipeline.sh" "$root/valgrind"
       ;;
     vtk) bash "$src/.ci/vtk.sh" "$root/vtk" ;;
     paraview) bash "$src/.ci/paraview.sh" "$root/paraview" ;;

@@ -43,7 +43,8 @@ typedef enum fm_status {
     FM_ERR_NONPLANAR = 11,         /* a polygon whose vertices are not coplanar */
     FM_ERR_DUPLICATE_FACE = 12,    /* two faces with the same vertex set */
     FM_ERR_COINCIDENT_VERTICES = 13, /* two vertices with the same coordinates */
-    FM_ERR_INTERSECTING_FACES = 14,  /* two faces meet other than in a shared edge/vertex */
+    FM_ERR_INTERSECTING_FACES = 14,  /* two faces meet other than in a shared edge/vertex, or
+                                        a vertex no face uses lies on a face */
     FM_ERR_OPEN_REGION = 15,       /* a region's boundary is not closed */
     FM_ERR_CONTRADICTING_LABELS = 16, /* the sides of a region's boundary disagree */
     FM_ERR_REGION_LABEL = 17,      /* a region id out of range or a face exterior on both sides */

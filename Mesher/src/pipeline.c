@@ -304,6 +304,53 @@ static fm_status unlabelled_sides(fm_recovery *rec, const fm_constrained *con,
     return FM_OK;
 }
 
+static int cmp_xyz(const void *a, const void *b)
+{
+    const double *x = a, *y = b;
+    for (int k = 0; k < 3; k++)
+        if (x[k] != y[k])
+            return x[k] < y[k] ? -1 : 1;
+    return 0;
+}
+
+/* The lattice guard keeps lattice points off the faces, not off the vertices no face uses
+ * (wells, sensors): a lattice point on such a vertex is dropped (it would be a duplicate). */
+static fm_status drop_lattice_on_unused(const fm_model *model, const fm_model_triangles *tris,
+                                        double *lattice, int64_t *nl, fm_error *error)
+{
+    const int64_t nv = model->num_vertices;
+    uint8_t *used = calloc((size_t)(nv ? nv : 1), 1);
+    if (!used)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t i = 0; i < 3 * tris->count; i++)
+        used[tris->vertices[i]] = 1;
+    int64_t nu = 0;
+    for (int64_t v = 0; v < nv; v++)
+        nu += !used[v];
+    double *unused = nu ? malloc((size_t)nu * 3 * sizeof *unused) : NULL;
+    if (nu && !unused) {
+        free(used);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    nu = 0;
+    for (int64_t v = 0; v < nv; v++)
+        if (!used[v])
+            memcpy(&unused[3 * nu++], &model->xyz[3 * v], 3 * sizeof(double));
+    free(used);
+    if (nu) {
+        qsort(unused, (size_t)nu, 3 * sizeof *unused, cmp_xyz);
+        int64_t kept = 0;
+        for (int64_t i = 0; i < *nl; i++) {
+            if (bsearch(&lattice[3 * i], unused, (size_t)nu, 3 * sizeof *unused, cmp_xyz))
+                continue;
+            memmove(&lattice[3 * kept++], &lattice[3 * i], 3 * sizeof *lattice);
+        }
+        *nl = kept;
+    }
+    free(unused);
+    return FM_OK;
+}
+
 fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
                         fm_error *error)
 {
@@ -361,9 +408,12 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_lattice_generate(model, &tris, options, &mesh.pred, &lattice_xyz, &nl, &ls, error);
         if (s != FM_OK)
             goto done;
+        s = drop_lattice_on_unused(model, &tris, lattice_xyz, &nl, error);
+        if (s != FM_OK)
+            goto done;
         st.lattice_proposed = ls.proposed;
-        st.lattice_rejected = ls.proposed - ls.inserted;
-        st.lattice_inserted = ls.inserted;
+        st.lattice_rejected = ls.proposed - nl;
+        st.lattice_inserted = nl;
     }
     st.seconds_lattice = fm_seconds() - t_lattice;
     if (nv + nl > INT32_MAX / 2) {
@@ -480,6 +530,23 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         goto done;
     }
     st.seconds_classify = fm_seconds() - t_classify;
+    st.predicates = mesh.pred.counts;
+    /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
+     * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
+     * peak). Only the constraint records (con) are still needed. */
+    fm_dt_clear(&dt);
+    fm_tetmesh_clear(&mesh);
+    fm_constrained_free(&cons);
+    free(region);
+    region = NULL;
+    free(dup_of);
+    dup_of = NULL;
+    free(lattice_xyz);
+    lattice_xyz = NULL;
+    free(rec.chain);
+    rec.chain = NULL;
+    free(rec.star);
+    rec.star = NULL;
     if (!options->improve) { /* the improvement measures before and after itself */
         st.bad_before = st.bad_after = dihedral_histograms(
             result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
@@ -508,7 +575,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     memset(st.steiner, 0, sizeof st.steiner);
     for (int64_t v = 0; v < result->num_points; v++)
         st.steiner[result->kinds[v] < FM_POINT_KIND_COUNT ? result->kinds[v] : FM_POINT_VOLUME]++;
-    st.predicates = mesh.pred.counts;
     st.seconds_total = fm_seconds() - t_start;
     result->stats = st;
     report(options, "Done", 1);

@@ -17,7 +17,10 @@ foreach(src IN LISTS FRAGMESH_CORE_TESTS)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE
     FRAGMESH_SHARED_DATA="${FRAGMESH_SHARED_DATA}"
-    FRAGMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/Data")
+    FRAGMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/Data"
+    FRAGMESH_FUZZ_DIR="${PROJECT_SOURCE_DIR}/Testing/Fuzz")
+  # the fuzz regression test includes the replay program of Testing/Fuzz
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/Testing/Fuzz)
   add_test(NAME core.${name} COMMAND ${name})
   # A test that finds ../shared/data absent prints why and exits 77: reported as skipped.
   set_tests_properties(core.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS core)

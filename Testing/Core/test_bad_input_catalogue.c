@@ -472,6 +472,27 @@ static void b_unused_vertex(input *in)
     add_v(in, 1.5, 0.5, 0.5); /* used by no face */
 }
 
+/* An unused vertex (a well) on a face or an edge would have to split it: refused (found by
+ * the C API fuzzer: face recovery read freed memory or looped, edge recovery failed). */
+static void b_unused_vertex_on_face(input *in)
+{
+    unit_cube(in);
+    add_v(in, 0.25, 0.5, 0); /* inside the face z = 0 */
+}
+
+static void b_unused_vertex_on_edge(input *in)
+{
+    unit_cube(in);
+    add_v(in, 0.75, 0, 0); /* on the edge (0,0,0)-(1,0,0) */
+}
+
+/* An unused vertex where the default lattice has a point: the lattice point is dropped. */
+static void b_unused_vertex_on_lattice(input *in)
+{
+    cube_faces(in, cube_vertices(in, 0, 0, 0, 4), 0, FM_EXTERIOR, 0, -1);
+    add_v(in, 2, 2, 2);
+}
+
 #define HUGE_SCALE 1e300
 #define TINY_SCALE 1e-300
 
@@ -692,6 +713,25 @@ static int x_tiny(const input *in, const fm_error *e, const fm_mesh *mesh)
     (void)in;
     (void)e;
     return check_cubes_mesh(mesh, TINY_SCALE, 1);
+}
+
+/* The 4-cube with its centre vertex: a valid mesh of volume 64 in which vertex 8 (the
+ * centre, where the lattice had a point) is a tet vertex, and no other point sits there. */
+static int x_centre_vertex(const input *in, const fm_error *e, const fm_mesh *mesh)
+{
+    (void)e;
+    if (!check_cubes_mesh(mesh, 4.0, 1))
+        return 0;
+    const int64_t *t = fm_mesh_tets(mesh);
+    int used = 0;
+    for (int64_t i = 0; i < 4 * fm_mesh_num_tets(mesh); i++)
+        used |= t[i] == 8;
+    const double *x = fm_mesh_points(mesh);
+    for (int64_t v = 0; v < fm_mesh_num_points(mesh); v++)
+        if (v != 8 && x[3 * v] == in->xyz[24] && x[3 * v + 1] == in->xyz[25] &&
+            x[3 * v + 2] == in->xyz[26])
+            return 0;
+    return used;
 }
 
 /* The intersecting pair must be exactly {a, b}, in either order. */
@@ -988,6 +1028,12 @@ static const bad_case catalogue[] = {
      FM_ERR_COINCIDENT_VERTICES, ANY, ANY, 8, ANY, ANY, "vertices 7 and 8", NULL, NULL},
     {"unused vertex outside the model", b_unused_vertex, MESHES, FM_OK, ANY, ANY, ANY, ANY, ANY,
      NULL, x_unit_scale_one, NULL},
+    {"unused vertex inside a face", b_unused_vertex_on_face, AT_VALIDATE,
+     FM_ERR_INTERSECTING_FACES, ANY, ANY, 8, 0, ANY, "used by no face", NULL, NULL},
+    {"unused vertex on an edge", b_unused_vertex_on_edge, AT_VALIDATE, FM_ERR_INTERSECTING_FACES,
+     ANY, ANY, 8, 0, ANY, "used by no face", NULL, NULL},
+    {"unused vertex on a lattice point", b_unused_vertex_on_lattice, MESHES, FM_OK, ANY, ANY, ANY,
+     ANY, ANY, NULL, x_centre_vertex, NULL},
     {"cube of size 1e300", b_huge_cube, MESHES, FM_OK, ANY, ANY, ANY, ANY, ANY, NULL, x_huge,
      NULL},
     {"cube of size 1e300 at -1e300", b_huge_offset_cube, MESHES, FM_OK, ANY, ANY, ANY, ANY, ANY,

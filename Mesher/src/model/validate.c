@@ -696,6 +696,61 @@ static fm_status report_intersection(vctx *c, const fm_model_triangles *t, int64
                    at[2]);
 }
 
+/* An unused vertex (a well, a sensor) becomes a mesh vertex; on an input face or edge it
+ * would have to split that face, which the model does not say: it must be a corner of the
+ * face's polygon instead. */
+typedef struct {
+    vctx *c;
+    const fm_model_triangles *tri;
+    const double *p;
+    int64_t hit;
+} point_ctx;
+
+static int point_on_triangle(void *user, int64_t j)
+{
+    point_ctx *s = user;
+    const double *a[3];
+    triangle_points(s->c, s->tri, j, a);
+    if (fm_orient3d(&s->c->p, a[0], a[1], a[2], s->p) != 0)
+        return 0;
+    const int axis = fm_dominant_axis(&s->c->p, a[0], a[1], a[2]);
+    if (axis < 0)
+        return 0;
+    const int o = fm_orient2d_axis(&s->c->p, a[0], a[1], a[2], axis);
+    for (int k = 0; k < 3; k++)
+        if (fm_orient2d_axis(&s->c->p, a[k], a[(k + 1) % 3], s->p, axis) == -o)
+            return 0;
+    s->hit = j;
+    return 1;
+}
+
+static fm_status check_unused_on_faces(vctx *c, const fm_model_triangles *t, fm_octree *tree)
+{
+    const fm_model *m = c->m;
+    uint8_t *used = calloc((size_t)(m->num_vertices ? m->num_vertices : 1), 1);
+    if (!used)
+        return no_memory(c, "unused vertices");
+    for (int64_t i = 0; i < 3 * t->count; i++)
+        used[t->vertices[i]] = 1;
+    fm_status st = FM_OK;
+    for (int64_t v = 0; v < m->num_vertices && st == FM_OK; v++) {
+        if (used[v])
+            continue;
+        const double *x = X(c, v);
+        point_ctx s = {.c = c, .tri = t, .p = x, .hit = -1};
+        if (fm_octree_query(tree, x, x, point_on_triangle, &s)) {
+            const int64_t f = t->face[s.hit];
+            st = fm_fail(c->error, FM_ERR_INTERSECTING_FACES, f, -1, v, frag(c, f), -1,
+                         "vertex %lld at (%.17g, %.17g, %.17g) is used by no face but lies on "
+                         "face %lld of fragment %d (inside or on its boundary): a vertex on a "
+                         "face must be a corner of that face's polygon",
+                         (long long)v, x[0], x[1], x[2], (long long)f, frag(c, f));
+        }
+    }
+    free(used);
+    return st;
+}
+
 static fm_status check_intersections(vctx *c, const fm_model_triangles *t)
 {
     double *boxes = malloc((size_t)(6 * t->count + 1) * sizeof(double));
@@ -740,6 +795,8 @@ static fm_status check_intersections(vctx *c, const fm_model_triangles *t)
             break;
         }
     }
+    if (st == FM_OK)
+        st = check_unused_on_faces(c, t, tree);
     fm_octree_free(tree);
     free(boxes);
     free(group);

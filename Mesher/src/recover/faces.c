@@ -363,7 +363,11 @@ static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm
 {
     fm_predicates *pred = &r->mesh->pred;
     const int64_t *tv = &r->con->tri_vertices[3 * t];
-    const double *A = P(r, tv[0]), *B = P(r, tv[1]), *C = P(r, tv[2]);
+    /* copies: an insertion may move the mesh's coordinate array */
+    double A[3], B[3], C[3];
+    memcpy(A, P(r, tv[0]), sizeof A);
+    memcpy(B, P(r, tv[1]), sizeof B);
+    memcpy(C, P(r, tv[2]), sizeof C);
     int axis = fm_dominant_axis(pred, A, B, C);
     int tri_sign = axis >= 0 ? fm_orient2d_axis(pred, A, B, C, axis) : 0;
     int64_t face = r->con->tri_face[t];
@@ -382,7 +386,9 @@ static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm
     int inserted = 0;
     fm_status st = FM_OK;
     if (front) {
-        const double *u = P(r, front->a), *v = P(r, front->b);
+        double u[3], v[3];
+        memcpy(u, P(r, front->a), sizeof u);
+        memcpy(v, P(r, front->b), sizeof v);
         int open;
         if (front->boundary) { /* the open side is the triangle's interior */
             const double *inner = NULL;
@@ -444,7 +450,8 @@ static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm
                 if (st != FM_OK || inserted)
                     return st;
             }
-            const double *pw = P(r, best);
+            double pw[3];
+            memcpy(pw, P(r, best), sizeof pw);
             double g[3];
             for (int k = 0; k < 3; k++)
                 g[k] = (u[k] + v[k] + pw[k]) / 3.0;

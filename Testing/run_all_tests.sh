@@ -19,17 +19,8 @@ steps=("$@")
 [ ${#steps[@]} -gt 0 ] || steps=(core asan valgrind vtk paraview)
 export DEBIAN_FRONTEND=noninteractive
 
-need() {
-  local missing=()
-  for p in "$@"; do
-    dpkg -s "$p" 2>/dev/null | grep -q '^Status: install ok installed' || missing+=("$p")
-  done
-  if [ ${#missing[@]} -gt 0 ]; then
-    echo "run_all_tests: installing ${missing[*]}"
-    apt-get update -q
-    apt-get install -y -q --no-install-recommends "${missing[@]}"
-  fi
-}
+# shellcheck source=need.sh
+source "$src/Testing/need.sh"
 
 jobs=$(nproc)
 for step in "${steps[@]}"; do

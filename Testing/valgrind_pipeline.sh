@@ -15,17 +15,8 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 work=${1:-$src/build-tests/valgrind}
 mkdir -p "$work"
 export DEBIAN_FRONTEND=noninteractive
-need() {
-  local missing=()
-  for p in "$@"; do
-    dpkg -s "$p" 2>/dev/null | grep -q '^Status: install ok installed' || missing+=("$p")
-  done
-  if [ ${#missing[@]} -gt 0 ]; then
-    echo "valgrind_pipeline: installing ${missing[*]}"
-    apt-get update -q
-    apt-get install -y -q --no-install-recommends "${missing[@]}"
-  fi
-}
+# shellcheck source=need.sh
+source "$src/Testing/need.sh"
 need build-essential libgmp-dev valgrind
 
 exe=$work/pipeline_driver

@@ -21,17 +21,8 @@ c_only=0
 mkdir -p "$out/obj"
 export DEBIAN_FRONTEND=noninteractive
 
-need() {
-  local missing=()
-  for p in "$@"; do
-    dpkg -s "$p" 2>/dev/null | grep -q '^Status: install ok installed' || missing+=("$p")
-  done
-  if [ ${#missing[@]} -gt 0 ]; then
-    echo "build_fuzz: installing ${missing[*]}"
-    apt-get update -q
-    apt-get install -y -q --no-install-recommends "${missing[@]}"
-  fi
-}
+# shellcheck source=need.sh
+source "$src/Testing/need.sh"
 need clang libgmp-dev
 
 san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"

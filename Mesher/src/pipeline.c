@@ -181,6 +181,23 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     return FM_OK;
 }
 
+/* The improvement has copied the mesh: the result's points and tets go (they are replaced
+ * by the improved ones), the constrained triangles stay. */
+static void drop_result_mesh(void *user)
+{
+    fm_mesh *r = user;
+    free(r->points);
+    free(r->kinds);
+    free(r->tets);
+    free(r->tet_regions);
+    free(r->tet_forced);
+    r->points = NULL;
+    r->kinds = NULL;
+    r->tets = NULL;
+    r->tet_regions = NULL;
+    r->tet_forced = NULL;
+}
+
 /* Runs the improvement on the result arrays: Steiner points on an input triangle move in
  * its plane, those on an input edge along it, input points never. The result's points,
  * tets and regions are replaced by the improved ones (point insertion adds volume points
@@ -223,6 +240,8 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
         in.max_passes = o->improve_passes;
     in.progress = o->progress;
     in.progress_user = o->progress_user;
+    in.input_consumed = drop_result_mesh;
+    in.input_consumed_user = r;
     fm_improve_result out;
     memset(&out, 0, sizeof out);
     fm_status s = fm_improve(&in, &out, error);

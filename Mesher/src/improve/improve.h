@@ -52,6 +52,10 @@ typedef struct fm_improve_input {
                                     off: it changes the meshed volume) */
     fm_progress_fn progress;     /* stage "Improving"; may be NULL */
     void *progress_user;
+    /* Called (if not NULL) once the stage has its own copy of the mesh: from then on it
+     * reads none of the input arrays, so the caller may free them (peak memory). */
+    void (*input_consumed)(void *user);
+    void *input_consumed_user;
 } fm_improve_input;
 
 typedef struct fm_improve_stats {

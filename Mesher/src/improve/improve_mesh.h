@@ -32,7 +32,8 @@ typedef struct fm_im_mesh {
     double *geom;          /* 6 per vertex: FM_IM_PLANE a, n; FM_IM_LINE a, b */
     int64_t *vtet;         /* one live tet containing the vertex, -1 if none */
     int64_t nt, tcap;      /* slots in use (live or free), capacity */
-    int64_t *tv, *tn;      /* 4 per slot: vertices, neighbour references */
+    int32_t *tv, *tn;      /* 4 per slot: vertices, neighbour references (32-bit: half the
+                            * memory of the working mesh; FM_IM_MAX_SLOTS bounds them) */
     int32_t *reg;
     uint8_t *dead;
     uint32_t *stamp;       /* per slot: visit stamps for searches */
@@ -85,6 +86,9 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v);
  * conditions make the new tets a triangulation of the cavity (a degree argument).
  * Returns 1 when acceptable (and, if commit, applied), 0 when refused, -1 when out of
  * memory; *new_min (may be NULL) receives the new tets' worst quality when checked. */
+/* Tet slots and vertices the working mesh can hold (neighbour references are tet * 4 +
+ * face in 32 bits). */
+#define FM_IM_MAX_SLOTS ((int64_t)1 << 29)
 #define FM_IM_MAX_OLD 64
 #define FM_IM_MAX_NEW 128
 int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*newv)[4],

@@ -220,7 +220,7 @@ static double best_cavity(fm_im_mesh *m, int64_t t, const double *p, cavity *bes
             const int64_t r = m->tn[4 * c.t[i] + f];
             if (r < 0 || fm_im_is_wall(m, c.t[i], f) || in_cavity(m, &c, r >> 2))
                 continue;
-            const int64_t *w = &m->tv[4 * (r >> 2)];
+            const int32_t *w = &m->tv[4 * (r >> 2)];
             if (fm_insphere(&m->pred, &m->xyz[3 * w[0]], &m->xyz[3 * w[1]], &m->xyz[3 * w[2]],
                             &m->xyz[3 * w[3]], p) > 0 &&
                 !cavity_add(m, &c, r >> 2, p))

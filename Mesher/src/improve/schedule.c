@@ -104,7 +104,7 @@ int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f)
         return 1;
     if (m->reg[r >> 2] != m->reg[t])
         return 1;
-    const int64_t *v = &m->tv[4 * t];
+    const int32_t *v = &m->tv[4 * t];
     return fm_im_is_constrained(m, v[(f + 1) & 3], v[(f + 2) & 3], v[(f + 3) & 3]);
 }
 
@@ -169,6 +169,8 @@ static int grow_array(void **a, size_t size, int64_t old, int64_t cap)
 
 int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
 {
+    if (m->nv >= INT32_MAX)
+        return -1;
     if (m->nv == m->vcap) {
         const int64_t cap = m->vcap + m->vcap / 2 + 64, old = m->vcap;
         if (!grow_array((void **)&m->xyz, 3 * sizeof *m->xyz, old, cap) ||
@@ -281,11 +283,14 @@ static int64_t new_slot(fm_im_mesh *m)
         return t;
     }
     if (m->nt == m->tcap) {
-        const int64_t cap = m->tcap + m->tcap / 2 + 16;
-        int64_t *tv = realloc(m->tv, (size_t)cap * 4 * sizeof *tv);
+        if (m->tcap >= FM_IM_MAX_SLOTS)
+            return -1;
+        int64_t cap = m->tcap + m->tcap / 2 + 16;
+        cap = cap > FM_IM_MAX_SLOTS ? FM_IM_MAX_SLOTS : cap;
+        int32_t *tv = realloc(m->tv, (size_t)cap * 4 * sizeof *tv);
         if (tv)
             m->tv = tv;
-        int64_t *tn = realloc(m->tn, (size_t)cap * 4 * sizeof *tn);
+        int32_t *tn = realloc(m->tn, (size_t)cap * 4 * sizeof *tn);
         if (tn)
             m->tn = tn;
         int32_t *reg = realloc(m->reg, (size_t)cap * sizeof *reg);
@@ -760,6 +765,11 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
     m->vcap = m->nv;
     m->nt = in->num_tets;
     m->live = in->num_tets;
+    if (m->nt > FM_IM_MAX_SLOTS - m->nt / 8 - 16 || m->nv >= INT32_MAX)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "the improvement takes at most %lld tets and %d points (%lld tets, %lld "
+                       "points given)", (long long)(FM_IM_MAX_SLOTS * 7 / 8), INT32_MAX,
+                       (long long)m->nt, (long long)m->nv);
     m->tcap = m->nt + m->nt / 8 + 16;
     const size_t nv = (size_t)(m->nv ? m->nv : 1), tc = (size_t)m->tcap;
     m->xyz = malloc(nv * 3 * sizeof *m->xyz);
@@ -845,7 +855,8 @@ static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
     int r;
     if (in->smooth) {
         int64_t v[4];
-        memcpy(v, &m->tv[4 * t], sizeof v);
+        for (int i = 0; i < 4; i++)
+            v[i] = m->tv[4 * t + i];
         for (int i = 0; i < 4; i++)
             if ((r = fm_im_smooth_vertex(m, v[i])) != 0) {
                 if (r > 0)
@@ -1062,6 +1073,8 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
     fm_improve_stats stats;
     memset(&stats, 0, sizeof stats);
     m.stats = &stats;
+    if (s == FM_OK && in->input_consumed)
+        in->input_consumed(in->input_consumed_user);
     if (s == FM_OK) {
         for (int64_t v = 0; v < m.nv; v++)
             stats.movable_vertices += m.mode[v] != FM_IM_FIXED;

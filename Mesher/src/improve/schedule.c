@@ -496,46 +496,72 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
 }
 
 /* ---------------------------------------------------------------- building */
+/* Face adjacency through the tets around each vertex (compressed lists, 16 bytes per tet):
+ * the partner of face f of tet t is among the tets of the face's first vertex. A hash of
+ * all faces would need 2 x 4 slots of 8 bytes per tet at its peak, the largest single
+ * allocation of the whole pipeline at 10^7 tets. */
 static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
 {
-    const int64_t nf = 4 * m->nt, size = table_size(nf), mask = size - 1;
-    int64_t *slot = malloc((size_t)size * sizeof *slot);
-    if (!slot)
+    const int64_t nv = m->nv, nt = m->nt;
+    int64_t *start = calloc((size_t)nv + 1, sizeof *start);
+    int32_t *inc = malloc((size_t)(nt ? 4 * nt : 1) * sizeof *inc);
+    if (!start || !inc) {
+        free(start);
+        free(inc);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                       "out of memory building the adjacency of %lld tets", (long long)m->nt);
-    for (int64_t s = 0; s < size; s++)
-        slot[s] = -1;
-    fm_status st = FM_OK;
-    for (int64_t r = 0; r < nf && st == FM_OK; r++) {
-        const int64_t t = r >> 2;
-        const int f = (int)(r & 3);
-        int64_t k[3];
-        fm_im_face_out(m, t, f, k);
-        sort3(k);
-        m->tn[r] = -1;
-        for (uint64_t s = hash3(k) & (uint64_t)mask;; s = (s + 1) & (uint64_t)mask) {
-            if (slot[s] < 0) {
-                slot[s] = r;
-                break;
-            }
-            int64_t o[3];
-            fm_im_face_out(m, slot[s] >> 2, (int)(slot[s] & 3), o);
-            sort3(o);
-            if (o[0] != k[0] || o[1] != k[1] || o[2] != k[2])
-                continue;
-            if (m->tn[slot[s]] >= 0)
-                st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
-                             "face (%lld, %lld, %lld) is shared by more than two tets "
-                             "(tets %lld, %lld, %lld)",
-                             (long long)k[0], (long long)k[1], (long long)k[2],
-                             (long long)(slot[s] >> 2), (long long)(m->tn[slot[s]] >> 2),
-                             (long long)t);
-            m->tn[slot[s]] = r;
-            m->tn[r] = slot[s];
-            break;
-        }
+                       "out of memory building the adjacency of %lld tets", (long long)nt);
     }
-    free(slot);
+    for (int64_t k = 0; k < 4 * nt; k++)
+        start[m->tv[k] + 1]++;
+    for (int64_t v = 0; v < nv; v++)
+        start[v + 1] += start[v];
+    for (int64_t k = 0; k < 4 * nt; k++)
+        inc[start[m->tv[k]]++] = (int32_t)(k >> 2);
+    for (int64_t v = nv; v > 0; v--) /* back to the list starts */
+        start[v] = start[v - 1];
+    start[0] = 0;
+    for (int64_t k = 0; k < 4 * nt; k++)
+        m->tn[k] = -1;
+    fm_status st = FM_OK;
+    for (int64_t t = 0; t < nt && st == FM_OK; t++)
+        for (int f = 0; f < 4 && st == FM_OK; f++) {
+            if (m->tn[4 * t + f] >= 0)
+                continue;
+            const int32_t a = m->tv[4 * t + ((f + 1) & 3)], b = m->tv[4 * t + ((f + 2) & 3)],
+                          c = m->tv[4 * t + ((f + 3) & 3)];
+            int64_t partner = -1;
+            for (int64_t q = start[a]; q < start[a + 1] && st == FM_OK; q++) {
+                const int64_t u = inc[q];
+                if (u == t)
+                    continue;
+                int hits = 0, g = -1;
+                for (int i = 0; i < 4; i++) {
+                    const int32_t w = m->tv[4 * u + i];
+                    if (w == a || w == b || w == c)
+                        hits++;
+                    else
+                        g = i;
+                }
+                if (hits != 3)
+                    continue;
+                if (partner >= 0 || m->tn[4 * u + g] >= 0) {
+                    const int64_t third = partner >= 0 ? partner >> 2 : m->tn[4 * u + g] >> 2;
+                    st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                                 "face (%lld, %lld, %lld) is shared by more than two tets "
+                                 "(tets %lld, %lld, %lld)",
+                                 (long long)a, (long long)b, (long long)c, (long long)t,
+                                 (long long)u, (long long)third);
+                    break;
+                }
+                partner = 4 * u + g;
+            }
+            if (st == FM_OK && partner >= 0) {
+                m->tn[4 * t + f] = (int32_t)partner;
+                m->tn[partner] = (int32_t)(4 * t + f);
+            }
+        }
+    free(start);
+    free(inc);
     return st;
 }
 

@@ -57,3 +57,69 @@ int64_t *remap_indices(const int64_t *a, int64_t n, const int64_t *map)
         b[i] = map ? map[a[i]] : a[i];
     return b;
 }
+
+/* ------------------------------------------------------------------ faces */
+int cmp_triple(const void *a, const void *b)
+{
+    const triple *x = a, *y = b;
+    for (int i = 0; i < 3; i++)
+        if (x->v[i] != y->v[i])
+            return x->v[i] < y->v[i] ? -1 : 1;
+    return 0;
+}
+
+triple make_triple(int64_t a, int64_t b, int64_t c)
+{
+    triple t = {{a, b, c}};
+    for (int i = 1; i < 3; i++)
+        for (int j = i; j > 0 && t.v[j] < t.v[j - 1]; j--) {
+            int64_t s = t.v[j];
+            t.v[j] = t.v[j - 1];
+            t.v[j - 1] = s;
+        }
+    return t;
+}
+
+/* All faces, sorted (with repetition); *n receives their number. */
+triple *all_faces(const int64_t *tets, int64_t nt, int64_t *n)
+{
+    triple *f = malloc((size_t)(4 * nt + 1) * sizeof *f);
+    for (int64_t t = 0; t < nt; t++)
+        for (int i = 0; i < 4; i++)
+            f[4 * t + i] = make_triple(tets[4 * t + (i + 1) % 4], tets[4 * t + (i + 2) % 4],
+                                       tets[4 * t + (i + 3) % 4]);
+    qsort(f, (size_t)(4 * nt), sizeof *f, cmp_triple);
+    *n = 4 * nt;
+    return f;
+}
+
+/* The faces that occur once (the boundary), sorted; checks none occurs thrice. */
+triple *boundary_faces(const int64_t *tets, int64_t nt, int64_t *nb)
+{
+    int64_t n;
+    triple *f = all_faces(tets, nt, &n);
+    triple *b = malloc((size_t)(n + 1) * sizeof *b);
+    *nb = 0;
+    for (int64_t i = 0; i < n;) {
+        int64_t j = i;
+        while (j < n && cmp_triple(&f[i], &f[j]) == 0)
+            j++;
+        CHECK(j - i <= 2);
+        if (j - i == 1)
+            b[(*nb)++] = f[i];
+        i = j;
+    }
+    free(f);
+    return b;
+}
+
+/* The boundary faces of the input, renumbered through map (a boundary vertex is never
+ * removed: one that is becomes -1 and fails the comparison), sorted. */
+triple *mapped_boundary(const int64_t *tets, int64_t nt, const int64_t *map, int64_t *nb)
+{
+    triple *b = boundary_faces(tets, nt, nb);
+    for (int64_t i = 0; i < *nb && map; i++)
+        b[i] = make_triple(map[b[i].v[0]], map[b[i].v[1]], map[b[i].v[2]]);
+    qsort(b, (size_t)*nb, sizeof *b, cmp_triple);
+    return b;
+}

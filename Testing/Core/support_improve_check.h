@@ -28,4 +28,20 @@ int64_t *check_improve_points(int64_t np, const double *xyz, const uint8_t *kind
  * points become -1). Caller frees. */
 int64_t *remap_indices(const int64_t *a, int64_t n, const int64_t *map);
 
+/* Mesh faces as sorted vertex triples, for comparing face sets independently of the core. */
+typedef struct {
+    int64_t v[3];
+} triple;
+
+int cmp_triple(const void *a, const void *b);
+/* The triple of a, b, c in increasing order. */
+triple make_triple(int64_t a, int64_t b, int64_t c);
+/* All faces of the tets, sorted (with repetition); *n receives their number (4 nt). */
+triple *all_faces(const int64_t *tets, int64_t nt, int64_t *n);
+/* The faces that occur once (the boundary), sorted; CHECKs that none occurs thrice. */
+triple *boundary_faces(const int64_t *tets, int64_t nt, int64_t *nb);
+/* boundary_faces renumbered through map (NULL: unchanged) and sorted again: a removed
+ * boundary vertex becomes -1 and fails any comparison. */
+triple *mapped_boundary(const int64_t *tets, int64_t nt, const int64_t *map, int64_t *nb);
+
 #endif

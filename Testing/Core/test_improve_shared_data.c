@@ -24,60 +24,6 @@
 #include "support_improve_check.h"
 #include "support_vtp_reader.h"
 
-typedef struct {
-    int64_t v[3];
-} triple;
-
-static int cmp_triple(const void *a, const void *b)
-{
-    const triple *x = a, *y = b;
-    for (int i = 0; i < 3; i++)
-        if (x->v[i] != y->v[i])
-            return x->v[i] < y->v[i] ? -1 : 1;
-    return 0;
-}
-
-static triple make_triple(int64_t a, int64_t b, int64_t c)
-{
-    triple t = {{a, b, c}};
-    for (int i = 1; i < 3; i++)
-        for (int j = i; j > 0 && t.v[j] < t.v[j - 1]; j--) {
-            int64_t s = t.v[j];
-            t.v[j] = t.v[j - 1];
-            t.v[j - 1] = s;
-        }
-    return t;
-}
-
-static triple *all_faces(const int64_t *tets, int64_t nt)
-{
-    triple *f = malloc((size_t)(4 * nt + 1) * sizeof *f);
-    for (int64_t t = 0; t < nt; t++)
-        for (int i = 0; i < 4; i++)
-            f[4 * t + i] = make_triple(tets[4 * t + (i + 1) % 4], tets[4 * t + (i + 2) % 4],
-                                       tets[4 * t + (i + 3) % 4]);
-    qsort(f, (size_t)(4 * nt), sizeof *f, cmp_triple);
-    return f;
-}
-
-static triple *boundary_faces(const int64_t *tets, int64_t nt, int64_t *nb)
-{
-    triple *f = all_faces(tets, nt);
-    triple *b = malloc((size_t)(4 * nt + 1) * sizeof *b);
-    *nb = 0;
-    for (int64_t i = 0; i < 4 * nt;) {
-        int64_t j = i;
-        while (j < 4 * nt && cmp_triple(&f[i], &f[j]) == 0)
-            j++;
-        CHECK(j - i <= 2);
-        if (j - i == 1)
-            b[(*nb)++] = f[i];
-        i = j;
-    }
-    free(f);
-    return b;
-}
-
 /* Bad by the dihedral angles from the edge-perpendicular components (not quality.c). */
 static int64_t count_bad(const double *xyz, const int64_t *tets, int64_t nt)
 {
@@ -235,19 +181,18 @@ static void check_model(const char *name)
     free(v0);
     free(v1);
     int64_t nb0, nb1;
-    triple *b0 = boundary_faces(tets, nt, &nb0), *b1 = boundary_faces(r.tets, r.num_tets, &nb1);
-    for (int64_t i = 0; i < nb0 && map; i++) /* renumbered as the result numbers points */
-        b0[i] = make_triple(map[b0[i].v[0]], map[b0[i].v[1]], map[b0[i].v[2]]);
-    qsort(b0, (size_t)nb0, sizeof *b0, cmp_triple);
+    /* the input's boundary renumbered as the result numbers points */
+    triple *b0 = mapped_boundary(tets, nt, map, &nb0), *b1 = boundary_faces(r.tets, r.num_tets, &nb1);
     CHECK(nb0 == nb1);
     for (int64_t i = 0; i < nb0 && i < nb1; i++)
         CHECK(cmp_triple(&b0[i], &b1[i]) == 0);
     free(b0);
     free(b1);
-    triple *faces = all_faces(r.tets, r.num_tets);
+    int64_t nf;
+    triple *faces = all_faces(r.tets, r.num_tets, &nf);
     for (int64_t i = 0; i < ntri; i++) {
         const triple k = make_triple(tri0[3 * i], tri0[3 * i + 1], tri0[3 * i + 2]);
-        CHECK(bsearch(&k, faces, (size_t)(4 * r.num_tets), sizeof *faces, cmp_triple) != NULL);
+        CHECK(bsearch(&k, faces, (size_t)nf, sizeof *faces, cmp_triple) != NULL);
     }
     free(faces);
     /* without constraint geometry, points on faces and edges stay where they are */

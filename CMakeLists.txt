@@ -5,6 +5,9 @@ project(fragmesh VERSION 0.1.0 LANGUAGES C CXX)
 option(FRAGMESH_WITH_VTK "Build the VTK module, the fragmesh CLI and the Python wrapping" OFF)
 option(FRAGMESH_WITH_PARAVIEW "Build against ParaView's VTK and make the ParaView plugin" OFF)
 option(FRAGMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The Python wrapping cannot be tested in a sanitized build (python3 itself is not
+# instrumented), so CI's sanitized VTK build turns it off.
+option(FRAGMESH_PYTHON "Build the Python package `fragmesh` (with the VTK module)" ON)
 option(FRAGMESH_TESTS "Build the tests" ON)
 
 set(CMAKE_C_STANDARD 11)

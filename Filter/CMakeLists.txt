@@ -78,17 +78,19 @@ else()
 endif()
 
 # Python package `fragmesh` (both flavours).
-vtk_module_python_default_destination(_python_destination)
-vtk_module_wrap_python(
-  MODULES fragmesh::fragmeshFilter
-  PYTHON_PACKAGE fragmesh
-  MODULE_DESTINATION "${_python_destination}"
-  BUILD_STATIC OFF
-  INSTALL_HEADERS OFF
-  TARGET fragmesh_python)
-set(FRAGMESH_PYTHON_DIR "${CMAKE_BINARY_DIR}/${_python_destination}" CACHE INTERNAL
-  "the folder to put on PYTHONPATH for `import fragmesh`")
-configure_file(python/__init__.py "${FRAGMESH_PYTHON_DIR}/fragmesh/__init__.py" COPYONLY)
+if(FRAGMESH_PYTHON)
+  vtk_module_python_default_destination(_python_destination)
+  vtk_module_wrap_python(
+    MODULES fragmesh::fragmeshFilter
+    PYTHON_PACKAGE fragmesh
+    MODULE_DESTINATION "${_python_destination}"
+    BUILD_STATIC OFF
+    INSTALL_HEADERS OFF
+    TARGET fragmesh_python)
+  set(FRAGMESH_PYTHON_DIR "${CMAKE_BINARY_DIR}/${_python_destination}" CACHE INTERNAL
+    "the folder to put on PYTHONPATH for `import fragmesh`")
+  configure_file(python/__init__.py "${FRAGMESH_PYTHON_DIR}/fragmesh/__init__.py" COPYONLY)
+endif()
 
 # The command line.
 add_executable(fragmesh fragmesh_cli.cxx)

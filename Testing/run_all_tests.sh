@@ -5,18 +5,20 @@
 #   3. valgrind memcheck on the whole pipeline (adaptive lattice + improvement) of bundled
 #      models: no invalid access, no definite or indirect leak (Testing/valgrind_pipeline.sh);
 #   4. the VTK 9.1 flavour: the VTK module, Python package, CLI and their tests (.ci/vtk.sh);
-#   5. the ParaView 5.11 flavour: the plugin and its pvbatch tests (.ci/paraview.sh).
-# python3-vtk9 and python3-paraview conflict in Debian, so step 5 swaps the packages.
-# Build folders: build-tests/{core,asan,valgrind,vtk,paraview} beside the sources (or
-# $FRAGMESH_BUILD_ROOT).
-# Usage: Testing/run_all_tests.sh [core|asan|valgrind|vtk|paraview ...]
-#        (default: all five, in order)
+#   5. the C++ tests of the VTK flavour (filter, readers) and the CLI test again, built with
+#      ASan+UBSan (.ci/vtk.sh DIR sanitize);
+#   6. the ParaView 5.11 flavour: the plugin and its pvbatch tests (.ci/paraview.sh).
+# python3-vtk9 and python3-paraview conflict in Debian, so step 6 swaps the packages.
+# Build folders: build-tests/{core,asan,valgrind,vtk,vtk-asan,paraview} beside the sources
+# (or $FRAGMESH_BUILD_ROOT).
+# Usage: Testing/run_all_tests.sh [core|asan|valgrind|vtk|vtk-asan|paraview ...]
+#        (default: all six, in order)
 # Fuzzing is not a step (it runs for a chosen time): Testing/Fuzz/run_fuzz.sh [SECONDS].
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 root=${FRAGMESH_BUILD_ROOT:-$src/build-tests}
 steps=("$@")
-[ ${#steps[@]} -gt 0 ] || steps=(core asan valgrind vtk paraview)
+[ ${#steps[@]} -gt 0 ] || steps=(core asan valgrind vtk vtk-asan paraview)
 export DEBIAN_FRONTEND=noninteractive
 
 # shellcheck source=need.sh
@@ -43,6 +45,7 @@ for step in "${steps[@]}"; do
       bash "$src/Testing/valgrind_pipeline.sh" "$root/valgrind"
       ;;
     vtk) bash "$src/.ci/vtk.sh" "$root/vtk" ;;
+    vtk-asan) bash "$src/.ci/vtk.sh" "$root/vtk-asan" sanitize ;;
     paraview) bash "$src/.ci/paraview.sh" "$root/paraview" ;;
     *) echo "unknown step: $step" >&2; exit 2 ;;
   esac

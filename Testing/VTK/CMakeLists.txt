@@ -22,14 +22,17 @@ foreach(case IN ITEMS one_region several_regions dangling_face seeds_labelled se
 endforeach()
 
 # Python: reader -> vtkFragmentMesher -> writer -> read back; the writers; the plugin XML.
-foreach(script IN ITEMS test_python_pipeline test_writers test_plugin_xml)
-  add_test(NAME python_${script}
-    COMMAND ${FRAGMESH_TEST_PYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/${script}.py"
-      --data "${_data}" --scratch "${_scratch}/${script}"
-      --xml "${PROJECT_SOURCE_DIR}/paraview-plugin.xml"
-      --exodus "${FRAGMESH_HAVE_EXODUS}" --readers "${_readers}")
-  set_tests_properties(python_${script} PROPERTIES LABELS python ENVIRONMENT "${_python_env}")
-endforeach()
+# (Not in a build without the Python package: the sanitized build of CI.)
+if(FRAGMESH_PYTHON)
+  foreach(script IN ITEMS test_python_pipeline test_writers test_plugin_xml)
+    add_test(NAME python_${script}
+      COMMAND ${FRAGMESH_TEST_PYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/${script}.py"
+        --data "${_data}" --scratch "${_scratch}/${script}"
+        --xml "${PROJECT_SOURCE_DIR}/paraview-plugin.xml"
+        --exodus "${FRAGMESH_HAVE_EXODUS}" --readers "${_readers}")
+    set_tests_properties(python_${script} PROPERTIES LABELS python ENVIRONMENT "${_python_env}")
+  endforeach()
+endif()
 
 # The CLI.
 add_test(NAME cli_fragmesh

@@ -87,6 +87,7 @@ typedef struct lattice_ctx {
     double cell_scale; /* cube edge of the lattice / spacing: 1 cubic, 2^(1/3) bcc */
     double *target; /* per triangle: its mean edge length (setup), then for adaptive the
                      * leaf edge wanted near it */
+    double *normal; /* adaptive: per triangle, (b - a) x (c - a) of its corners */
     double median_edge; /* of the triangles' mean edge lengths */
     int64_t leaves; /* adaptive: leaves of the balanced octree */
     int labelled;
@@ -153,10 +154,35 @@ static fm_status aborted(fm_error *e)
     return fm_fail(e, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted while generating the lattice");
 }
 
-static int cmp_double(const void *x, const void *y)
+/* The k-th smallest of v[0 .. n) (v is permuted): the value qsort would put at k,
+ * by quickselect (median-of-three pivots, Hoare partition). */
+static double select_kth(double *v, int64_t n, int64_t k)
 {
-    const double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
+    int64_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        const int64_t mid = lo + (hi - lo) / 2;
+        double a = v[lo], b = v[mid], d = v[hi];
+        const double pivot = a < b ? (b < d ? b : (a < d ? d : a)) : (a < d ? a : (b < d ? d : b));
+        int64_t i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < pivot)
+                i++;
+            while (v[j] > pivot)
+                j--;
+            if (i <= j) {
+                const double w = v[i];
+                v[i++] = v[j];
+                v[j--] = w;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break; /* v[j+1 .. i-1] all equal the pivot */
+    }
+    return v[k];
 }
 
 static int push_candidate(cand_buf *b, const int32_t ijk[3], double s)
@@ -358,36 +384,44 @@ static int split_cell(cell_tree *t, int64_t id)
     return 0;
 }
 
-typedef struct cell_query {
-    const lattice_ctx *c;
-    double lo[3], hi[3], size;
-} cell_query;
-
-/* Whether triangle t may meet the box (conservative: box against the triangle's plane;
- * the caller's octree query already checked the bounding boxes). Only sizing depends
- * on it, so a false "yes" merely refines a cell more than needed. */
-static int tri_meets_box(const lattice_ctx *c, int64_t t, const double lo[3], const double hi[3])
+/* The plane test of a triangle against the box [lo, hi]: |s| is the distance of the box
+ * centre to the plane times |n|, r the box's half-extent along n times |n|. */
+static void plane_test(const lattice_ctx *c, int64_t t, const double lo[3], const double hi[3],
+                       double *s, double *r)
 {
-    const double *a = tri_vertex(c, t, 0), *b = tri_vertex(c, t, 1), *d = tri_vertex(c, t, 2);
-    double u[3], v[3], n[3], ctr[3], ext[3];
+    const double *a = tri_vertex(c, t, 0), *n = &c->normal[3 * t];
+    double ctr[3], ext[3];
     for (int k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        v[k] = d[k] - a[k];
         ctr[k] = 0.5 * (lo[k] + hi[k]);
         ext[k] = 0.5 * (hi[k] - lo[k]);
     }
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
-    const double r = ext[0] * fabs(n[0]) + ext[1] * fabs(n[1]) + ext[2] * fabs(n[2]);
-    const double s = n[0] * (ctr[0] - a[0]) + n[1] * (ctr[1] - a[1]) + n[2] * (ctr[2] - a[2]);
+    *r = ext[0] * fabs(n[0]) + ext[1] * fabs(n[1]) + ext[2] * fabs(n[2]);
+    *s = n[0] * (ctr[0] - a[0]) + n[1] * (ctr[1] - a[1]) + n[2] * (ctr[2] - a[2]);
+}
+
+/* Whether triangle t may meet the box (conservative: box against the triangle's plane;
+ * the caller already checked the bounding boxes). Only sizing depends on it, so a false
+ * "yes" merely refines a cell more than needed. */
+static int tri_meets_box(double s, double r)
+{
     return fabs(s) <= r * (1 + 1e-9);
 }
 
-static int wants_finer(void *user, int64_t t)
+/* The looser test that decides which triangles a split cell hands down to its children:
+ * a triangle that passes tri_meets_box for a child passes this for the parent. (The
+ * child's centre is within the parent's half-extent minus the child's of the parent's
+ * centre, so its true plane distance is at most the parent's r; the rounding of s and r
+ * is below 1e-8 r, as cells are at least the floor, >= 1e-6 of the diagonal, and every
+ * coordinate is within the root cube of a few diagonals.) */
+static int tri_may_meet_children(double s, double r)
 {
-    const cell_query *q = user;
-    return q->c->target[t] < q->size && tri_meets_box(q->c, t, q->lo, q->hi);
+    return fabs(s) <= r * (1 + 1e-3);
+}
+
+static int boxes_touch(const double *box, const double lo[3], const double hi[3])
+{
+    return box[0] <= hi[0] && box[3] >= lo[0] && box[1] <= hi[1] && box[4] >= lo[1] &&
+           box[2] <= hi[2] && box[5] >= lo[2];
 }
 
 static void cell_box(const lattice_ctx *c, const cell *cl, double lo[3], double hi[3])
@@ -406,30 +440,150 @@ static int box_meets_bbox(const lattice_ctx *c, const double lo[3], const double
     return 1;
 }
 
+/* Per cell of the refinement: the triangles its parent handed down, a range of one of two
+ * pools (the parents' level and the current one: cells are processed level by level). */
+typedef struct tri_lists {
+    int64_t *first, *count;
+    int64_t cap;
+    int64_t *pool[2];
+    int64_t npool[2], cappool[2];
+} tri_lists;
+
+static int lists_reserve(tri_lists *l, int64_t cells)
+{
+    if (cells <= l->cap)
+        return 0;
+    const int64_t cap = cells + cells / 2 + 64;
+    int64_t *f = realloc(l->first, (size_t)cap * sizeof *f);
+    if (!f)
+        return -1;
+    l->first = f;
+    int64_t *n = realloc(l->count, (size_t)cap * sizeof *n);
+    if (!n)
+        return -1;
+    l->count = n;
+    l->cap = cap;
+    return 0;
+}
+
+static int pool_push(tri_lists *l, int k, int64_t t)
+{
+    if (l->npool[k] == l->cappool[k]) {
+        const int64_t cap = l->cappool[k] ? 2 * l->cappool[k] : 4096;
+        int64_t *v = realloc(l->pool[k], (size_t)cap * sizeof *v);
+        if (!v)
+            return -1;
+        l->pool[k] = v;
+        l->cappool[k] = cap;
+    }
+    l->pool[k][l->npool[k]++] = t;
+    return 0;
+}
+
 /* Refinement: a cell is split while it is larger than the target of a triangle it
- * meets, or (when it meets the bounding box) larger than the coarse limit. */
+ * meets, or (when it meets the bounding box) larger than the coarse limit. Cells are
+ * split breadth first, so sizes do not increase along the cell array; each split cell
+ * hands each child the triangles that may still make it split (box touching the child,
+ * target below the child's size, plane near the parent), so that no cell searches the
+ * whole model. The decisions are those of testing every triangle touching the cell. */
 static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
 {
+    tri_lists l;
+    memset(&l, 0, sizeof l);
+    fm_status st = FM_OK;
+    const int64_t nt = c->tris->count;
+    int cur = 0; /* pool holding the current level's lists; 1 - cur receives the next's */
+    int32_t level_size = t->v[0].size;
+    int64_t *down = NULL; /* the triangles handed down by the current cell */
+    uint8_t *sides = NULL; /* per such triangle: which halves of the cell it touches */
+    down = malloc((size_t)(nt ? nt : 1) * sizeof *down);
+    sides = malloc((size_t)(nt ? nt : 1));
+    if (!down || !sides || lists_reserve(&l, t->cap) < 0)
+        goto oom;
+    {
+        double lo[3], hi[3];
+        cell_box(c, &t->v[0], lo, hi);
+        for (int64_t k = 0; k < nt; k++)
+            if (boxes_touch(fm_octree_item_box(c->tree, k), lo, hi) && pool_push(&l, cur, k) < 0)
+                goto oom;
+    }
+    l.first[0] = 0;
+    l.count[0] = l.npool[cur];
     for (int64_t id = 0; id < t->n; id++) {
         const cell cl = t->v[id];
         if (cl.size <= 2)
+            break; /* breadth first: every later cell is as small */
+        if (cl.size != level_size) { /* a new level: the parents' lists are no longer needed */
+            level_size = cl.size;
+            cur = 1 - cur;
+            l.npool[1 - cur] = 0;
+        }
+        double lo[3], hi[3], mid[3];
+        const double size = c->unit * (double)cl.size, half = 0.5 * size;
+        cell_box(c, &cl, lo, hi);
+        if (!box_meets_bbox(c, lo, hi))
             continue;
-        cell_query q;
-        q.c = c;
-        q.size = c->unit * (double)cl.size;
-        cell_box(c, &cl, q.lo, q.hi);
-        if (!box_meets_bbox(c, q.lo, q.hi))
-            continue;
-        int split = q.size > c->cell_scale * c->coarse * (1 + 1e-12);
+        for (int a = 0; a < 3; a++) /* exactly the children's common corner (cell_box) */
+            mid[a] = c->origin[a] + c->unit * (double)(cl.lo[a] + cl.size / 2);
+        int split = size > c->cell_scale * c->coarse * (1 + 1e-12);
+        const int hand_down = cl.size > 4; /* children of size 2 never split */
+        int64_t ndown = 0;
+        const int64_t *list = l.pool[cur] + l.first[id];
+        for (int64_t i = 0; i < l.count[id]; i++) {
+            const int64_t tri = list[i];
+            const double tg = c->target[tri];
+            double s, r;
+            plane_test(c, tri, lo, hi, &s, &r);
+            if (!split && tri_meets_box(s, r))
+                split = 1;
+            if (hand_down && tg < half && tri_may_meet_children(s, r)) {
+                const double *box = fm_octree_item_box(c->tree, tri);
+                uint8_t m = 0;
+                for (int a = 0; a < 3; a++)
+                    m |= (uint8_t)(((box[a] <= mid[a]) | ((box[3 + a] >= mid[a]) << 1)) << (2 * a));
+                down[ndown] = tri;
+                sides[ndown++] = m;
+            }
+        }
         if (!split)
-            split = fm_octree_query(c->tree, q.lo, q.hi, wants_finer, &q) != 0;
-        if (split && (split_cell(t, id) < 0 || t->n > FM_LATTICE_MAX_CANDIDATES / 8))
-            return fm_fail(e, t->n > FM_LATTICE_MAX_CANDIDATES / 8 ? FM_ERR_ARGUMENT : FM_ERR_MEMORY,
-                           -1, -1, -1, -1, -1,
-                           "the adaptive lattice of fine size %g needs too many cells (%lld)",
-                           c->h / c->scale, (long long)t->n);
+            continue;
+        if (split_cell(t, id) < 0)
+            goto oom;
+        if (t->n > FM_LATTICE_MAX_CANDIDATES / 8) {
+            st = fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                         "the adaptive lattice of fine size %g needs too many cells (%lld)",
+                         c->h / c->scale, (long long)t->n);
+            goto out;
+        }
+        if (lists_reserve(&l, t->n) < 0)
+            goto oom;
+        const int next = 1 - cur;
+        for (int k = 0; k < 8; k++) {
+            /* child k is the upper half along axis a when bit a of k is set */
+            uint8_t need = 0;
+            for (int a = 0; a < 3; a++)
+                need |= (uint8_t)((((k >> a) & 1) ? 2 : 1) << (2 * a));
+            const int64_t child = t->v[id].child + k;
+            l.first[child] = l.npool[next];
+            for (int64_t i = 0; i < ndown; i++)
+                if ((sides[i] & need) == need && pool_push(&l, next, down[i]) < 0)
+                    goto oom;
+            l.count[child] = l.npool[next] - l.first[child];
+        }
     }
-    return FM_OK;
+    goto out;
+oom:
+    st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                 "the adaptive lattice of fine size %g: out of memory for %lld cells",
+                 c->h / c->scale, (long long)t->n);
+out:
+    free(down);
+    free(sides);
+    free(l.first);
+    free(l.count);
+    free(l.pool[0]);
+    free(l.pool[1]);
+    return st;
 }
 
 /* 2:1 balance over all 26 neighbours. Every neighbour of a leaf L lies in its parent P
@@ -438,6 +592,13 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
  * larger than P, which checks the 8 children of P at once. Splits only shrink cells, so a
  * parent once checked stays balanced. Every split is forced, so the result is the unique
  * coarsest balanced refinement. */
+static const int8_t neighbour_offset[27][3] = {
+    {-1, -1, -1}, {0, -1, -1}, {1, -1, -1}, {-1, 0, -1}, {0, 0, -1}, {1, 0, -1},
+    {-1, 1, -1},  {0, 1, -1},  {1, 1, -1},  {-1, -1, 0}, {0, -1, 0}, {1, -1, 0},
+    {-1, 0, 0},   {0, 0, 0},   {1, 0, 0},   {-1, 1, 0},  {0, 1, 0},  {1, 1, 0},
+    {-1, -1, 1},  {0, -1, 1},  {1, -1, 1},  {-1, 0, 1},  {0, 0, 1},  {1, 0, 1},
+    {-1, 1, 1},   {0, 1, 1},   {1, 1, 1}};
+
 static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
 {
     const int32_t rootlo = t->v[0].lo[0], roothi = t->v[0].lo[0] + t->v[0].size;
@@ -463,25 +624,22 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
                 continue;
             int32_t probe[3];
             int outside = 0;
+            uint32_t differ = 0; /* the bits where the probe and P's centre differ */
             for (int a = 0; a < 3; a++) {
-                const int off = (a == 0 ? d % 3 : (a == 1 ? (d / 3) % 3 : d / 9)) - 1;
-                probe[a] = P.lo[a] + off * P.size + P.size / 2;
+                const int32_t centre = P.lo[a] + P.size / 2;
+                probe[a] = centre + neighbour_offset[d][a] * P.size;
                 outside |= probe[a] <= rootlo || probe[a] >= roothi;
+                differ |= (uint32_t)(probe[a] - rootlo) ^ (uint32_t)(centre - rootlo);
             }
             if (outside)
                 continue;
-            /* up from P to the first ancestor holding the probe (the root holds every
-             * probe inside it), then down: neighbours are mostly near in the tree */
+            /* up from P to the first ancestor holding the probe, then down: neighbours
+             * are mostly near in the tree. Cells are aligned to their size from the
+             * root's corner, so that ancestor is the one of size 2^(highest differing
+             * bit + 1) (the probe lies outside P, so it is larger than P). */
             int64_t node = pid;
-            for (;;) {
-                const cell *nd = &t->v[node];
-                int holds = 1;
-                for (int a = 0; a < 3; a++)
-                    holds &= probe[a] >= nd->lo[a] && probe[a] < nd->lo[a] + nd->size;
-                if (holds || nd->parent < 0)
-                    break;
-                node = nd->parent;
-            }
+            for (uint32_t up = differ / (uint32_t)P.size; up > 0; up >>= 1)
+                node = t->v[node].parent;
             while (t->v[node].size > P.size) {
                 if (t->v[node].child < 0) {
                     if (split_cell(t, node) < 0) {
@@ -532,47 +690,78 @@ typedef struct keyed {
     int32_t size;
 } keyed;
 
-static uint64_t pack_key(const int32_t ijk[3])
+/* Sort keys: (K, J, I), each offset by the root's half size into a field of `bits` bits,
+ * K most significant, so that key order is the candidates' (K, J, I) order. Fields as
+ * narrow as the root allows keep the radix sort to few passes. */
+typedef struct key_packing {
+    int64_t off;
+    int bits;
+} key_packing;
+
+static uint64_t pack_key(const key_packing *kp, const int32_t ijk[3])
 {
-    const uint64_t off = LATTICE_COORD_LIMIT;
-    return ((uint64_t)(ijk[2] + (int64_t)off) << 42) | ((uint64_t)(ijk[1] + (int64_t)off) << 21) |
-           (uint64_t)(ijk[0] + (int64_t)off);
+    const int w = kp->bits;
+    return ((uint64_t)(ijk[2] + kp->off) << (2 * w)) | ((uint64_t)(ijk[1] + kp->off) << w) |
+           (uint64_t)(ijk[0] + kp->off);
 }
 
-static void unpack_key(uint64_t key, int32_t ijk[3])
+static void unpack_key(const key_packing *kp, uint64_t key, int32_t ijk[3])
 {
-    const int64_t off = LATTICE_COORD_LIMIT, mask = (1 << 21) - 1;
-    ijk[0] = (int32_t)((int64_t)(key & mask) - off);
-    ijk[1] = (int32_t)((int64_t)((key >> 21) & mask) - off);
-    ijk[2] = (int32_t)((int64_t)(key >> 42) - off);
+    const int w = kp->bits;
+    const uint64_t mask = ((uint64_t)1 << w) - 1;
+    ijk[0] = (int32_t)((int64_t)(key & mask) - kp->off);
+    ijk[1] = (int32_t)((int64_t)((key >> w) & mask) - kp->off);
+    ijk[2] = (int32_t)((int64_t)(key >> (2 * w)) - kp->off);
 }
 
-/* Sorts v[0..n) by key, stably (LSD radix sort, 11-bit digits; a digit that is the
- * same in every key is skipped). tmp holds n entries. qsort's comparisons were most of
- * the adaptive lattice's time. Returns the sorted array (v or tmp). */
-static keyed *radix_sort_keyed(keyed *v, keyed *tmp, int64_t n)
+/* Sorts v[0..n) by the low `bits` bits of key, stably (LSD radix sort in as few passes
+ * of at most RADIX_MAX_DIGIT bits as cover them; a digit that is the same in every key
+ * is skipped). tmp holds n entries, count 2^RADIX_MAX_DIGIT. qsort's comparisons were
+ * most of the adaptive lattice's time. Returns the sorted array (v or tmp). */
+#define RADIX_MAX_DIGIT 13
+static keyed *radix_sort_keyed(keyed *v, keyed *tmp, int64_t n, int bits, int64_t *count)
 {
-    enum { BITS = 11, MASK = (1 << BITS) - 1 };
-    int64_t count[1 << BITS]; /* on the stack: the library may run in several threads */
-    for (int shift = 0; shift < 64; shift += BITS) {
-        memset(count, 0, sizeof count);
+    const int passes = (bits + RADIX_MAX_DIGIT - 1) / RADIX_MAX_DIGIT;
+    const int digit = passes ? (bits + passes - 1) / passes : 1;
+    const uint64_t mask = ((uint64_t)1 << digit) - 1;
+    const int64_t buckets = (int64_t)1 << digit;
+    for (int shift = 0; shift < bits; shift += digit) {
+        memset(count, 0, (size_t)buckets * sizeof *count);
         for (int64_t i = 0; i < n; i++)
-            count[(v[i].key >> shift) & MASK]++;
-        if (n == 0 || count[(v[0].key >> shift) & MASK] == n)
+            count[(v[i].key >> shift) & mask]++;
+        if (n == 0 || count[(v[0].key >> shift) & mask] == n)
             continue;
         int64_t sum = 0;
-        for (int d = 0; d < (1 << BITS); d++) {
+        for (int64_t d = 0; d < buckets; d++) {
             const int64_t k = count[d];
             count[d] = sum;
             sum += k;
         }
         for (int64_t i = 0; i < n; i++)
-            tmp[count[(v[i].key >> shift) & MASK]++] = v[i];
+            tmp[count[(v[i].key >> shift) & mask]++] = v[i];
         keyed *w = v;
         v = tmp;
         tmp = w;
     }
     return v;
+}
+
+/* The index range [lo[a], hi[a]] along each axis of the points inside the bounding box:
+ * by monotonicity of world(), exactly the indices in_bbox accepts. */
+static void bbox_index_range(const lattice_ctx *c, int32_t lim, int32_t lo[3], int32_t hi[3])
+{
+    for (int a = 0; a < 3; a++) {
+        double f = floor((c->lo[a] - c->origin[a]) / c->unit) - 2;
+        int64_t i = f < -(double)lim ? -lim : (f > (double)lim ? lim : (int64_t)f);
+        while (i <= lim && c->origin[a] + c->unit * (double)i < c->lo[a])
+            i++;
+        lo[a] = (int32_t)i;
+        f = ceil((c->hi[a] - c->origin[a]) / c->unit) + 2;
+        i = f < -(double)lim ? -lim : (f > (double)lim ? lim : (int64_t)f);
+        while (i >= -lim && c->origin[a] + c->unit * (double)i > c->hi[a])
+            i--;
+        hi[a] = (int32_t)i;
+    }
 }
 
 static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_points *pts,
@@ -585,6 +774,20 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     for (int64_t t = 0; t < nt; t++)
         c->target[t] = c->cell_scale * fmin(fmax(c->target[t], c->h), c->coarse) *
                        FM_LATTICE_LEVEL_ROUND;
+    c->normal = malloc((size_t)(nt ? nt : 1) * 3 * sizeof *c->normal);
+    if (!c->normal)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < nt; t++) {
+        const double *a = tri_vertex(c, t, 0), *b = tri_vertex(c, t, 1), *d = tri_vertex(c, t, 2);
+        double u[3], v[3];
+        for (int k = 0; k < 3; k++) {
+            u[k] = b[k] - a[k];
+            v[k] = d[k] - a[k];
+        }
+        c->normal[3 * t] = u[1] * v[2] - u[2] * v[1];
+        c->normal[3 * t + 1] = u[2] * v[0] - u[0] * v[2];
+        c->normal[3 * t + 2] = u[0] * v[1] - u[1] * v[0];
+    }
     /* The root: the cube of side fine * 2^D centred at the origin that holds the box. */
     double ext = 0;
     for (int a = 0; a < 3; a++)
@@ -602,6 +805,7 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     const int32_t root_half = (int32_t)1 << depth;
     const int32_t root_lo[3] = {-root_half, -root_half, -root_half};
     keyed *keys = NULL;
+    int64_t *count = NULL; /* the radix sort's buckets */
     if (add_cell(&t, root_lo, 2 * root_half, -1) < 0) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
@@ -626,6 +830,18 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             goto done;
         }
     }
+    count = malloc(((size_t)1 << RADIX_MAX_DIGIT) * sizeof *count);
+    if (!count) {
+        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
+    int32_t blo[3], bhi[3];
+    bbox_index_range(c, 2 * root_half, blo, bhi);
+    key_packing kp; /* indices lie in [-root_half, root_half] */
+    kp.off = root_half;
+    kp.bits = 1;
+    while (((int64_t)1 << kp.bits) <= 2 * (int64_t)root_half)
+        kp.bits++;
     int64_t nk = 0, nl = 0;
     for (int64_t id = 0; id < t.n; id++) {
         const cell *cl = &t.v[id];
@@ -638,21 +854,34 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             pts->cells[4 * nl + 3] = c->unit * (double)cl->size;
         }
         nl++;
+        /* per axis: the low side, the high side, the centre, and which are in the box */
+        int32_t at[3][3];
+        unsigned ok[3];
+        for (int a = 0; a < 3; a++) {
+            at[a][0] = cl->lo[a];
+            at[a][1] = cl->lo[a] + cl->size;
+            at[a][2] = cl->lo[a] + cl->size / 2;
+            ok[a] = 0;
+            for (int q = 0; q < 3; q++)
+                ok[a] |= (unsigned)(at[a][q] >= blo[a] && at[a][q] <= bhi[a]) << q;
+        }
         for (int k = 0; k < 9; k++) {
             int32_t ijk[3];
-            for (int a = 0; a < 3; a++)
-                ijk[a] = cl->lo[a] + (k == 8 ? cl->size / 2 : (((k >> a) & 1) ? cl->size : 0));
-            double p[3];
-            world(c, ijk, p);
-            if (!in_bbox(c, p))
+            int inside = 1;
+            for (int a = 0; a < 3; a++) {
+                const int q = k == 8 ? 2 : (k >> a) & 1;
+                ijk[a] = at[a][q];
+                inside &= (int)(ok[a] >> q) & 1;
+            }
+            if (!inside)
                 continue;
-            keys[nk].key = pack_key(ijk);
+            keys[nk].key = pack_key(&kp, ijk);
             keys[nk++].size = cl->size;
         }
     }
     pts->num_cells = pts->cells ? nl : 0;
     c->leaves = nl;
-    const keyed *sorted = radix_sort_keyed(keys, keys + nk, nk);
+    const keyed *sorted = radix_sort_keyed(keys, keys + nk, nk, 3 * kp.bits, count);
     for (int64_t i = 0; i < nk;) {
         /* a point shared by several leaves takes the smallest one's spacing */
         int32_t size = sorted[i].size;
@@ -660,7 +889,7 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
         for (; j < nk && sorted[j].key == sorted[i].key; j++)
             size = sorted[j].size < size ? sorted[j].size : size;
         int32_t ijk[3];
-        unpack_key(sorted[i].key, ijk);
+        unpack_key(&kp, sorted[i].key, ijk);
         i = j;
         if (push_candidate(out, ijk, c->unit * (double)size / c->cell_scale) < 0) {
             s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
@@ -669,6 +898,7 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     }
 done:
     free(keys);
+    free(count);
     free(t.v);
     free(t.work);
     return s;
@@ -677,19 +907,6 @@ done:
 /* ------------------------------------------------------------------------------------
  * The guard
  * ---------------------------------------------------------------------------------- */
-typedef struct guard_query {
-    const lattice_ctx *c;
-    const double *p;
-    double r2;
-} guard_query;
-
-static int too_close(void *user, int64_t t)
-{
-    const guard_query *g = user;
-    return fm_point_triangle_distance2(g->p, tri_vertex(g->c, t, 0), tri_vertex(g->c, t, 1),
-                                       tri_vertex(g->c, t, 2)) < g->r2;
-}
-
 /* ------------------------------------------------------------------------------------
  * The exterior test
  * ---------------------------------------------------------------------------------- */
@@ -849,6 +1066,96 @@ static int32_t region_by_recast(ray *r, const double *p, double s, double xfar)
     return REGION_AMBIGUOUS;
 }
 
+/* The lattice lines of one plane K share z: one octree query per plane gathers the
+ * triangles whose boxes meet the plane (and the rays' x range), and a sweep in y hands
+ * each line exactly the triangles whose boxes its ray touches, which is the set the
+ * line's own octree query would give (the crossings are then sorted, so the order does
+ * not matter). */
+typedef struct slab_item {
+    double ylo;
+    int64_t tri;
+} slab_item;
+
+typedef struct slab {
+    slab_item *v;
+    int64_t n, cap, next; /* v sorted by ylo; v[0 .. next) have entered the sweep */
+    int64_t *active;      /* entered, and not yet passed (yhi >= the last line's y) */
+    int64_t nactive, capactive;
+    int oom;
+} slab;
+
+static int slab_visit(void *user, int64_t t)
+{
+    slab *sl = user;
+    if (sl->n == sl->cap) {
+        const int64_t cap = sl->cap ? 2 * sl->cap : 256;
+        slab_item *v = realloc(sl->v, (size_t)cap * sizeof *v);
+        if (!v) {
+            sl->oom = 1;
+            return 1;
+        }
+        sl->v = v;
+        sl->cap = cap;
+    }
+    sl->v[sl->n].tri = t;
+    sl->v[sl->n++].ylo = 0; /* filled by the caller */
+    return 0;
+}
+
+static int cmp_slab_item(const void *x, const void *y)
+{
+    const slab_item *a = x, *b = y;
+    if (a->ylo != b->ylo)
+        return a->ylo < b->ylo ? -1 : 1;
+    return (a->tri > b->tri) - (a->tri < b->tri);
+}
+
+/* Gathers the triangles for the lines at height z whose rays run over [x0, x1]. */
+static int slab_gather(const lattice_ctx *c, slab *sl, double x0, double x1, double z)
+{
+    sl->n = sl->next = sl->nactive = 0;
+    sl->oom = 0;
+    const double lo[3] = {x0, c->lo[1], z}, hi[3] = {x1, c->hi[1], z};
+    fm_octree_query(c->tree, lo, hi, slab_visit, sl);
+    if (sl->oom)
+        return -1;
+    for (int64_t i = 0; i < sl->n; i++)
+        sl->v[i].ylo = fm_octree_item_box(c->tree, sl->v[i].tri)[1];
+    if (sl->n > 1)
+        qsort(sl->v, (size_t)sl->n, sizeof *sl->v, cmp_slab_item);
+    if (sl->capactive < sl->n) {
+        int64_t *a = realloc(sl->active, (size_t)sl->n * sizeof *a);
+        if (!a)
+            return -1;
+        sl->active = a;
+        sl->capactive = sl->n;
+    }
+    return 0;
+}
+
+/* The cast of line r (its p0, q at height y of the slab; lines come in increasing y):
+ * as cast(), from the slab. */
+static int cast_line(ray *r, slab *sl, double y)
+{
+    r->nsharp = r->nfuzzy = 0;
+    r->oom = 0;
+    while (sl->next < sl->n && sl->v[sl->next].ylo <= y)
+        sl->active[sl->nactive++] = sl->v[sl->next++].tri;
+    int64_t keep = 0;
+    for (int64_t i = 0; i < sl->nactive; i++) {
+        const int64_t t = sl->active[i];
+        if (fm_octree_item_box(r->c->tree, t)[4] < y)
+            continue; /* passed for good */
+        sl->active[keep++] = t;
+        if (ray_visit(r, t))
+            return -1;
+    }
+    sl->nactive = keep;
+    if (r->nsharp > 1)
+        qsort(r->sharp, (size_t)r->nsharp, sizeof *r->sharp, cmp_event);
+    return 0;
+}
+
 /* ------------------------------------------------------------------------------------
  * Driver
  * ---------------------------------------------------------------------------------- */
@@ -943,8 +1250,7 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
         }
         c->target[t] = sorted[t] = len / 3;
     }
-    qsort(sorted, (size_t)tris->count, sizeof *sorted, cmp_double);
-    c->median_edge = sorted[tris->count / 2];
+    c->median_edge = select_kth(sorted, tris->count, tris->count / 2);
     free(sorted);
     const double floor_auto = FM_LATTICE_FLOOR_RELATIVE * c->diag;
     if (par->spacing > 0)
@@ -968,21 +1274,101 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
     return FM_OK;
 }
 
-/* Whether candidate v is closer to an input triangle than the guard threshold. */
-static int guarded(const lattice_ctx *c, const candidate *v)
+/* ------------------------------------------------------------------------------------
+ * The guard
+ * ---------------------------------------------------------------------------------- */
+/* The guard, by runs of nearby candidates of one lattice line: one octree query over
+ * the union of their threshold boxes gathers the triangles, and each candidate then
+ * tests those whose boxes touch its own box, which is the set its own query would give.
+ * A candidate is guarded when one of them is closer than the threshold. */
+typedef struct guard_lines {
+    int32_t *reg;     /* per candidate of the line: its region on the line's ray */
+    int64_t *idx;     /* the candidates of the line that need the guard */
+    uint8_t *guarded; /* per entry of idx */
+    int64_t *tri;     /* the gathered triangles */
+    int64_t ntri, captri;
+    int oom;
+} guard_lines;
+
+/* Candidates per run, and the run's length along x in thresholds: beyond that the
+ * gathered triangles would mostly be far from each candidate. */
+#define GUARD_RUN_POINTS 16
+#define GUARD_RUN_LENGTH 4.0
+
+static int guard_gather(void *user, int64_t t)
 {
-    double p[3], lo[3], hi[3];
+    guard_lines *g = user;
+    if (g->ntri == g->captri) {
+        const int64_t cap = g->captri ? 2 * g->captri : 256;
+        int64_t *v = realloc(g->tri, (size_t)cap * sizeof *v);
+        if (!v) {
+            g->oom = 1;
+            return 1;
+        }
+        g->tri = v;
+        g->captri = cap;
+    }
+    g->tri[g->ntri++] = t;
+    return 0;
+}
+
+/* The end of the run of idx that starts at j0. */
+static int64_t guard_run_end(const lattice_ctx *c, const cand_buf *b, const int64_t *idx,
+                             int64_t j0, int64_t n)
+{
+    const int32_t i0 = b->v[idx[j0]].ijk[0];
+    double reach = b->v[idx[j0]].s;
+    int64_t j = j0 + 1;
+    for (; j < n && j - j0 < GUARD_RUN_POINTS; j++) {
+        const candidate *v = &b->v[idx[j]];
+        reach = fmax(reach, v->s);
+        if (c->unit * (double)(v->ijk[0] - i0) > GUARD_RUN_LENGTH * c->factor * reach)
+            break;
+    }
+    return j;
+}
+
+static void guard_box(const lattice_ctx *c, const candidate *v, double p[3], double lo[3],
+                      double hi[3], double *r2)
+{
     world(c, v->ijk, p);
     const double r = c->factor * v->s;
     for (int a = 0; a < 3; a++) {
         lo[a] = p[a] - r;
         hi[a] = p[a] + r;
     }
-    guard_query g;
-    g.c = c;
-    g.p = p;
-    g.r2 = r * r;
-    return fm_octree_query(c->tree, lo, hi, too_close, &g) != 0;
+    *r2 = r * r;
+}
+
+/* Fills g->guarded[j0 .. j1) for the candidates idx[j0 .. j1). */
+static int guard_run(const lattice_ctx *c, const cand_buf *b, guard_lines *g, int64_t j0,
+                     int64_t j1)
+{
+    double ulo[3], uhi[3], p[3], lo[3], hi[3], r2;
+    for (int64_t j = j0; j < j1; j++) {
+        guard_box(c, &b->v[g->idx[j]], p, lo, hi, &r2);
+        for (int a = 0; a < 3; a++) {
+            ulo[a] = j == j0 ? lo[a] : fmin(ulo[a], lo[a]);
+            uhi[a] = j == j0 ? hi[a] : fmax(uhi[a], hi[a]);
+        }
+    }
+    g->ntri = 0;
+    g->oom = 0;
+    fm_octree_query(c->tree, ulo, uhi, guard_gather, g);
+    if (g->oom)
+        return -1;
+    for (int64_t j = j0; j < j1; j++) {
+        guard_box(c, &b->v[g->idx[j]], p, lo, hi, &r2);
+        uint8_t close = 0;
+        for (int64_t k = 0; k < g->ntri && !close; k++) {
+            const int64_t t = g->tri[k];
+            close = boxes_touch(fm_octree_item_box(c->tree, t), lo, hi) &&
+                    fm_point_triangle_distance2(p, tri_vertex(c, t, 0), tri_vertex(c, t, 1),
+                                                tri_vertex(c, t, 2)) < r2;
+        }
+        g->guarded[j] = close;
+    }
+    return 0;
 }
 
 /* The guard and the exterior test, per lattice line: the line's ray first (cheap per
@@ -1005,6 +1391,22 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
     const double margin = 0.125 * c->diag + c->h;
     const double xfar = c->hi[0] + margin;
     int64_t kept = 0, lines = 0;
+    ray line; /* the lattice lines' casts; r is for re-casts */
+    memset(&line, 0, sizeof line);
+    line.c = c;
+    line.p0[0] = c->lo[0] - margin;
+    line.q[0] = xfar;
+    slab sl;
+    memset(&sl, 0, sizeof sl);
+    guard_lines g;
+    memset(&g, 0, sizeof g);
+    g.reg = malloc((size_t)(n ? n : 1) * sizeof *g.reg);
+    g.idx = malloc((size_t)(n ? n : 1) * sizeof *g.idx);
+    g.guarded = malloc((size_t)(n ? n : 1));
+    if (!g.reg || !g.idx || !g.guarded) {
+        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        goto done;
+    }
     for (int64_t i0 = 0; i0 < n;) {
         int64_t i1 = i0 + 1;
         while (i1 < n && b->v[i1].ijk[1] == b->v[i0].ijk[1] && b->v[i1].ijk[2] == b->v[i0].ijk[2])
@@ -1015,22 +1417,34 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
         }
         double p[3];
         world(c, b->v[i0].ijk, p);
-        ray line; /* one cast per lattice line; r itself is reused for re-casts */
-        memset(&line, 0, sizeof line);
-        line.c = c;
-        line.p0[0] = c->lo[0] - margin;
-        line.q[0] = xfar;
+        int oom = 0;
+        if (i0 == 0 || b->v[i0].ijk[2] != b->v[i0 - 1].ijk[2])
+            oom = slab_gather(c, &sl, line.p0[0], xfar, p[2]) < 0;
         line.p0[1] = line.q[1] = p[1];
         line.p0[2] = line.q[2] = p[2];
-        int oom = cast(&line) < 0;
+        oom = oom || cast_line(&line, &sl, p[1]) < 0;
+        /* the rays first, then the guard of the points they leave, by runs */
+        int64_t nguard = 0;
         for (int64_t i = i0; i < i1 && !oom; i++) {
             world(c, b->v[i].ijk, p);
-            int32_t reg = region_on_ray(&line, p);
+            const int32_t reg = region_on_ray(&line, p);
+            g.reg[i - i0] = reg;
+            if (reg == REGION_AMBIGUOUS || reg >= 0)
+                g.idx[nguard++] = i;
+        }
+        for (int64_t j0 = 0; j0 < nguard && !oom;) {
+            int64_t j1 = guard_run_end(c, b, g.idx, j0, nguard);
+            oom = guard_run(c, b, &g, j0, j1) < 0;
+            j0 = j1;
+        }
+        for (int64_t i = i0, j = 0; i < i1 && !oom; i++) {
+            int32_t reg = g.reg[i - i0];
             if (reg != REGION_AMBIGUOUS && reg < 0) {
                 st->rejected_exterior++;
                 continue;
             }
-            if (guarded(c, &b->v[i])) {
+            world(c, b->v[i].ijk, p);
+            if (g.guarded[j++]) {
                 st->rejected_guard++;
                 continue;
             }
@@ -1054,8 +1468,6 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
             out->spacing[kept] = b->v[i].s;
             out->region[kept++] = reg;
         }
-        free(line.sharp);
-        free(line.fuzzy);
         if (oom) {
             s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory casting rays");
             goto done;
@@ -1065,6 +1477,14 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
 done:
     free(r.sharp);
     free(r.fuzzy);
+    free(line.sharp);
+    free(line.fuzzy);
+    free(sl.v);
+    free(sl.active);
+    free(g.reg);
+    free(g.idx);
+    free(g.guarded);
+    free(g.tri);
     out->count = kept;
     return s;
 }
@@ -1113,6 +1533,7 @@ fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
         s = aborted(e);
     free(cand.v);
     free(c.target);
+    free(c.normal);
     free(c.corner);
     fm_octree_free(c.tree);
     if (s != FM_OK) {

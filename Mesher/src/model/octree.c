@@ -25,6 +25,7 @@ struct fm_octree {
     int64_t num_nodes, cap_nodes;
     int64_t *items;   /* a permutation of 0..n-1, grouped by node */
     int64_t *scratch; /* build only */
+    uint8_t *slot;    /* build only: per position in items, the slot it goes to */
     int leaf_size, max_depth;
 };
 
@@ -74,18 +75,22 @@ static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, 
     octree_node *nd = &t->nodes[at];
     nd->first = first;
     nd->count = n;
+    double blo[3], bhi[3]; /* locals: no aliasing with the boxes */
     for (int a = 0; a < 3; a++) {
-        nd->blo[a] = n ? t->boxes[6 * t->items[first] + a] : 0.0;
-        nd->bhi[a] = n ? t->boxes[6 * t->items[first] + 3 + a] : 0.0;
+        blo[a] = n ? t->boxes[6 * t->items[first] + a] : 0.0;
+        bhi[a] = n ? t->boxes[6 * t->items[first] + 3 + a] : 0.0;
     }
-    for (int64_t i = first; i < first + n; i++)
+    for (int64_t i = first; i < first + n; i++) {
+        const double *box = t->boxes + 6 * t->items[i];
         for (int a = 0; a < 3; a++) {
-            const double *box = t->boxes + 6 * t->items[i];
-            if (box[a] < nd->blo[a])
-                nd->blo[a] = box[a];
-            if (box[3 + a] > nd->bhi[a])
-                nd->bhi[a] = box[3 + a];
+            if (box[a] < blo[a])
+                blo[a] = box[a];
+            if (box[3 + a] > bhi[a])
+                bhi[a] = box[3 + a];
         }
+    }
+    memcpy(nd->blo, blo, sizeof blo);
+    memcpy(nd->bhi, bhi, sizeof bhi);
     const double half = 0.5 * nd->size;
     /* A cell too small to halve exactly (or empty in size) cannot be split usefully. */
     if (n <= t->leaf_size || depth >= t->max_depth || !(half > 0) ||
@@ -98,6 +103,7 @@ static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, 
     for (int64_t i = first; i < first + n; i++) {
         const double *box = t->boxes + 6 * t->items[i];
         const int slot = extent(box) <= half ? 1 + child_of(box, lo, half) : 0;
+        t->slot[i] = (uint8_t)slot;
         count[slot]++;
     }
     if (count[0] == n)
@@ -107,12 +113,8 @@ static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, 
         start[s] = start[s - 1] + count[s - 1];
     int64_t fill[9];
     memcpy(fill, start, sizeof fill);
-    for (int64_t i = first; i < first + n; i++) {
-        const int64_t item = t->items[i];
-        const double *box = t->boxes + 6 * item;
-        const int slot = extent(box) <= half ? 1 + child_of(box, lo, half) : 0;
-        t->scratch[fill[slot]++] = item;
-    }
+    for (int64_t i = first; i < first + n; i++)
+        t->scratch[fill[t->slot[i]]++] = t->items[i];
     memcpy(t->items + first, t->scratch + first, (size_t)n * sizeof(int64_t));
     nd->count = count[0];
     for (int k = 0; k < 8; k++) {
@@ -150,8 +152,9 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
     t->boxes = malloc((size_t)(6 * n + 1) * sizeof(double));
     t->items = malloc((size_t)(n + 1) * sizeof(int64_t));
     t->scratch = malloc((size_t)(n + 1) * sizeof(int64_t));
+    t->slot = malloc((size_t)(n + 1));
     fm_status st = FM_OK;
-    if (!t->boxes || !t->items || !t->scratch) {
+    if (!t->boxes || !t->items || !t->scratch || !t->slot) {
         st = FM_ERR_MEMORY;
         goto done;
     }
@@ -182,6 +185,8 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
 done:
     free(t->scratch);
     t->scratch = NULL;
+    free(t->slot);
+    t->slot = NULL;
     if (st != FM_OK) {
         fm_octree_free(t);
         return st;
@@ -198,6 +203,7 @@ void fm_octree_free(fm_octree *t)
     free(t->nodes);
     free(t->items);
     free(t->scratch);
+    free(t->slot);
     free(t);
 }
 
@@ -210,28 +216,33 @@ static int touches(const double *blo, const double *bhi, const double *lo, const
 int fm_octree_query(const fm_octree *t, const double lo[3], const double hi[3],
                     fm_octree_visit_fn visit, void *user)
 {
-    if (!t || t->num_items == 0)
+    if (!t || t->num_items == 0 || !touches(t->nodes[0].blo, t->nodes[0].bhi, lo, hi))
         return 0;
-    /* Depth-first; a node pushes at most 8 children, so 7 per level plus 8 suffices. */
+    /* Depth-first, children in order 0..7; a child is tested before it is pushed, so the
+     * stack only holds nodes to visit. A node pushes at most 8 children, so 7 per level
+     * plus 8 suffices. */
     int64_t stack[8 * (FM_OCTREE_MAX_DEPTH + 1) + 1];
     int top = 0;
     stack[top++] = 0;
+    const octree_node *nodes = t->nodes;
+    const int64_t *items = t->items;
+    const double *boxes = t->boxes;
     while (top > 0) {
-        const octree_node *nd = &t->nodes[stack[--top]];
-        if (!touches(nd->blo, nd->bhi, lo, hi))
-            continue;
-        for (int64_t s = nd->first; s < nd->first + nd->count; s++) {
-            const int64_t item = t->items[s];
-            const double *box = t->boxes + 6 * item;
+        const octree_node *nd = &nodes[stack[--top]];
+        for (int64_t s = nd->first, end = nd->first + nd->count; s < end; s++) {
+            const int64_t item = items[s];
+            const double *box = boxes + 6 * item;
             if (!touches(box, box + 3, lo, hi))
                 continue;
             const int r = visit(user, item);
             if (r)
                 return r;
         }
-        for (int k = 7; k >= 0; k--)
-            if (nd->child[k] >= 0)
-                stack[top++] = nd->child[k];
+        for (int k = 7; k >= 0; k--) {
+            const int64_t ch = nd->child[k];
+            if (ch >= 0 && touches(nodes[ch].blo, nodes[ch].bhi, lo, hi))
+                stack[top++] = ch;
+        }
     }
     return 0;
 }

@@ -58,6 +58,12 @@ constexpr const char* MaxDihedralAfterName = "MaxDihedralHistogramAfter";
   X(Orient3dExact, s.predicates.orient3d_exact, 0)                                                 \
   X(InsphereCalls, s.predicates.insphere_calls, 0)                                                 \
   X(InsphereExact, s.predicates.insphere_exact, 0)                                                 \
+  X(LocalTetTet, s.local_recoveries[0], 0)                                                         \
+  X(LocalTetPyramid, s.local_recoveries[1], 0)                                                     \
+  X(LocalTetPrism, s.local_recoveries[2], 0)                                                       \
+  X(LocalPrismPrism, s.local_recoveries[3], 0)                                                     \
+  X(LocalGeneral, s.local_recoveries[4], 0)                                                        \
+  X(LocalRestarts, s.local_restarts, 0)                                                            \
   X(SecondsValidate, s.seconds_validate, 1)                                                        \
   X(SecondsLattice, s.seconds_lattice, 1)                                                          \
   X(SecondsDelaunay, s.seconds_delaunay, 1)                                                        \

@@ -17,6 +17,7 @@ set(FRAGMESH_CORE_SOURCES
   src/recover/constraints.c
   src/recover/edges.c
   src/recover/faces.c
+  src/recover/retri.c
   src/recover/classify.c
   src/improve/quality.c
   src/improve/smooth.c

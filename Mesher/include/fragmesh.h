@@ -216,6 +216,12 @@ typedef struct fm_statistics {
         seconds_faces, seconds_classify, seconds_improve, seconds_total;
     int64_t min_dihedral_before[FM_HISTOGRAM_BINS], min_dihedral_after[FM_HISTOGRAM_BINS];
     int64_t max_dihedral_before[FM_HISTOGRAM_BINS], max_dihedral_after[FM_HISTOGRAM_BINS];
+    /* Input triangles recovered by local re-triangulation of the tets they crossed, by the
+     * number of mesh edges that crossed them: [0] one (tet-tet), [1] two (tet-pyramid),
+     * [2] three (tet-prism), [3] four (prism-prism), [4] more (a general cavity); and how
+     * often a re-triangulation had to be undone for a Steiner point instead. */
+    int64_t local_recoveries[5];
+    int64_t local_restarts;
 } fm_statistics;
 
 /* Validates the model and builds its constrained tetrahedral mesh. The model is not

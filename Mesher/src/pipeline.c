@@ -12,6 +12,7 @@
 #include "model/lattice.h"
 #include "model/model.h"
 #include "recover/classify.h"
+#include "recover/retri.h"
 
 struct fm_mesh {
     int64_t num_points;
@@ -497,6 +498,16 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
             goto done;
         int64_t added = 0;
         s = fm_recover_faces_pass(&rec, &added, error);
+        if (s == FM_OK && added == 0) {
+            /* Phase B: nothing more to insert, so the mesh may stop being Delaunay. The
+             * deferred triangles are re-triangulated; when that fails, the mesh is back to
+             * what it was, one more triangle is marked for refinement and Phase A resumes
+             * (bounded: each restart marks a new triangle). */
+            rec.retri_stats[FM_RETRI_DEFERRED] += rec.num_deferred;
+            int restart = 0;
+            s = fm_recover_faces_local(&rec, &restart, error);
+            added = restart;
+        }
         t_faces_total += fm_seconds() - t1;
         if (s != FM_OK)
             goto done;
@@ -550,6 +561,9 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     }
     st.seconds_classify = fm_seconds() - t_classify;
     st.predicates = mesh.pred.counts;
+    for (int k = 0; k < FM_RETRI_OPERATORS; k++)
+        st.local_recoveries[k] = rec.retri_stats[k];
+    st.local_restarts = rec.retri_stats[FM_RETRI_RESTARTS];
     /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
      * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
      * peak). Only the constraint records (con) are still needed. */
@@ -607,6 +621,7 @@ done:
     free(lattice_xyz);
     free(rec.chain);
     free(rec.star);
+    fm_recovery_free_local(&rec);
     fm_constrained_free(&cons);
     fm_constraints_clear(&con);
     fm_model_triangles_free(&tris);

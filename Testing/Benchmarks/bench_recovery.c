@@ -1,12 +1,13 @@
 /*
- * bench_recovery.c -- times the constrained mesher (fm_mesh_build with the defaults of
- * fm_options_default: no lattice, no improvement) on one fragment model, and writes the
+ * bench_recovery.c -- times the constrained mesher (fm_mesh_build with no lattice and no
+ * improvement, the rest as fm_options_default) on one fragment model, and writes the
  * same model as a TetGen .smesh so that `tetgen -pMA` can mesh the very same input.
  *
  *   bench_recovery MODEL.vtp [--smesh OUT.smesh] [--repeat N]
  *
  * Prints "key: value" lines (parsed by bench_recovery.sh): the counts of the model and of
- * the mesh, the Steiner points per kind, the exact-predicate counters, each region's
+ * the mesh, the Steiner points per kind, the local re-triangulation operator counters
+ * ("local retriangulation: ..."), the exact-predicate counters, each region's
  * volume in our mesh, and per stage the median and the minimum over the N runs of the
  * seconds the core reports (fm_statistics, wall clock), plus the process CPU seconds of
  * the whole fm_mesh_build call ("seconds cpu").
@@ -323,6 +324,8 @@ int main(int argc, char **argv)
 
     fm_options options;
     fm_options_default(&options);
+    options.lattice = FM_LATTICE_NONE; /* the defaults have a lattice and the improvement */
+    options.improve = 0;
     double(*seconds)[STAGE_COUNT] = calloc((size_t)repeat, sizeof *seconds);
     fm_mesh *mesh = NULL;
     fm_statistics stats;
@@ -368,6 +371,11 @@ int main(int argc, char **argv)
                (long long)stats.steiner[FM_POINT_EDGE], (long long)stats.steiner[FM_POINT_FACE],
                (long long)stats.steiner[FM_POINT_VOLUME],
                (long long)stats.steiner[FM_POINT_LATTICE], (long long)steiner);
+        const int64_t *ops = stats.local_recoveries;
+        printf("local retriangulation: tet-tet %lld tet-pyramid %lld tet-prism %lld "
+               "prism-prism %lld general %lld restarts %lld\n",
+               (long long)ops[0], (long long)ops[1], (long long)ops[2], (long long)ops[3],
+               (long long)ops[4], (long long)stats.local_restarts);
         const fm_predicate_counts *c = &stats.predicates;
         printf("orient3d calls: %llu exact %llu\ninsphere calls: %llu exact %llu\n"
                "other calls: %llu exact %llu\nperturbed: %llu\n",

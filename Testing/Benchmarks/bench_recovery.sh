@@ -243,7 +243,7 @@ for m in $models; do
       printf "%-18s %-22s %8d %8d %7d %9.3f %9.3f %9.1f  %s\n", c, tool, p, t, s, ms, w, r / 1024, x }'
   }
   rows+=("$(row fragmesh "$fm_points" "$fm_tets" "$fm_steiner" "$fm_cpu" "$fm_wall" "$fm_rss" \
-           "steiner $fm_kinds, exact $fm_exact, internal wall ${fm_total}s (min ${fm_min}s)")")
+           "steiner $fm_kinds, local $(field 'local retriangulation'), exact $fm_exact, internal wall ${fm_total}s (min ${fm_min}s)")")
   tg_steiner=; tn_total=0; tn_wall=0; tn_rss=0
   for variant in tg tn to; do
     eval "n=\${#${variant}_totals[@]}"

@@ -7,6 +7,11 @@
  * boundary subsegment of the input triangle exactly once and every other edge exactly
  * twice. Their vertices lie in the input triangle, they cannot overlap (the mesh is a
  * valid tetrahedralization), so this is exactly "their union is the triangle".
+ *
+ * A missing plain triangle (no Steiner point on it or its edges) whose edges are mesh
+ * edges is not refined when local re-triangulation (retri.c) can recover it: it is
+ * deferred to Phase B, after the last Steiner point, because re-triangulation leaves the
+ * mesh non-Delaunay and the insertion kernel needs a Delaunay mesh.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -15,6 +20,7 @@
 #include "common.h"
 #include "recover/classify.h"
 #include "recover/recover.h"
+#include "recover/retri.h"
 
 typedef struct {
     int64_t v;
@@ -487,9 +493,29 @@ static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm
                    (long long)face, (long long)tv[0], (long long)tv[1], (long long)tv[2]);
 }
 
+/* Whether plain triangle t can wait for Phase B: its edges are mesh edges and a dry run
+ * of the local re-triangulation succeeds on the current mesh. */
+static fm_status can_defer(fm_recovery *r, int64_t t, int *defer, fm_error *error)
+{
+    *defer = 0;
+    const int64_t *v = &r->con->tri_vertices[3 * t];
+    if (r->refine_mark[t])
+        return FM_OK;
+    for (int k = 0; k < 3; k++)
+        if (!fm_mesh_has_edge(r->mesh, (int32_t)v[k], (int32_t)v[(k + 1) % 3]))
+            return FM_OK;
+    return fm_retriangulate_face(r, t, 0, defer, error);
+}
+
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error)
 {
     *insertions = 0;
+    r->num_deferred = 0;
+    if (!r->refine_mark) {
+        r->refine_mark = calloc((size_t)(r->con->num_triangles ? r->con->num_triangles : 1), 1);
+        if (!r->refine_mark)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
     cover_scratch s = {0};
     fm_status st = FM_OK;
     for (int64_t t = 0; t < r->con->num_triangles && st == FM_OK; t++) {
@@ -497,6 +523,19 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
             const int64_t *v = &r->con->tri_vertices[3 * t];
             if (mesh_has_face(r, v[0], v[1], v[2]))
                 continue;
+            int defer;
+            st = can_defer(r, t, &defer, error);
+            if (st != FM_OK)
+                break;
+            if (defer) {
+                if (!reserve((void **)&r->deferred, &r->deferred_cap, r->num_deferred + 1,
+                             sizeof *r->deferred)) {
+                    st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                    break;
+                }
+                r->deferred[r->num_deferred++] = t;
+                continue;
+            }
         }
         if (!gather(r, &s, t) || !collect(r, &s)) {
             st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");

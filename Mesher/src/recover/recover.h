@@ -17,6 +17,18 @@
 
 #include "recover/constraints.h"
 
+/* Counters of the local re-triangulation (retri.c), per result: faces recovered with
+ * 1 crossed edge (tet-tet), 2 (tet-pyramid), 3 (tet-prism), 4 (prism-prism), more
+ * (general cavity); then the triangles deferred to Phase B and the Phase B restarts. */
+enum {
+    FM_RETRI_OPERATORS = 5,
+    FM_RETRI_DEFERRED = FM_RETRI_OPERATORS,
+    FM_RETRI_RESTARTS,
+    FM_RETRI_STATS
+};
+
+struct fm_retri_index;
+
 typedef struct fm_recovery {
     fm_tetmesh *mesh;
     fm_dt *dt;
@@ -30,6 +42,12 @@ typedef struct fm_recovery {
     int64_t chain_cap;
     uint32_t *star;
     int64_t star_cap;
+    /* local re-triangulation (retri.c) */
+    int64_t retri_stats[FM_RETRI_STATS];
+    uint8_t *refine_mark;     /* per input triangle: 1 = recover by refinement only */
+    int64_t *deferred;        /* triangles the last face pass left to Phase B */
+    int64_t num_deferred, deferred_cap;
+    struct fm_retri_index *retri_index;
 } fm_recovery;
 
 /* Inserts point xyz as a Steiner point of the given kind and owner (edge or triangle).
@@ -46,7 +64,10 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
                               int *inserted, fm_error *error);
 
 /* One pass over the input triangles: each one not yet covered by mesh triangles gets one
- * Steiner point (on it or on its boundary). *insertions receives how many were added. */
+ * Steiner point (on it or on its boundary), except a plain one (no Steiner point on it or
+ * its edges) whose edges are mesh edges and which local re-triangulation can recover
+ * (retri.h): it goes to r->deferred instead, unless r->refine_mark says otherwise.
+ * *insertions receives how many points were added. */
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error);
 
 /* The mesh triangles covering input triangle t (sorted vertex triples, 3 per triangle,

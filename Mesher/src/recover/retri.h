@@ -1,0 +1,42 @@
+/*
+ * retri.h -- face recovery by local re-triangulation (issue 3).
+ *
+ * An input triangle abc whose three edges are mesh edges but which is not a mesh face is
+ * crossed by some mesh edges. The tets whose interior meets the open triangle form a
+ * cavity; abc cuts it into a part above and a part below, and each part is
+ * re-triangulated from its own vertices with abc as a face (constrained gift-wrapping,
+ * Delaunay choice among the valid apexes). One crossed edge is the 3-2 flip (tet-tet),
+ * two the tet-pyramid, three the tet-prism, four the prism-prism case; more is a general
+ * cavity. No Steiner point is added; when a part cannot be filled (Schonhardt's prism)
+ * the triangle is left to the refinement of faces.c.
+ *
+ * The result is not Delaunay, so the pipeline runs these re-triangulations only after
+ * every Steiner point is in (Phase B of the recovery loop, fm_recover_faces_local).
+ */
+#ifndef FM_RETRI_H
+#define FM_RETRI_H
+
+#include "recover/recover.h"
+
+/* Tries to make input triangle t (plain: no Steiner point on it or its edges; its three
+ * edges are mesh edges) a mesh face. *done = 1 when it is possible (and, with apply, the
+ * mesh was changed: the crossed tets are replaced, neighbours and vertex hints kept
+ * valid, and the operator counter of r is increased), 0 when it is not possible (mesh
+ * unchanged): a crossed tet is infinite, a mesh vertex lies on the open triangle, the
+ * cavity holds a recovered constraint (a mesh triangle on another input triangle, a mesh
+ * edge on an input edge) or a vertex of its own, or a part cannot be filled.
+ * Fails only on allocation failure. */
+fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
+                                fm_error *error);
+
+/* Phase B: applies the re-triangulations of the triangles deferred by the last face pass
+ * (r->deferred). When one fails, or when afterwards an input triangle or edge is no
+ * longer recovered, the mesh is restored as it was, the culprit (when unknown, every
+ * deferred triangle) is marked for refinement and *restart = 1: the caller goes back to
+ * Phase A. FM_ERR_RECOVERY_FAILED when restarts exceed the number of triangles. */
+fm_status fm_recover_faces_local(fm_recovery *r, int *restart, fm_error *error);
+
+/* Releases the re-triangulation state of r (marks, deferred list, index). */
+void fm_recovery_free_local(fm_recovery *r);
+
+#endif

@@ -96,11 +96,38 @@ static int segments_meet_2d(fm_predicates *p, const double *pp, const double *q,
     return 1;
 }
 
+/* Whether the bounding boxes of segment pq and triangle abc are disjoint: then so are
+ * the segment and the triangle (exact: comparisons only). */
+static int boxes_apart(const double *pp, const double *q, const double *a, const double *b,
+                       const double *c)
+{
+    for (int k = 0; k < 3; k++) {
+        double slo = pp[k] < q[k] ? pp[k] : q[k], shi = pp[k] < q[k] ? q[k] : pp[k];
+        double tlo = a[k], thi = a[k];
+        if (b[k] < tlo) tlo = b[k];
+        if (b[k] > thi) thi = b[k];
+        if (c[k] < tlo) tlo = c[k];
+        if (c[k] > thi) thi = c[k];
+        if (shi < tlo || slo > thi)
+            return 1;
+    }
+    return 0;
+}
+
 fm_seg_tri fm_segment_triangle(fm_predicates *p, const double *pp, const double *q,
                                const double *a, const double *b, const double *c)
 {
-    int op = fm_orient3d(p, a, b, c, pp), oq = fm_orient3d(p, a, b, c, q);
-    if (op * oq > 0)
+    if (boxes_apart(pp, q, a, b, c))
+        return FM_ST_DISJOINT;
+    return fm_segment_triangle_sides(p, pp, q, a, b, c, fm_orient3d(p, a, b, c, pp),
+                                     fm_orient3d(p, a, b, c, q));
+}
+
+fm_seg_tri fm_segment_triangle_sides(fm_predicates *p, const double *pp, const double *q,
+                                     const double *a, const double *b, const double *c,
+                                     int op, int oq)
+{
+    if (op * oq > 0 || boxes_apart(pp, q, a, b, c))
         return FM_ST_DISJOINT;
     if (op == 0 && oq == 0) {
         int axis = fm_dominant_axis(p, a, b, c);

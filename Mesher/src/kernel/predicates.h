@@ -198,5 +198,10 @@ typedef enum fm_seg_tri {
 } fm_seg_tri;
 fm_seg_tri fm_segment_triangle(fm_predicates *p, const double *pp, const double *q,
                                const double *a, const double *b, const double *c);
+/* The same, given op = orient3d(a, b, c, pp) and oq = orient3d(a, b, c, q) (callers that
+ * test many segments against one triangle compute each vertex's side once). */
+fm_seg_tri fm_segment_triangle_sides(fm_predicates *p, const double *pp, const double *q,
+                                     const double *a, const double *b, const double *c,
+                                     int op, int oq);
 
 #endif /* FM_PREDICATES_H */

@@ -50,6 +50,13 @@ typedef struct fm_recovery {
     int64_t *deferred;        /* triangles the last face pass left to Phase B */
     int64_t num_deferred, deferred_cap;
     struct fm_retri_index *retri_index;
+    /* per mesh vertex: its side of the triangle being re-triangulated, valid when
+     * side_stamp[v] == side_epoch (one epoch per triangle) */
+    uint32_t *side_stamp;
+    int8_t *side_sign;
+    int8_t *side_where;       /* for a vertex on the plane: where on it (retri.c) */
+    int64_t side_cap;
+    uint32_t side_epoch;
 } fm_recovery;
 
 /* Inserts point xyz as a Steiner point of the given kind and owner (edge or triangle).

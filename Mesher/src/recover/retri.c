@@ -98,6 +98,7 @@ typedef struct {
     rt_slot *slots;
     int64_t nslots, capslots;
     int crossed_edges;
+    int axis, tri_sign;      /* abc's dominant normal axis and its orientation there */
 } rt;
 
 static int grow(void **arr, int64_t *cap, size_t elem)
@@ -316,6 +317,74 @@ static int protected_edge(const rt *s, int32_t u, int32_t v)
 
 enum { RT_OOM = -2, RT_REFUSE = -1 };
 
+/* orient3d(a, b, c, v), computed once per vertex and triangle: a vertex is tested in
+ * every tet around it, and a vertex exactly on the plane (common on planar horizons)
+ * costs an exact evaluation each time. For a vertex on the plane the cache also keeps
+ * where it lies relative to the triangle (SIDE_*), decided in 2D once. */
+enum { SIDE_UNKNOWN = 0, SIDE_OUT = 1, SIDE_IN = 2, SIDE_ON_EDGE = 3 };
+
+static int side(rt *s, int32_t v)
+{
+    if (is_corner(s, v))
+        return 0;
+    fm_recovery *r = s->r;
+    if (r->side_stamp[v] != r->side_epoch) {
+        r->side_stamp[v] = r->side_epoch;
+        r->side_sign[v] = (int8_t)fm_orient3d(s->pred, s->A, s->B, s->C, P(s, v));
+        r->side_where[v] = SIDE_UNKNOWN;
+    }
+    return r->side_sign[v];
+}
+
+/* Where vertex v, not a corner and exactly on abc's plane (side 0), lies: projected
+ * along the normal's dominant axis, which keeps every orientation of points of the
+ * plane (up to one global sign, taken from abc's own), so the answer is exact. */
+static int where_on_plane(rt *s, int32_t v)
+{
+    fm_recovery *r = s->r;
+    if (r->side_where[v] == SIDE_UNKNOWN) {
+        const double *x = P(s, v);
+        int o0 = fm_orient2d_axis(s->pred, s->A, s->B, x, s->axis) * s->tri_sign;
+        int o1 = fm_orient2d_axis(s->pred, s->B, s->C, x, s->axis) * s->tri_sign;
+        int o2 = fm_orient2d_axis(s->pred, s->C, s->A, x, s->axis) * s->tri_sign;
+        int w = SIDE_OUT;
+        if (o0 >= 0 && o1 >= 0 && o2 >= 0) /* two zeros would make v a corner */
+            w = o0 && o1 && o2 ? SIDE_IN : SIDE_ON_EDGE;
+        r->side_where[v] = (int8_t)w;
+    }
+    return r->side_where[v];
+}
+
+/* Makes the side cache cover every mesh vertex and opens a new epoch. 0 on OOM. */
+static int side_cache_open(fm_recovery *r)
+{
+    int64_t n = r->mesh->num_vertices;
+    if (n > r->side_cap) {
+        int64_t cap = r->side_cap ? r->side_cap : 1024;
+        while (cap < n)
+            cap *= 2;
+        uint32_t *stamp = realloc(r->side_stamp, (size_t)cap * sizeof *stamp);
+        if (!stamp)
+            return 0;
+        r->side_stamp = stamp;
+        int8_t *sign = realloc(r->side_sign, (size_t)cap * sizeof *sign);
+        if (!sign)
+            return 0;
+        r->side_sign = sign;
+        int8_t *where = realloc(r->side_where, (size_t)cap * sizeof *where);
+        if (!where)
+            return 0;
+        r->side_where = where;
+        memset(stamp + r->side_cap, 0, (size_t)(cap - r->side_cap) * sizeof *stamp);
+        r->side_cap = cap;
+    }
+    if (++r->side_epoch == 0) { /* wrapped: forget every stamp */
+        memset(r->side_stamp, 0, (size_t)r->side_cap * sizeof *r->side_stamp);
+        r->side_epoch = 1;
+    }
+    return 1;
+}
+
 /* 1 when tet k's interior meets the open triangle, 0 when not, RT_REFUSE when the
  * triangle cannot be recovered this way (a vertex on it, or it would cross the hull). */
 static int tet_crossed(rt *s, uint32_t k)
@@ -325,9 +394,22 @@ static int tet_crossed(rt *s, uint32_t k)
     for (int i = 0; i < 4; i++)
         for (int j = i + 1; j < 4; j++) {
             int32_t p = tv[i], q = tv[j];
-            if (p < 0 || q < 0 || (is_corner(s, p) && is_corner(s, q)))
+            /* An edge at a corner meets the open triangle only if it lies in the plane
+             * and then nothing is refused for it: only edges between other vertices
+             * count. */
+            if (p < 0 || q < 0 || is_corner(s, p) || is_corner(s, q))
                 continue;
-            fm_seg_tri st = fm_segment_triangle(s->pred, P(s, p), P(s, q), s->A, s->B, s->C);
+            int sp = side(s, p), sq = side(s, q);
+            if (sp * sq > 0)
+                continue; /* strictly on one side: disjoint */
+            if ((sp == 0) != (sq == 0)) { /* the edge meets the plane at one endpoint */
+                int w = where_on_plane(s, sp == 0 ? p : q);
+                if (w == SIDE_IN || w == SIDE_ON_EDGE)
+                    return RT_REFUSE; /* as FM_ST_ENDPOINT_IN / FM_ST_TOUCH_EDGE */
+                continue;
+            }
+            fm_seg_tri st = fm_segment_triangle_sides(s->pred, P(s, p), P(s, q), s->A, s->B,
+                                                      s->C, sp, sq);
             if (st == FM_ST_CROSS) {
                 crossed = 1;
                 if (!GROW(s->xedges, s->nxedges, s->capxedges))
@@ -344,7 +426,7 @@ static int tet_crossed(rt *s, uint32_t k)
     if (fm_tet_is_infinite(s->m, k))
         return RT_REFUSE;
     for (int i = 0; i < 4; i++)
-        if (!is_corner(s, tv[i]) && fm_orient3d(s->pred, s->A, s->B, s->C, P(s, tv[i])) == 0)
+        if (!is_corner(s, tv[i]) && side(s, tv[i]) == 0)
             return RT_REFUSE;
     return 1;
 }
@@ -389,8 +471,7 @@ static int add_vert(rt *s, int32_t v)
             return 0;
     if (!GROW(s->verts, s->nverts, s->capverts))
         return RT_OOM;
-    int side = is_corner(s, v) ? 0 : fm_orient3d(s->pred, s->A, s->B, s->C, P(s, v));
-    s->verts[s->nverts++] = (rt_vert){v, side};
+    s->verts[s->nverts++] = (rt_vert){v, side(s, v)};
     return 0;
 }
 
@@ -738,6 +819,8 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
         if (!r->retri_index)
             return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
+    if (!side_cache_open(r))
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     rt s;
     memset(&s, 0, sizeof s);
     s.r = r;
@@ -749,6 +832,10 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
     memcpy(s.A, P(&s, s.abc[0]), sizeof s.A);
     memcpy(s.B, P(&s, s.abc[1]), sizeof s.B);
     memcpy(s.C, P(&s, s.abc[2]), sizeof s.C);
+    s.axis = fm_dominant_axis(s.pred, s.A, s.B, s.C);
+    s.tri_sign = s.axis >= 0 ? fm_orient2d_axis(s.pred, s.A, s.B, s.C, s.axis) : 0;
+    if (s.tri_sign == 0) /* degenerate: refused by validation, never recovered here */
+        return FM_OK;
     int x = analyse(&s);
     for (int64_t i = 0; i < s.ntested; i++)
         s.m->tet_mark[s.tested[i]] = 0;
@@ -899,6 +986,14 @@ void fm_recovery_free_local(fm_recovery *r)
     free(r->refine_mark);
     free(r->deferred);
     index_free(r->retri_index);
+    free(r->side_stamp);
+    free(r->side_sign);
+    free(r->side_where);
+    r->side_stamp = NULL;
+    r->side_sign = NULL;
+    r->side_where = NULL;
+    r->side_cap = 0;
+    r->side_epoch = 0;
     r->refine_mark = NULL;
     r->deferred = NULL;
     r->retri_index = NULL;

@@ -685,51 +685,72 @@ out:
     return st;
 }
 
-typedef struct keyed {
-    uint64_t key;
-    int32_t size;
-} keyed;
-
-/* Sort keys: (K, J, I), each offset by the root's half size into a field of `bits` bits,
- * K most significant, so that key order is the candidates' (K, J, I) order. Fields as
- * narrow as the root allows keep the radix sort to few passes. */
+/* Sort keys of the adaptive candidates, K most significant, so that key order is the
+ * candidates' (K, J, I) order. Every candidate has three coordinates of one parity (leaf
+ * corners and centres: -root_half plus multiples of the leaf size, or of half of it, the
+ * same on every axis), so within one K the J and I of the keys share a parity and
+ * halving them keeps their order: the fields are K - lo[2], (J - lo[1]) / 2 and
+ * (I - lo[0]) / 2 over the box's index range lo, which keeps the radix sort to few
+ * passes (at most 61 bits). The log2 of each key's leaf size travels in an array of
+ * its own. */
 typedef struct key_packing {
-    int64_t off;
-    int bits;
+    int32_t lo[3];
+    int wi, wj, wk; /* field widths */
 } key_packing;
+
+static int bits_for(int64_t range)
+{
+    int b = 1;
+    while (((int64_t)1 << b) <= range)
+        b++;
+    return b;
+}
 
 static uint64_t pack_key(const key_packing *kp, const int32_t ijk[3])
 {
-    const int w = kp->bits;
-    return ((uint64_t)(ijk[2] + kp->off) << (2 * w)) | ((uint64_t)(ijk[1] + kp->off) << w) |
-           (uint64_t)(ijk[0] + kp->off);
+    const uint64_t i = (uint64_t)(ijk[0] - kp->lo[0]) >> 1, j = (uint64_t)(ijk[1] - kp->lo[1]) >> 1;
+    const uint64_t k = (uint64_t)(ijk[2] - kp->lo[2]);
+    return (((k << kp->wj) | j) << kp->wi) | i;
 }
 
 static void unpack_key(const key_packing *kp, uint64_t key, int32_t ijk[3])
 {
-    const int w = kp->bits;
-    const uint64_t mask = ((uint64_t)1 << w) - 1;
-    ijk[0] = (int32_t)((int64_t)(key & mask) - kp->off);
-    ijk[1] = (int32_t)((int64_t)((key >> w) & mask) - kp->off);
-    ijk[2] = (int32_t)((int64_t)(key >> (2 * w)) - kp->off);
+    const uint64_t i = key & (((uint64_t)1 << kp->wi) - 1);
+    key >>= kp->wi;
+    const uint64_t j = key & (((uint64_t)1 << kp->wj) - 1);
+    ijk[2] = (int32_t)((int64_t)(key >> kp->wj) + kp->lo[2]);
+    const uint32_t parity = (uint32_t)ijk[2] & 1u; /* that of all three coordinates */
+    ijk[1] = kp->lo[1] + (int32_t)(2 * j) + (int32_t)((parity ^ (uint32_t)kp->lo[1]) & 1u);
+    ijk[0] = kp->lo[0] + (int32_t)(2 * i) + (int32_t)((parity ^ (uint32_t)kp->lo[0]) & 1u);
 }
 
-/* Sorts v[0..n) by the low `bits` bits of key, stably (LSD radix sort in as few passes
- * of at most RADIX_MAX_DIGIT bits as cover them; a digit that is the same in every key
- * is skipped). tmp holds n entries, count 2^RADIX_MAX_DIGIT. qsort's comparisons were
- * most of the adaptive lattice's time. Returns the sorted array (v or tmp). */
-#define RADIX_MAX_DIGIT 13
-static keyed *radix_sort_keyed(keyed *v, keyed *tmp, int64_t n, int bits, int64_t *count)
+/* Sorts v[0..n) by the low `bits` bits of the keys, stably (LSD radix sort in the
+ * number of passes that costs least for n keys; a digit that is the same in every key
+ * is skipped), moving lv[0..n) along. tmp and lvtmp hold n entries, count
+ * 2^RADIX_MAX_DIGIT. qsort's comparisons were most of the adaptive lattice's time.
+ * Returns the sorted array (v or tmp; *lv likewise). */
+#define RADIX_MAX_DIGIT 16
+static uint64_t *radix_sort_keys(uint64_t *v, uint64_t *tmp, uint8_t **lv, uint8_t *lvtmp,
+                                 int64_t n, int bits, int64_t *count)
 {
-    const int passes = (bits + RADIX_MAX_DIGIT - 1) / RADIX_MAX_DIGIT;
+    int passes = (bits + RADIX_MAX_DIGIT - 1) / RADIX_MAX_DIGIT;
+    double best = -1;
+    for (int p = passes, p0 = passes; p <= p0 + 3 && p <= bits; p++) {
+        /* per pass: two sweeps over the keys, two over the buckets */
+        const double cost = (double)p * (12.0 * (double)n + 4.0 * ldexp(1.0, (bits + p - 1) / p));
+        if (best < 0 || cost < best) {
+            best = cost;
+            passes = p;
+        }
+    }
     const int digit = passes ? (bits + passes - 1) / passes : 1;
     const uint64_t mask = ((uint64_t)1 << digit) - 1;
     const int64_t buckets = (int64_t)1 << digit;
     for (int shift = 0; shift < bits; shift += digit) {
         memset(count, 0, (size_t)buckets * sizeof *count);
         for (int64_t i = 0; i < n; i++)
-            count[(v[i].key >> shift) & mask]++;
-        if (n == 0 || count[(v[0].key >> shift) & mask] == n)
+            count[(v[i] >> shift) & mask]++;
+        if (n == 0 || count[(v[0] >> shift) & mask] == n)
             continue;
         int64_t sum = 0;
         for (int64_t d = 0; d < buckets; d++) {
@@ -737,9 +758,16 @@ static keyed *radix_sort_keyed(keyed *v, keyed *tmp, int64_t n, int bits, int64_
             count[d] = sum;
             sum += k;
         }
-        for (int64_t i = 0; i < n; i++)
-            tmp[count[(v[i].key >> shift) & mask]++] = v[i];
-        keyed *w = v;
+        const uint8_t *l = *lv;
+        for (int64_t i = 0; i < n; i++) {
+            const int64_t at = count[(v[i] >> shift) & mask]++;
+            tmp[at] = v[i];
+            lvtmp[at] = l[i];
+        }
+        uint8_t *lw = *lv;
+        *lv = lvtmp;
+        lvtmp = lw;
+        uint64_t *w = v;
         v = tmp;
         tmp = w;
     }
@@ -804,7 +832,8 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     fm_status s = FM_OK;
     const int32_t root_half = (int32_t)1 << depth;
     const int32_t root_lo[3] = {-root_half, -root_half, -root_half};
-    keyed *keys = NULL;
+    uint64_t *keys = NULL;
+    uint8_t *levels = NULL; /* per key (and the sort's scratch): log2 of its leaf size */
     int64_t *count = NULL; /* the radix sort's buckets */
     if (add_cell(&t, root_lo, 2 * root_half, -1) < 0) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
@@ -819,7 +848,8 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     for (int64_t id = 0; id < t.n; id++)
         leaves += t.v[id].child < 0;
     keys = malloc((size_t)(18 * leaves + 1) * sizeof *keys); /* and the sort's scratch */
-    if (!keys) {
+    levels = malloc((size_t)(18 * leaves + 1));
+    if (!keys || !levels) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
@@ -837,12 +867,15 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     }
     int32_t blo[3], bhi[3];
     bbox_index_range(c, 2 * root_half, blo, bhi);
-    key_packing kp; /* indices lie in [-root_half, root_half] */
-    kp.off = root_half;
-    kp.bits = 1;
-    while (((int64_t)1 << kp.bits) <= 2 * (int64_t)root_half)
-        kp.bits++;
+    key_packing kp;
+    memcpy(kp.lo, blo, sizeof blo);
+    kp.wi = bits_for(((int64_t)bhi[0] - blo[0]) / 2);
+    kp.wj = bits_for(((int64_t)bhi[1] - blo[1]) / 2);
+    kp.wk = bits_for((int64_t)bhi[2] - blo[2]);
+
     int64_t nk = 0, nl = 0;
+    int32_t last_size = 0;
+    uint64_t level = 0;
     for (int64_t id = 0; id < t.n; id++) {
         const cell *cl = &t.v[id];
         if (cl->child >= 0)
@@ -854,6 +887,11 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             pts->cells[4 * nl + 3] = c->unit * (double)cl->size;
         }
         nl++;
+        if (cl->size != last_size) {
+            last_size = cl->size;
+            for (level = 0; ((int32_t)1 << level) < cl->size; level++)
+                ;
+        }
         /* per axis: the low side, the high side, the centre, and which are in the box */
         int32_t at[3][3];
         unsigned ok[3];
@@ -865,6 +903,27 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             for (int q = 0; q < 3; q++)
                 ok[a] |= (unsigned)(at[a][q] >= blo[a] && at[a][q] <= bhi[a]) << q;
         }
+        if ((ok[0] & ok[1] & ok[2]) == 7) {
+            /* all nine in the box: the corners by offsets (the size is even, so the
+             * halved fields move by half of it) */
+            const uint64_t base = pack_key(&kp, cl->lo);
+            const uint64_t di = (uint64_t)(cl->size / 2);
+            const uint64_t dj = di << kp.wi, dk = (uint64_t)cl->size << (kp.wi + kp.wj);
+            uint64_t *k = keys + nk;
+            k[0] = base;
+            k[1] = base + di;
+            k[2] = base + dj;
+            k[3] = base + di + dj;
+            k[4] = base + dk;
+            k[5] = base + dk + di;
+            k[6] = base + dk + dj;
+            k[7] = base + dk + di + dj;
+            const int32_t centre[3] = {at[0][2], at[1][2], at[2][2]};
+            k[8] = pack_key(&kp, centre);
+            memset(levels + nk, (int)level, 9);
+            nk += 9;
+            continue;
+        }
         for (int k = 0; k < 9; k++) {
             int32_t ijk[3];
             int inside = 1;
@@ -875,29 +934,38 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             }
             if (!inside)
                 continue;
-            keys[nk].key = pack_key(&kp, ijk);
-            keys[nk++].size = cl->size;
+            levels[nk] = (uint8_t)level;
+            keys[nk++] = pack_key(&kp, ijk);
         }
     }
     pts->num_cells = pts->cells ? nl : 0;
     c->leaves = nl;
-    const keyed *sorted = radix_sort_keyed(keys, keys + nk, nk, 3 * kp.bits, count);
-    for (int64_t i = 0; i < nk;) {
-        /* a point shared by several leaves takes the smallest one's spacing */
-        int32_t size = sorted[i].size;
-        int64_t j = i + 1;
-        for (; j < nk && sorted[j].key == sorted[i].key; j++)
-            size = sorted[j].size < size ? sorted[j].size : size;
-        int32_t ijk[3];
-        unpack_key(&kp, sorted[i].key, ijk);
-        i = j;
-        if (push_candidate(out, ijk, c->unit * (double)size / c->cell_scale) < 0) {
+    uint8_t *lv_sorted = levels;
+    const uint64_t *sorted = radix_sort_keys(keys, keys + nk, &lv_sorted, levels + nk, nk,
+                                             kp.wi + kp.wj + kp.wk, count);
+    if (nk > out->cap) {
+        candidate *v = realloc(out->v, (size_t)nk * sizeof *v);
+        if (!v) {
             s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
             goto done;
         }
+        out->v = v;
+        out->cap = nk;
+    }
+    for (int64_t i = 0; i < nk;) {
+        /* a point shared by several leaves takes the smallest one's spacing */
+        uint8_t lv = lv_sorted[i];
+        int64_t j = i + 1;
+        for (; j < nk && sorted[j] == sorted[i]; j++)
+            lv = lv_sorted[j] < lv ? lv_sorted[j] : lv;
+        candidate *cd = &out->v[out->n++];
+        unpack_key(&kp, sorted[i], cd->ijk);
+        cd->s = c->unit * (double)((int32_t)1 << lv) / c->cell_scale;
+        i = j;
     }
 done:
     free(keys);
+    free(levels);
     free(count);
     free(t.v);
     free(t.work);
@@ -918,6 +986,7 @@ typedef struct ray_event {
 typedef struct ray {
     const lattice_ctx *c;
     double p0[3], q[3];
+    int axial; /* a lattice line: p0 q along +x, both ends beyond every triangle in x */
     ray_event *sharp, *fuzzy;
     int64_t nsharp, nfuzzy, capsharp, capfuzzy;
     int oom;
@@ -937,12 +1006,44 @@ static int push_event(ray_event **v, int64_t *n, int64_t *cap, ray_event ev)
     return 0;
 }
 
+/* The sign of orient2d_axis(u, v, p, 0) (the yz plane) when the double filter of
+ * predicates.h certifies it, else 0. */
+static int yz_sign(const double *u, const double *v, const double *p)
+{
+    const double l = (u[1] - p[1]) * (v[2] - p[2]);
+    const double r = (u[2] - p[2]) * (v[1] - p[1]);
+    const double det = l - r;
+    const double bound = FM_O2D_BOUND * (fabs(l) + fabs(r));
+    return det > bound ? 1 : (-det > bound ? -1 : 0);
+}
+
+/* fm_segment_triangle for an axial ray, where most answers follow from the yz plane:
+ * with q - p0 = (dx, 0, 0), dx > 0, the edge tets of the exact test are
+ * orient3d(p0, q, u, v) = dx * orient2d_axis(u, v, p0, 0), so their signs are those of
+ * the triangle's edges seen from the line in yz. Mixed non-zero signs: the line misses
+ * the triangle, which fm_segment_triangle reports as DISJOINT whatever the end tests
+ * (both ends on the plane would make all three zero). One non-zero sign: the line meets
+ * the triangle's plane inside the triangle, at an x within the triangle's range, hence
+ * strictly between p0 and q: CROSS. Any sign the filter cannot certify goes to the exact
+ * test, so the answer is always fm_segment_triangle's. */
+static fm_seg_tri axial_segment_triangle(fm_predicates *pred, const double *p0, const double *q,
+                                         const double *a, const double *b, const double *d)
+{
+    const int s0 = yz_sign(a, b, p0), s1 = yz_sign(b, d, p0), s2 = yz_sign(d, a, p0);
+    if (s0 && s1 && s2)
+        return s0 == s1 && s1 == s2 ? FM_ST_CROSS : FM_ST_DISJOINT;
+    if ((s0 > 0 || s1 > 0 || s2 > 0) && (s0 < 0 || s1 < 0 || s2 < 0))
+        return FM_ST_DISJOINT;
+    return fm_segment_triangle(pred, p0, q, a, b, d);
+}
+
 static int ray_visit(void *user, int64_t t)
 {
     ray *r = user;
     const lattice_ctx *c = r->c;
     const double *a = tri_vertex(c, t, 0), *b = tri_vertex(c, t, 1), *d = tri_vertex(c, t, 2);
-    const fm_seg_tri hit = fm_segment_triangle(c->pred, r->p0, r->q, a, b, d);
+    const fm_seg_tri hit = r->axial ? axial_segment_triangle(c->pred, r->p0, r->q, a, b, d)
+                                    : fm_segment_triangle(c->pred, r->p0, r->q, a, b, d);
     if (hit == FM_ST_DISJOINT)
         return 0;
     ray_event ev;
@@ -1070,17 +1171,18 @@ static int32_t region_by_recast(ray *r, const double *p, double s, double xfar)
  * triangles whose boxes meet the plane (and the rays' x range), and a sweep in y hands
  * each line exactly the triangles whose boxes its ray touches, which is the set the
  * line's own octree query would give (the crossings are then sorted, so the order does
- * not matter). */
-typedef struct slab_item {
-    double ylo;
-    int64_t tri;
-} slab_item;
-
+ * not matter). A triangle enters the sweep at the first line J whose y is at least its
+ * box's low y: world y grows monotonically with J, so that is the line where the test
+ * ylo <= y first holds, and a counting sort by that J orders the entries. */
 typedef struct slab {
-    slab_item *v;
-    int64_t n, cap, next; /* v sorted by ylo; v[0 .. next) have entered the sweep */
+    int64_t *v;           /* the gathered triangles, then grouped by entry line */
+    int64_t n, cap, next; /* v[0 .. next) have entered the sweep */
+    int64_t *enter;       /* per gathered triangle: its entry line - jmin */
+    int64_t *start;       /* per line - jmin: the first of its entries in v (jmax - jmin + 2) */
+    int64_t *tmp;
     int64_t *active;      /* entered, and not yet passed (yhi >= the last line's y) */
-    int64_t nactive, capactive;
+    int64_t nactive, capall;
+    int32_t jmin, jmax;   /* the lines' range of J */
     int oom;
 } slab;
 
@@ -1089,7 +1191,7 @@ static int slab_visit(void *user, int64_t t)
     slab *sl = user;
     if (sl->n == sl->cap) {
         const int64_t cap = sl->cap ? 2 * sl->cap : 256;
-        slab_item *v = realloc(sl->v, (size_t)cap * sizeof *v);
+        int64_t *v = realloc(sl->v, (size_t)cap * sizeof *v);
         if (!v) {
             sl->oom = 1;
             return 1;
@@ -1097,17 +1199,20 @@ static int slab_visit(void *user, int64_t t)
         sl->v = v;
         sl->cap = cap;
     }
-    sl->v[sl->n].tri = t;
-    sl->v[sl->n++].ylo = 0; /* filled by the caller */
+    sl->v[sl->n++] = t;
     return 0;
 }
 
-static int cmp_slab_item(const void *x, const void *y)
+/* The first J in [jmin, jmax] with world y >= y, or jmax + 1. */
+static int64_t entry_line(const lattice_ctx *c, const slab *sl, double y)
 {
-    const slab_item *a = x, *b = y;
-    if (a->ylo != b->ylo)
-        return a->ylo < b->ylo ? -1 : 1;
-    return (a->tri > b->tri) - (a->tri < b->tri);
+    const double f = ceil((y - c->origin[1]) / c->unit);
+    int64_t j = f < (double)sl->jmin ? sl->jmin : (f > (double)sl->jmax + 1 ? sl->jmax + 1 : (int64_t)f);
+    while (j > sl->jmin && c->origin[1] + c->unit * (double)(j - 1) >= y)
+        j--;
+    while (j <= sl->jmax && c->origin[1] + c->unit * (double)j < y)
+        j++;
+    return j;
 }
 
 /* Gathers the triangles for the lines at height z whose rays run over [x0, x1]. */
@@ -1119,28 +1224,48 @@ static int slab_gather(const lattice_ctx *c, slab *sl, double x0, double x1, dou
     fm_octree_query(c->tree, lo, hi, slab_visit, sl);
     if (sl->oom)
         return -1;
-    for (int64_t i = 0; i < sl->n; i++)
-        sl->v[i].ylo = fm_octree_item_box(c->tree, sl->v[i].tri)[1];
-    if (sl->n > 1)
-        qsort(sl->v, (size_t)sl->n, sizeof *sl->v, cmp_slab_item);
-    if (sl->capactive < sl->n) {
-        int64_t *a = realloc(sl->active, (size_t)sl->n * sizeof *a);
-        if (!a)
+    if (sl->capall < sl->n) {
+        const size_t bytes = (size_t)sl->cap * sizeof(int64_t);
+        int64_t *a = realloc(sl->active, bytes), *en = a ? realloc(sl->enter, bytes) : NULL;
+        if (a)
+            sl->active = a;
+        if (en)
+            sl->enter = en;
+        int64_t *tm = en ? realloc(sl->tmp, bytes) : NULL;
+        if (!tm)
             return -1;
-        sl->active = a;
-        sl->capactive = sl->n;
+        sl->tmp = tm;
+        sl->capall = sl->cap;
     }
+    const int64_t lines = (int64_t)sl->jmax - sl->jmin + 2;
+    memset(sl->start, 0, (size_t)(lines + 1) * sizeof *sl->start);
+    for (int64_t i = 0; i < sl->n; i++) {
+        const int64_t k = entry_line(c, sl, fm_octree_item_box(c->tree, sl->v[i])[1]) - sl->jmin;
+        sl->enter[i] = k;
+        sl->start[k + 1]++;
+    }
+    for (int64_t k = 0; k < lines; k++)
+        sl->start[k + 1] += sl->start[k];
+    for (int64_t i = 0; i < sl->n; i++)
+        sl->tmp[sl->start[sl->enter[i]]++] = sl->v[i];
+    /* start[k] is now the end of line k's entries; those of the last (never) are dropped */
+    sl->n = lines > 1 ? sl->start[lines - 2] : 0;
+    int64_t *w = sl->v;
+    sl->v = sl->tmp;
+    sl->tmp = w;
     return 0;
 }
 
-/* The cast of line r (its p0, q at height y of the slab; lines come in increasing y):
- * as cast(), from the slab. */
-static int cast_line(ray *r, slab *sl, double y)
+/* The cast of line r (its p0, q at height y of the slab, line index j; lines come in
+ * increasing j): as cast(), from the slab. */
+static int cast_line(ray *r, slab *sl, double y, int32_t j)
 {
     r->nsharp = r->nfuzzy = 0;
     r->oom = 0;
-    while (sl->next < sl->n && sl->v[sl->next].ylo <= y)
-        sl->active[sl->nactive++] = sl->v[sl->next++].tri;
+    /* start[k] ends line k's entries (slab_gather) */
+    const int64_t end = sl->start[j - sl->jmin];
+    while (sl->next < end)
+        sl->active[sl->nactive++] = sl->v[sl->next++];
     int64_t keep = 0;
     for (int64_t i = 0; i < sl->nactive; i++) {
         const int64_t t = sl->active[i];
@@ -1291,9 +1416,11 @@ typedef struct guard_lines {
 } guard_lines;
 
 /* Candidates per run, and the run's length along x in thresholds: beyond that the
- * gathered triangles would mostly be far from each candidate. */
-#define GUARD_RUN_POINTS 16
-#define GUARD_RUN_LENGTH 4.0
+ * gathered triangles would mostly be far from each candidate. (Measured, adaptive:
+ * 16 and 4 cost 1.7 % more lattice instructions on elephant than these, 32 and 16 no
+ * fewer.) */
+#define GUARD_RUN_POINTS 32
+#define GUARD_RUN_LENGTH 12.0
 
 static int guard_gather(void *user, int64_t t)
 {
@@ -1379,9 +1506,9 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
                               fm_lattice_stats *st, fm_error *e)
 {
     const int64_t n = b->n;
-    out->xyz = malloc((size_t)(n ? n : 1) * 3 * sizeof *out->xyz);
-    out->spacing = malloc((size_t)(n ? n : 1) * sizeof *out->spacing);
-    out->region = malloc((size_t)(n ? n : 1) * sizeof *out->region);
+    out->xyz = malloc((size_t)(n > 0 ? n : 1) * 3 * sizeof *out->xyz);
+    out->spacing = malloc((size_t)(n > 0 ? n : 1) * sizeof *out->spacing);
+    out->region = malloc((size_t)(n > 0 ? n : 1) * sizeof *out->region);
     if (!out->xyz || !out->spacing || !out->region)
         return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     ray r;
@@ -1396,14 +1523,22 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
     line.c = c;
     line.p0[0] = c->lo[0] - margin;
     line.q[0] = xfar;
+    line.axial = 1;
     slab sl;
     memset(&sl, 0, sizeof sl);
+    sl.jmin = n ? b->v[0].ijk[1] : 0;
+    sl.jmax = sl.jmin;
+    for (int64_t i = 0; i < n; i++) {
+        sl.jmin = b->v[i].ijk[1] < sl.jmin ? b->v[i].ijk[1] : sl.jmin;
+        sl.jmax = b->v[i].ijk[1] > sl.jmax ? b->v[i].ijk[1] : sl.jmax;
+    }
+    sl.start = malloc((size_t)((int64_t)sl.jmax - sl.jmin + 3) * sizeof *sl.start);
     guard_lines g;
     memset(&g, 0, sizeof g);
-    g.reg = malloc((size_t)(n ? n : 1) * sizeof *g.reg);
-    g.idx = malloc((size_t)(n ? n : 1) * sizeof *g.idx);
-    g.guarded = malloc((size_t)(n ? n : 1));
-    if (!g.reg || !g.idx || !g.guarded) {
+    g.reg = malloc((size_t)(n > 0 ? n : 1) * sizeof *g.reg);
+    g.idx = malloc((size_t)(n > 0 ? n : 1) * sizeof *g.idx);
+    g.guarded = malloc((size_t)(n > 0 ? n : 1));
+    if (!g.reg || !g.idx || !g.guarded || !sl.start) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
@@ -1422,7 +1557,7 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
             oom = slab_gather(c, &sl, line.p0[0], xfar, p[2]) < 0;
         line.p0[1] = line.q[1] = p[1];
         line.p0[2] = line.q[2] = p[2];
-        oom = oom || cast_line(&line, &sl, p[1]) < 0;
+        oom = oom || cast_line(&line, &sl, p[1], b->v[i0].ijk[1]) < 0;
         /* the rays first, then the guard of the points they leave, by runs */
         int64_t nguard = 0;
         for (int64_t i = i0; i < i1 && !oom; i++) {
@@ -1481,6 +1616,9 @@ done:
     free(line.fuzzy);
     free(sl.v);
     free(sl.active);
+    free(sl.enter);
+    free(sl.start);
+    free(sl.tmp);
     free(g.reg);
     free(g.idx);
     free(g.guarded);

@@ -11,21 +11,23 @@
 #include "model/octree.h"
 
 typedef struct octree_node {
-    double lo[3];       /* the cell's cube: lo + [0, size]^3 */
-    double size;
     double blo[3], bhi[3]; /* the bounding box of every item in the subtree */
-    int64_t child[8];   /* -1 when absent */
-    int64_t first, count; /* the node's own items: items[first .. first + count) */
+    int64_t first, count;  /* the node's own items: items[first .. first + count) */
+    int64_t child;         /* the first child (children are consecutive, in slot order) */
+    int32_t nchild;
+    double lo[3], size;    /* the cell's cube: lo + [0, size]^3 */
 } octree_node;
 
 struct fm_octree {
     int64_t num_items;
-    double *boxes;
+    double *boxes;    /* per item, as given */
+    double *sorted;   /* the boxes in the order of items, so queries read them in turn */
     octree_node *nodes;
     int64_t num_nodes, cap_nodes;
     int64_t *items;   /* a permutation of 0..n-1, grouped by node */
     int64_t *scratch; /* build only */
     uint8_t *slot;    /* build only: per position in items, the slot it goes to */
+    double *centre;   /* build only: per item, its box centre and (4th) its extent */
     int leaf_size, max_depth;
 };
 
@@ -42,94 +44,104 @@ static int64_t new_node(fm_octree *t, const double lo[3], double size)
     octree_node *nd = &t->nodes[t->num_nodes];
     memcpy(nd->lo, lo, sizeof nd->lo);
     nd->size = size;
-    for (int k = 0; k < 8; k++)
-        nd->child[k] = -1;
+    nd->child = -1;
+    nd->nchild = 0;
     nd->first = nd->count = 0;
     return t->num_nodes++;
 }
 
-static double extent(const double *box)
-{
-    double e = box[3] - box[0];
-    if (box[4] - box[1] > e)
-        e = box[4] - box[1];
-    if (box[5] - box[2] > e)
-        e = box[5] - box[2];
-    return e;
-}
-
-/* Which child of the cell (lo, half = size / 2) holds the centre of box; centres on
- * the middle plane go to the upper child, which is consistent and all that matters. */
-static int child_of(const double *box, const double *lo, double half)
+/* Which child of the cell (lo, half = size / 2) holds the centre c; centres on the
+ * middle plane go to the upper child, which is consistent and all that matters. */
+static int child_of(const double *c, const double *lo, double half)
 {
     int k = 0;
     for (int a = 0; a < 3; a++)
-        if (0.5 * (box[a] + box[3 + a]) >= lo[a] + half)
+        if (c[a] >= lo[a] + half)
             k |= 1 << a;
     return k;
 }
 
-/* Node `at` owns items[first .. first + n); splits it when it holds too many. */
+/* Node `at` owns items[first .. first + n); splits it when it holds too many. Its bounds
+ * are those of the items it keeps and of its children's bounds (min and max are exact,
+ * so that is the box of every item below it). */
 static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, int depth)
 {
     octree_node *nd = &t->nodes[at];
     nd->first = first;
     nd->count = n;
-    double blo[3], bhi[3]; /* locals: no aliasing with the boxes */
-    for (int a = 0; a < 3; a++) {
-        blo[a] = n ? t->boxes[6 * t->items[first] + a] : 0.0;
-        bhi[a] = n ? t->boxes[6 * t->items[first] + 3 + a] : 0.0;
-    }
-    for (int64_t i = first; i < first + n; i++) {
-        const double *box = t->boxes + 6 * t->items[i];
-        for (int a = 0; a < 3; a++) {
-            if (box[a] < blo[a])
-                blo[a] = box[a];
-            if (box[3 + a] > bhi[a])
-                bhi[a] = box[3 + a];
-        }
-    }
-    memcpy(nd->blo, blo, sizeof blo);
-    memcpy(nd->bhi, bhi, sizeof bhi);
     const double half = 0.5 * nd->size;
-    /* A cell too small to halve exactly (or empty in size) cannot be split usefully. */
-    if (n <= t->leaf_size || depth >= t->max_depth || !(half > 0) ||
-        nd->lo[0] + half == nd->lo[0])
-        return FM_OK;
-    /* Partition into [stay | child 0 | ... | child 7] through the scratch buffer. */
     int64_t count[9] = {0}, start[9];
     double lo[3];
     memcpy(lo, nd->lo, sizeof lo);
-    for (int64_t i = first; i < first + n; i++) {
-        const double *box = t->boxes + 6 * t->items[i];
-        const int slot = extent(box) <= half ? 1 + child_of(box, lo, half) : 0;
-        t->slot[i] = (uint8_t)slot;
-        count[slot]++;
+    /* A cell too small to halve exactly (or empty in size) cannot be split usefully. */
+    const int split = !(n <= t->leaf_size || depth >= t->max_depth || !(half > 0) ||
+                        lo[0] + half == lo[0]);
+    if (split) {
+        /* Partition into [stay | child 0 | ... | child 7] through the scratch buffer. */
+        for (int64_t i = first; i < first + n; i++) {
+            const double *c = t->centre + 4 * t->items[i];
+            const int slot = c[3] <= half ? 1 + child_of(c, lo, half) : 0;
+            t->slot[i] = (uint8_t)slot;
+            count[slot]++;
+        }
     }
-    if (count[0] == n)
-        return FM_OK; /* every item is too big for the children */
-    start[0] = first;
-    for (int s = 1; s < 9; s++)
-        start[s] = start[s - 1] + count[s - 1];
-    int64_t fill[9];
-    memcpy(fill, start, sizeof fill);
-    for (int64_t i = first; i < first + n; i++)
-        t->scratch[fill[t->slot[i]]++] = t->items[i];
-    memcpy(t->items + first, t->scratch + first, (size_t)n * sizeof(int64_t));
-    nd->count = count[0];
-    for (int k = 0; k < 8; k++) {
-        if (count[k + 1] == 0)
-            continue;
-        double clo[3];
-        for (int a = 0; a < 3; a++)
-            clo[a] = lo[a] + (((k >> a) & 1) ? half : 0.0);
-        const int64_t c = new_node(t, clo, half);
-        if (c < 0)
-            return FM_ERR_MEMORY;
-        t->nodes[at].child[k] = c; /* `nd` may have moved with the realloc */
-        fm_status st = build_node(t, c, start[k + 1], count[k + 1], depth + 1);
-        if (st != FM_OK)
-            return st;
+    if (split && count[0] < n) {
+        start[0] = first;
+        for (int s = 1; s < 9; s++)
+            start[s] = start[s - 1] + count[s - 1];
+        int64_t fill[9];
+        memcpy(fill, start, sizeof fill);
+        for (int64_t i = first; i < first + n; i++)
+            t->scratch[fill[t->slot[i]]++] = t->items[i];
+        memcpy(t->items + first, t->scratch + first, (size_t)n * sizeof(int64_t));
+        nd->count = count[0];
+        int64_t made = -1;
+        int32_t nchild = 0;
+        for (int k = 0; k < 8; k++) { /* the children first, so that they are consecutive */
+            if (count[k + 1] == 0)
+                continue;
+            double clo[3];
+            for (int a = 0; a < 3; a++)
+                clo[a] = lo[a] + (((k >> a) & 1) ? half : 0.0);
+            const int64_t c = new_node(t, clo, half);
+            if (c < 0)
+                return FM_ERR_MEMORY;
+            made = made < 0 ? c : made;
+            nchild++;
+        }
+        t->nodes[at].child = made; /* `nd` may have moved with the realloc */
+        t->nodes[at].nchild = nchild;
+        int64_t c = made;
+        for (int k = 0; k < 8; k++) {
+            if (count[k + 1] == 0)
+                continue;
+            fm_status st = build_node(t, c++, start[k + 1], count[k + 1], depth + 1);
+            if (st != FM_OK)
+                return st;
+        }
+    }
+    nd = &t->nodes[at];
+    double blo[3], bhi[3]; /* locals: no aliasing with the boxes */
+    int any = 0;
+    for (int64_t i = nd->first; i < nd->first + nd->count; i++) {
+        const double *box = t->boxes + 6 * t->items[i];
+        for (int a = 0; a < 3; a++) {
+            blo[a] = any && blo[a] <= box[a] ? blo[a] : box[a];
+            bhi[a] = any && bhi[a] >= box[3 + a] ? bhi[a] : box[3 + a];
+        }
+        any = 1;
+    }
+    for (int32_t k = 0; k < nd->nchild; k++) {
+        const octree_node *ch = &t->nodes[nd->child + k];
+        for (int a = 0; a < 3; a++) {
+            blo[a] = any && blo[a] <= ch->blo[a] ? blo[a] : ch->blo[a];
+            bhi[a] = any && bhi[a] >= ch->bhi[a] ? bhi[a] : ch->bhi[a];
+        }
+        any = 1;
+    }
+    for (int a = 0; a < 3; a++) {
+        nd->blo[a] = any ? blo[a] : 0.0;
+        nd->bhi[a] = any ? bhi[a] : 0.0;
     }
     return FM_OK;
 }
@@ -150,11 +162,13 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
     t->max_depth = max_depth;
     t->num_items = n;
     t->boxes = malloc((size_t)(6 * n + 1) * sizeof(double));
+    t->sorted = malloc((size_t)(6 * n + 1) * sizeof(double));
     t->items = malloc((size_t)(n + 1) * sizeof(int64_t));
     t->scratch = malloc((size_t)(n + 1) * sizeof(int64_t));
     t->slot = malloc((size_t)(n + 1));
+    t->centre = malloc((size_t)(4 * n + 1) * sizeof(double));
     fm_status st = FM_OK;
-    if (!t->boxes || !t->items || !t->scratch || !t->slot) {
+    if (!t->boxes || !t->sorted || !t->items || !t->scratch || !t->slot || !t->centre) {
         st = FM_ERR_MEMORY;
         goto done;
     }
@@ -166,12 +180,17 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
     }
     for (int64_t i = 0; i < n; i++) {
         t->items[i] = i;
+        const double *box = boxes + 6 * i;
+        double e = 0;
         for (int a = 0; a < 3; a++) {
-            if (boxes[6 * i + a] < lo[a])
-                lo[a] = boxes[6 * i + a];
-            if (boxes[6 * i + 3 + a] > hi[a])
-                hi[a] = boxes[6 * i + 3 + a];
+            if (box[a] < lo[a])
+                lo[a] = box[a];
+            if (box[3 + a] > hi[a])
+                hi[a] = box[3 + a];
+            t->centre[4 * i + a] = 0.5 * (box[a] + box[3 + a]);
+            e = box[3 + a] - box[a] > e ? box[3 + a] - box[a] : e;
         }
+        t->centre[4 * i + 3] = e; /* the box's largest extent */
     }
     double size = 0;
     for (int a = 0; a < 3; a++)
@@ -182,11 +201,15 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
         goto done;
     }
     st = build_node(t, 0, 0, n, 0);
+    for (int64_t i = 0; i < n && st == FM_OK; i++)
+        memcpy(t->sorted + 6 * i, t->boxes + 6 * t->items[i], 6 * sizeof(double));
 done:
     free(t->scratch);
     t->scratch = NULL;
     free(t->slot);
     t->slot = NULL;
+    free(t->centre);
+    t->centre = NULL;
     if (st != FM_OK) {
         fm_octree_free(t);
         return st;
@@ -200,10 +223,12 @@ void fm_octree_free(fm_octree *t)
     if (!t)
         return;
     free(t->boxes);
+    free(t->sorted);
     free(t->nodes);
     free(t->items);
     free(t->scratch);
     free(t->slot);
+    free(t->centre);
     free(t);
 }
 
@@ -226,23 +251,20 @@ int fm_octree_query(const fm_octree *t, const double lo[3], const double hi[3],
     stack[top++] = 0;
     const octree_node *nodes = t->nodes;
     const int64_t *items = t->items;
-    const double *boxes = t->boxes;
+    const double *sorted = t->sorted;
     while (top > 0) {
         const octree_node *nd = &nodes[stack[--top]];
-        for (int64_t s = nd->first, end = nd->first + nd->count; s < end; s++) {
-            const int64_t item = items[s];
-            const double *box = boxes + 6 * item;
+        const double *box = sorted + 6 * nd->first;
+        for (int64_t s = nd->first, end = nd->first + nd->count; s < end; s++, box += 6) {
             if (!touches(box, box + 3, lo, hi))
                 continue;
-            const int r = visit(user, item);
+            const int r = visit(user, items[s]);
             if (r)
                 return r;
         }
-        for (int k = 7; k >= 0; k--) {
-            const int64_t ch = nd->child[k];
-            if (ch >= 0 && touches(nodes[ch].blo, nodes[ch].bhi, lo, hi))
+        for (int64_t ch = nd->child + nd->nchild - 1; ch >= nd->child; ch--)
+            if (touches(nodes[ch].blo, nodes[ch].bhi, lo, hi))
                 stack[top++] = ch;
-        }
     }
     return 0;
 }

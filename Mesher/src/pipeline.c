@@ -14,6 +14,9 @@
 #include "recover/classify.h"
 #include "recover/retri.h"
 
+/* The bound on recovery rounds (edge passes then one face pass; see the loop). */
+#define FM_MAX_RECOVERY_ROUNDS 256
+
 struct fm_mesh {
     int64_t num_points;
     double *points;
@@ -484,6 +487,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     rec.dt = &dt;
     rec.con = &con;
     rec.max_steiner = 50 * (nv + tris.count) + 100000;
+    rec.last_refined = -1;
     rec.progress = stage_progress;
     rec.progress_user = &pc;
     double t_edges_total = 0, t_faces_total = 0;
@@ -513,6 +517,22 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
             goto done;
         if (added == 0)
             break;
+        /* Every shared model needs at most 5 rounds (each refines every missing triangle
+         * once); rounds beyond this bound mean refinement that does not converge (faces
+         * meeting at a very sharp angle), which would otherwise run up to the Steiner-point
+         * bound, a full pass per round. */
+        if (round + 1 >= FM_MAX_RECOVERY_ROUNDS) {
+            int64_t t = rec.last_refined;
+            const double *x = t >= 0 ? fm_vertex(&mesh, (int32_t)tris.vertices[3 * t]) : NULL;
+            s = fm_fail(error, FM_ERR_RECOVERY_FAILED, t >= 0 ? tris.face[t] : -1, -1,
+                        t >= 0 ? tris.vertices[3 * t] : -1, -1, -1,
+                        "face recovery did not converge in %d rounds of refinement: face "
+                        "%lld (near (%.17g, %.17g, %.17g)) was still missing; faces probably "
+                        "meet at a very sharp angle there",
+                        FM_MAX_RECOVERY_ROUNDS, (long long)(t >= 0 ? tris.face[t] : -1),
+                        x ? x[0] : 0.0, x ? x[1] : 0.0, x ? x[2] : 0.0);
+            goto done;
+        }
         if (report(options, "Recovering faces", 0.5)) {
             s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
             goto done;

@@ -582,6 +582,7 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
         if (tiles(&s))
             continue;
         int64_t before = r->mesh->num_vertices;
+        r->last_refined = t;
         st = refine_triangle(r, &s, t, error);
         *insertions += r->mesh->num_vertices - before;
         if (st == FM_OK && r->progress && (t & 0xFFF) == 0 &&

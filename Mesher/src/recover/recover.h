@@ -36,6 +36,7 @@ typedef struct fm_recovery {
     fm_dt *dt;
     fm_constraints *con;
     int64_t max_steiner;     /* refuse to insert more Steiner points than this */
+    int64_t last_refined;    /* the last input triangle the face pass refined, -1: none */
     int64_t steiner[FM_POINT_KIND_COUNT];
     fm_progress_fn progress;
     void *progress_user;

@@ -99,6 +99,18 @@ typedef struct lattice_ctx {
     double *corner; /* 9 per triangle */
 } lattice_ctx;
 
+/* fmin and fmax of two numbers (never NaN here), as glibc's give them, without a call
+ * into libm on the hot paths (gcc does not inline fmin/fmax under strict IEEE). */
+static double min_d(double x, double y)
+{
+    return x < y ? x : y;
+}
+
+static double max_d(double x, double y)
+{
+    return x > y ? x : y;
+}
+
 static const double *tri_vertex(const lattice_ctx *c, int64_t t, int k)
 {
     return &c->corner[9 * t + 3 * k];
@@ -116,7 +128,7 @@ static fm_status scale_corners(lattice_ctx *c, fm_error *e)
         for (int k = 0; k < 3; k++) {
             const double *p = fm_model_vertex(c->m, c->tris->vertices[3 * t + k]);
             for (int a = 0; a < 3; a++)
-                big = fmax(big, fabs(p[a]));
+                big = max_d(big, fabs(p[a]));
         }
     int ex = big > 0 && isfinite(big) ? -ilogb(big) : 0;
     ex = ex > 1000 ? 1000 : (ex < -1000 ? -1000 : ex); /* 2^ex and 2^-ex both normal */
@@ -369,32 +381,38 @@ static int push_work(cell_tree *t, int64_t id)
 /* Splits leaf id into 8 children (bit 0 of the child index: x, bit 1: y, bit 2: z). */
 static int split_cell(cell_tree *t, int64_t id)
 {
+    if (t->n + 8 > t->cap) {
+        int64_t cap = t->cap ? 2 * t->cap : 4096;
+        cell *v = realloc(t->v, (size_t)cap * sizeof *v);
+        if (!v)
+            return -1;
+        t->v = v;
+        t->cap = cap;
+    }
     const int32_t half = t->v[id].size / 2;
     int32_t base[3];
     memcpy(base, t->v[id].lo, sizeof base);
     const int64_t first = t->n;
+    cell *ch = &t->v[first];
     for (int k = 0; k < 8; k++) {
-        int32_t lo[3];
         for (int a = 0; a < 3; a++)
-            lo[a] = base[a] + (((k >> a) & 1) ? half : 0);
-        if (add_cell(t, lo, half, id) < 0)
-            return -1;
+            ch[k].lo[a] = base[a] + (((k >> a) & 1) ? half : 0);
+        ch[k].size = half;
+        ch[k].child = -1;
+        ch[k].parent = id;
     }
-    t->v[id].child = first; /* after the reallocs */
+    t->n += 8;
+    t->v[id].child = first;
     return 0;
 }
 
-/* The plane test of a triangle against the box [lo, hi]: |s| is the distance of the box
- * centre to the plane times |n|, r the box's half-extent along n times |n|. */
-static void plane_test(const lattice_ctx *c, int64_t t, const double lo[3], const double hi[3],
+/* The plane test of a triangle against the box of centre ctr and half-extents ext (of
+ * [lo, hi]: 0.5 (lo + hi) and 0.5 (hi - lo)): |s| is the distance of the box centre to
+ * the plane times |n|, r the box's half-extent along n times |n|. */
+static void plane_test(const lattice_ctx *c, int64_t t, const double ctr[3], const double ext[3],
                        double *s, double *r)
 {
     const double *a = tri_vertex(c, t, 0), *n = &c->normal[3 * t];
-    double ctr[3], ext[3];
-    for (int k = 0; k < 3; k++) {
-        ctr[k] = 0.5 * (lo[k] + hi[k]);
-        ext[k] = 0.5 * (hi[k] - lo[k]);
-    }
     *r = ext[0] * fabs(n[0]) + ext[1] * fabs(n[1]) + ext[2] * fabs(n[2]);
     *s = n[0] * (ctr[0] - a[0]) + n[1] * (ctr[1] - a[1]) + n[2] * (ctr[2] - a[2]);
 }
@@ -466,6 +484,21 @@ static int lists_reserve(tri_lists *l, int64_t cells)
     return 0;
 }
 
+static int pool_reserve(tri_lists *l, int k, int64_t n)
+{
+    if (n <= l->cappool[k])
+        return 0;
+    int64_t cap = l->cappool[k] ? 2 * l->cappool[k] : 4096;
+    while (cap < n)
+        cap *= 2;
+    int64_t *v = realloc(l->pool[k], (size_t)cap * sizeof *v);
+    if (!v)
+        return -1;
+    l->pool[k] = v;
+    l->cappool[k] = cap;
+    return 0;
+}
+
 static int pool_push(tri_lists *l, int k, int64_t t)
 {
     if (l->npool[k] == l->cappool[k]) {
@@ -495,7 +528,7 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
     int cur = 0; /* pool holding the current level's lists; 1 - cur receives the next's */
     int32_t level_size = t->v[0].size;
     int64_t *down = NULL; /* the triangles handed down by the current cell */
-    uint8_t *sides = NULL; /* per such triangle: which halves of the cell it touches */
+    uint8_t *sides = NULL; /* per such triangle: the children it goes to (bit k: child k) */
     down = malloc((size_t)(nt ? nt : 1) * sizeof *down);
     sides = malloc((size_t)(nt ? nt : 1));
     if (!down || !sides || lists_reserve(&l, t->cap) < 0)
@@ -518,31 +551,41 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
             cur = 1 - cur;
             l.npool[1 - cur] = 0;
         }
-        double lo[3], hi[3], mid[3];
+        double lo[3], hi[3], mid[3], ctr[3], ext[3];
         const double size = c->unit * (double)cl.size, half = 0.5 * size;
+        int split = size > c->cell_scale * c->coarse * (1 + 1e-12);
+        if (!split && l.count[id] == 0)
+            continue; /* nothing can split it */
         cell_box(c, &cl, lo, hi);
         if (!box_meets_bbox(c, lo, hi))
             continue;
-        for (int a = 0; a < 3; a++) /* exactly the children's common corner (cell_box) */
-            mid[a] = c->origin[a] + c->unit * (double)(cl.lo[a] + cl.size / 2);
-        int split = size > c->cell_scale * c->coarse * (1 + 1e-12);
+        for (int a = 0; a < 3; a++) {
+            mid[a] = c->origin[a] + c->unit * (double)(cl.lo[a] + cl.size / 2); /* the
+                                                      * children's common corner (cell_box) */
+            ctr[a] = 0.5 * (lo[a] + hi[a]);
+            ext[a] = 0.5 * (hi[a] - lo[a]);
+        }
         const int hand_down = cl.size > 4; /* children of size 2 never split */
-        int64_t ndown = 0;
+        int64_t ndown = 0, per_child[8] = {0};
         const int64_t *list = l.pool[cur] + l.first[id];
         for (int64_t i = 0; i < l.count[id]; i++) {
             const int64_t tri = list[i];
             const double tg = c->target[tri];
             double s, r;
-            plane_test(c, tri, lo, hi, &s, &r);
+            plane_test(c, tri, ctr, ext, &s, &r);
             if (!split && tri_meets_box(s, r))
                 split = 1;
             if (hand_down && tg < half && tri_may_meet_children(s, r)) {
-                const double *box = fm_octree_item_box(c->tree, tri);
-                uint8_t m = 0;
-                for (int a = 0; a < 3; a++)
-                    m |= (uint8_t)(((box[a] <= mid[a]) | ((box[3 + a] >= mid[a]) << 1)) << (2 * a));
+                /* the children whose halves the box touches: bit k for child k */
+                const double *bx = fm_octree_item_box(c->tree, tri);
+                const unsigned mx = (bx[0] <= mid[0] ? 0x55u : 0u) | (bx[3] >= mid[0] ? 0xAAu : 0u);
+                const unsigned my = (bx[1] <= mid[1] ? 0x33u : 0u) | (bx[4] >= mid[1] ? 0xCCu : 0u);
+                const unsigned mz = (bx[2] <= mid[2] ? 0x0Fu : 0u) | (bx[5] >= mid[2] ? 0xF0u : 0u);
+                const unsigned m = mx & my & mz;
                 down[ndown] = tri;
-                sides[ndown++] = m;
+                sides[ndown++] = (uint8_t)m;
+                for (unsigned w = m; w; w &= w - 1)
+                    per_child[__builtin_ctz(w)]++;
             }
         }
         if (!split)
@@ -557,19 +600,22 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
         }
         if (lists_reserve(&l, t->n) < 0)
             goto oom;
+        /* the children's lists in child order, each in the order of the cell's list */
         const int next = 1 - cur;
+        int64_t at[8], total = l.npool[next];
         for (int k = 0; k < 8; k++) {
-            /* child k is the upper half along axis a when bit a of k is set */
-            uint8_t need = 0;
-            for (int a = 0; a < 3; a++)
-                need |= (uint8_t)((((k >> a) & 1) ? 2 : 1) << (2 * a));
             const int64_t child = t->v[id].child + k;
-            l.first[child] = l.npool[next];
-            for (int64_t i = 0; i < ndown; i++)
-                if ((sides[i] & need) == need && pool_push(&l, next, down[i]) < 0)
-                    goto oom;
-            l.count[child] = l.npool[next] - l.first[child];
+            at[k] = l.first[child] = total;
+            l.count[child] = per_child[k];
+            total += per_child[k];
         }
+        if (pool_reserve(&l, next, total) < 0)
+            goto oom;
+        int64_t *pool = l.pool[next];
+        for (int64_t i = 0; i < ndown; i++)
+            for (unsigned w = sides[i]; w; w &= w - 1)
+                pool[at[__builtin_ctz(w)]++] = down[i];
+        l.npool[next] = total;
     }
     goto out;
 oom:
@@ -586,26 +632,142 @@ out:
     return st;
 }
 
+/* The set of the cells' centres, relative to the root's low corner (21 bits per axis,
+ * the root being at most 2^20 units wide): a centre names one cell, as its lowest set
+ * bit is half the cell's size. The balance asks it whether the neighbour of P's size
+ * around a probe exists, which is nearly always so, before walking the tree. Open
+ * addressing; 0 (never a centre) marks a free slot. */
+typedef struct centre_set {
+    uint64_t *v;
+    int64_t n, mask;
+    int shift;
+} centre_set;
+
+static uint64_t centre_key(uint32_t x, uint32_t y, uint32_t z)
+{
+    return (uint64_t)x | ((uint64_t)y << 21) | ((uint64_t)z << 42);
+}
+
+static int64_t centre_slot(const centre_set *h, uint64_t key)
+{
+    return (int64_t)((key * 0x9E3779B97F4A7C15ull) >> h->shift);
+}
+
+static int centre_has(const centre_set *h, uint64_t key)
+{
+    for (int64_t i = centre_slot(h, key);; i = (i + 1) & h->mask) {
+        if (h->v[i] == key)
+            return 1;
+        if (h->v[i] == 0)
+            return 0;
+    }
+}
+
+static void centre_put(centre_set *h, uint64_t key)
+{
+    int64_t i = centre_slot(h, key);
+    while (h->v[i] != 0 && h->v[i] != key)
+        i = (i + 1) & h->mask;
+    h->n += h->v[i] == 0;
+    h->v[i] = key;
+}
+
+/* Makes room for `more` keys (load at most 1/2), rehashing when it grows. */
+static int centre_reserve(centre_set *h, int64_t more)
+{
+    if (h->v && 2 * (h->n + more) <= h->mask + 1)
+        return 0;
+    int bits = 10;
+    while (((int64_t)1 << bits) < 2 * (h->n + more))
+        bits++;
+    bits++; /* headroom for the balance's own splits */
+    uint64_t *v = calloc((size_t)1 << bits, sizeof *v);
+    if (!v)
+        return -1;
+    centre_set g = {v, 0, ((int64_t)1 << bits) - 1, 64 - bits};
+    for (int64_t i = 0; h->v && i <= h->mask; i++)
+        if (h->v[i])
+            centre_put(&g, h->v[i]);
+    free(h->v);
+    *h = g;
+    return 0;
+}
+
+static uint64_t cell_centre_key(const cell *cl, int32_t rootlo)
+{
+    const int32_t half = cl->size / 2;
+    return centre_key((uint32_t)(cl->lo[0] + half - rootlo), (uint32_t)(cl->lo[1] + half - rootlo),
+                      (uint32_t)(cl->lo[2] + half - rootlo));
+}
+
 /* 2:1 balance over all 26 neighbours. Every neighbour of a leaf L lies in its parent P
  * or in one of P's 26 neighbours of P's size, and L's neighbours must be no larger than
  * 2 L.size = P.size: so it is enough that the cells around each such parent P are no
  * larger than P, which checks the 8 children of P at once. Splits only shrink cells, so a
  * parent once checked stays balanced. Every split is forced, so the result is the unique
  * coarsest balanced refinement. */
-static const int8_t neighbour_offset[27][3] = {
-    {-1, -1, -1}, {0, -1, -1}, {1, -1, -1}, {-1, 0, -1}, {0, 0, -1}, {1, 0, -1},
-    {-1, 1, -1},  {0, 1, -1},  {1, 1, -1},  {-1, -1, 0}, {0, -1, 0}, {1, -1, 0},
-    {-1, 0, 0},   {0, 0, 0},   {1, 0, 0},   {-1, 1, 0},  {0, 1, 0},  {1, 1, 0},
-    {-1, -1, 1},  {0, -1, 1},  {1, -1, 1},  {-1, 0, 1},  {0, 0, 1},  {1, 0, 1},
-    {-1, 1, 1},   {0, 1, 1},   {1, 1, 1}};
+
+/* Splits the cells around probe (outside the checked parent pid, in the root) down to
+ * pid's size, queueing the new leaves. -1 when out of memory. */
+static int balance_probe(cell_tree *t, int64_t pid, const int32_t probe[3], centre_set *cs,
+                         uint8_t **done, int64_t *done_cap)
+{
+    const cell P = t->v[pid];
+    const int32_t rootlo = t->v[0].lo[0];
+    uint32_t differ = 0; /* the bits where the probe and P's centre differ */
+    for (int a = 0; a < 3; a++)
+        differ |= (uint32_t)(probe[a] - rootlo) ^ (uint32_t)(P.lo[a] + P.size / 2 - rootlo);
+    /* up from P to the first ancestor holding the probe, then down: neighbours are mostly
+     * near in the tree. Cells are aligned to their size from the root's corner, so that
+     * ancestor is the one of size 2^(highest differing bit + 1) (the probe lies outside
+     * P, so it is larger than P). */
+    int64_t node = pid;
+    for (uint32_t up = differ / (uint32_t)P.size; up > 0; up >>= 1)
+        node = t->v[node].parent;
+    while (t->v[node].size > P.size) {
+        if (t->v[node].child < 0) {
+            if (split_cell(t, node) < 0 || centre_reserve(cs, 8) < 0)
+                return -1;
+            if (t->n > *done_cap) {
+                const int64_t cap = t->n + t->n / 2 + 64;
+                uint8_t *dn = realloc(*done, (size_t)cap);
+                if (!dn)
+                    return -1;
+                memset(dn + *done_cap, 0, (size_t)(cap - *done_cap));
+                *done = dn;
+                *done_cap = cap;
+            }
+            const int64_t first = t->v[node].child;
+            for (int k = 0; k < 8; k++) {
+                centre_put(cs, cell_centre_key(&t->v[first + k], rootlo));
+                if (push_work(t, first + k) < 0)
+                    return -1;
+            }
+        }
+        const cell *nd = &t->v[node];
+        const int32_t half = nd->size / 2;
+        int k = 0;
+        for (int a = 0; a < 3; a++)
+            if (probe[a] >= nd->lo[a] + half)
+                k |= 1 << a;
+        node = nd->child + k;
+    }
+    return 0;
+}
 
 static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
 {
     const int32_t rootlo = t->v[0].lo[0], roothi = t->v[0].lo[0] + t->v[0].size;
     int64_t done_cap = t->n + t->n / 2 + 64;
     uint8_t *done = calloc((size_t)done_cap, 1); /* per node: its neighbourhood checked */
-    if (!done)
+    centre_set cs = {0};
+    if (!done || centre_reserve(&cs, t->n) < 0) {
+        free(done);
+        free(cs.v);
         return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    for (int64_t id = 0; id < t->n; id++)
+        centre_put(&cs, cell_centre_key(&t->v[id], rootlo));
     fm_status st = FM_OK;
     for (int64_t id = 0; id < t->n; id++)
         if (t->v[id].child < 0 && push_work(t, id) < 0) {
@@ -619,58 +781,36 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
         const int64_t pid = t->v[id].parent;
         done[pid] = 1;
         const cell P = t->v[pid];
-        for (int d = 0; d < 27; d++) {
-            if (d == 13)
-                continue;
-            int32_t probe[3];
-            int outside = 0;
-            uint32_t differ = 0; /* the bits where the probe and P's centre differ */
-            for (int a = 0; a < 3; a++) {
-                const int32_t centre = P.lo[a] + P.size / 2;
-                probe[a] = centre + neighbour_offset[d][a] * P.size;
-                outside |= probe[a] <= rootlo || probe[a] >= roothi;
-                differ |= (uint32_t)(probe[a] - rootlo) ^ (uint32_t)(centre - rootlo);
+        /* per axis and offset -1, 0, 1: the probe coordinate, its key field, and whether
+         * it is outside the root */
+        int32_t pr[3][3];
+        uint64_t field[3][3];
+        unsigned out_of[3] = {0, 0, 0};
+        for (int a = 0; a < 3; a++) {
+            const int32_t centre = P.lo[a] + P.size / 2;
+            for (int o = 0; o < 3; o++) {
+                pr[a][o] = centre + (o - 1) * P.size;
+                out_of[a] |= (unsigned)(pr[a][o] <= rootlo || pr[a][o] >= roothi) << o;
+                field[a][o] = (uint64_t)(uint32_t)(pr[a][o] - rootlo) << (21 * a);
             }
-            if (outside)
+        }
+        for (int oz = 0; oz < 3; oz++) {
+            if ((out_of[2] >> oz) & 1)
                 continue;
-            /* up from P to the first ancestor holding the probe, then down: neighbours
-             * are mostly near in the tree. Cells are aligned to their size from the
-             * root's corner, so that ancestor is the one of size 2^(highest differing
-             * bit + 1) (the probe lies outside P, so it is larger than P). */
-            int64_t node = pid;
-            for (uint32_t up = differ / (uint32_t)P.size; up > 0; up >>= 1)
-                node = t->v[node].parent;
-            while (t->v[node].size > P.size) {
-                if (t->v[node].child < 0) {
-                    if (split_cell(t, node) < 0) {
+            for (int oy = 0; oy < 3; oy++) {
+                if ((out_of[1] >> oy) & 1)
+                    continue;
+                for (int ox = 0; ox < 3; ox++) {
+                    if ((ox == 1 && oy == 1 && oz == 1) || ((out_of[0] >> ox) & 1))
+                        continue;
+                    if (centre_has(&cs, field[0][ox] | field[1][oy] | field[2][oz]))
+                        continue; /* the neighbour of P's size exists */
+                    const int32_t probe[3] = {pr[0][ox], pr[1][oy], pr[2][oz]};
+                    if (balance_probe(t, pid, probe, &cs, &done, &done_cap) < 0) {
                         st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
                         goto out;
                     }
-                    if (t->n > done_cap) {
-                        const int64_t cap = t->n + t->n / 2 + 64;
-                        uint8_t *dn = realloc(done, (size_t)cap);
-                        if (!dn) {
-                            st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-                            goto out;
-                        }
-                        memset(dn + done_cap, 0, (size_t)(cap - done_cap));
-                        done = dn;
-                        done_cap = cap;
-                    }
-                    const int64_t first = t->v[node].child;
-                    for (int k = 0; k < 8; k++)
-                        if (push_work(t, first + k) < 0) {
-                            st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-                            goto out;
-                        }
                 }
-                const cell *nd = &t->v[node];
-                const int32_t half = nd->size / 2;
-                int k = 0;
-                for (int a = 0; a < 3; a++)
-                    if (probe[a] >= nd->lo[a] + half)
-                        k |= 1 << a;
-                node = nd->child + k;
             }
         }
         if (t->n > FM_LATTICE_MAX_CANDIDATES / 8) {
@@ -682,6 +822,7 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
     }
 out:
     free(done);
+    free(cs.v);
     return st;
 }
 
@@ -873,7 +1014,7 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
     kp.wj = bits_for(((int64_t)bhi[1] - blo[1]) / 2);
     kp.wk = bits_for((int64_t)bhi[2] - blo[2]);
 
-    int64_t nk = 0, nl = 0;
+    int64_t nk = 0, nl = 0, group_end = 0;
     int32_t last_size = 0;
     uint64_t level = 0;
     for (int64_t id = 0; id < t.n; id++) {
@@ -892,18 +1033,56 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             for (level = 0; ((int32_t)1 << level) < cl->size; level++)
                 ;
         }
+        if (id < group_end)
+            continue; /* its keys came with its siblings' */
+        if (cl->parent >= 0 && id == t.v[cl->parent].child) {
+            /* eight sibling leaves within the box's range share 27 corners: those and the
+             * 8 centres instead of 72 keys (only the set of keys and each one's smallest
+             * level matter) */
+            const cell *P = &t.v[cl->parent];
+            int block = 1;
+            for (int a = 0; a < 3; a++)
+                block &= P->lo[a] >= blo[a] && P->lo[a] + P->size <= bhi[a];
+            for (int k = 1; k < 8 && block; k++)
+                block = t.v[id + k].child < 0;
+            if (block) {
+                const uint64_t di = (uint64_t)(cl->size / 2);
+                const uint64_t dj = di << kp.wi, dk = (uint64_t)cl->size << (kp.wi + kp.wj);
+                const int32_t centre[3] = {cl->lo[0] + cl->size / 2, cl->lo[1] + cl->size / 2,
+                                           cl->lo[2] + cl->size / 2};
+                const uint64_t corner = pack_key(&kp, P->lo), mid = pack_key(&kp, centre);
+                uint64_t *k = keys + nk;
+                for (uint64_t z = 0; z < 3; z++)
+                    for (uint64_t y = 0; y < 3; y++)
+                        for (uint64_t x = 0; x < 3; x++)
+                            *k++ = corner + z * dk + y * dj + x * di;
+                for (uint64_t z = 0; z < 2; z++)
+                    for (uint64_t y = 0; y < 2; y++)
+                        for (uint64_t x = 0; x < 2; x++)
+                            *k++ = mid + z * dk + y * dj + x * di;
+                memset(levels + nk, (int)level, 35);
+                nk += 35;
+                group_end = id + 8;
+                continue;
+            }
+        }
         /* per axis: the low side, the high side, the centre, and which are in the box */
         int32_t at[3][3];
         unsigned ok[3];
+        int all = 1; /* the leaf within the box's index range (so are its nine points) */
         for (int a = 0; a < 3; a++) {
             at[a][0] = cl->lo[a];
             at[a][1] = cl->lo[a] + cl->size;
             at[a][2] = cl->lo[a] + cl->size / 2;
-            ok[a] = 0;
-            for (int q = 0; q < 3; q++)
-                ok[a] |= (unsigned)(at[a][q] >= blo[a] && at[a][q] <= bhi[a]) << q;
+            all &= at[a][0] >= blo[a] && at[a][1] <= bhi[a];
         }
-        if ((ok[0] & ok[1] & ok[2]) == 7) {
+        if (!all)
+            for (int a = 0; a < 3; a++) {
+                ok[a] = 0;
+                for (int q = 0; q < 3; q++)
+                    ok[a] |= (unsigned)(at[a][q] >= blo[a] && at[a][q] <= bhi[a]) << q;
+            }
+        if (all) {
             /* all nine in the box: the corners by offsets (the size is even, so the
              * halved fields move by half of it) */
             const uint64_t base = pack_key(&kp, cl->lo);
@@ -924,16 +1103,14 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
             nk += 9;
             continue;
         }
+        if (!ok[0] || !ok[1] || !ok[2])
+            continue; /* none of its points in the box */
         for (int k = 0; k < 9; k++) {
-            int32_t ijk[3];
-            int inside = 1;
-            for (int a = 0; a < 3; a++) {
-                const int q = k == 8 ? 2 : (k >> a) & 1;
-                ijk[a] = at[a][q];
-                inside &= (int)(ok[a] >> q) & 1;
-            }
-            if (!inside)
+            const int qx = k == 8 ? 2 : k & 1, qy = k == 8 ? 2 : (k >> 1) & 1;
+            const int qz = k == 8 ? 2 : k >> 2;
+            if (!((ok[0] >> qx) & (ok[1] >> qy) & (ok[2] >> qz) & 1u))
                 continue;
+            const int32_t ijk[3] = {at[0][qx], at[1][qy], at[2][qz]};
             levels[nk] = (uint8_t)level;
             keys[nk++] = pack_key(&kp, ijk);
         }
@@ -1048,8 +1225,8 @@ static int ray_visit(void *user, int64_t t)
         return 0;
     ray_event ev;
     ev.tri = t;
-    ev.xlo = fmin(a[0], fmin(b[0], d[0]));
-    ev.xhi = fmax(a[0], fmax(b[0], d[0]));
+    ev.xlo = min_d(a[0], min_d(b[0], d[0]));
+    ev.xhi = max_d(a[0], max_d(b[0], d[0]));
     ev.x = ev.xlo;
     int sharp = 0;
     if (hit == FM_ST_CROSS) {
@@ -1066,7 +1243,7 @@ static int ray_visit(void *user, int64_t t)
         const double nd = dot3(n, dir);
         if (fabs(nd) >= LATTICE_GRAZING * sqrt(dot3(n, n) * dot3(dir, dir))) {
             double tt = dot3(n, ap) / nd;
-            tt = fmin(fmax(tt, 0.0), 1.0);
+            tt = min_d(max_d(tt, 0.0), 1.0);
             ev.x = r->p0[0] + tt * dir[0];
             sharp = 1;
         }
@@ -1095,8 +1272,8 @@ static int cast(ray *r)
     r->oom = 0;
     double lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
-        lo[a] = fmin(r->p0[a], r->q[a]);
-        hi[a] = fmax(r->p0[a], r->q[a]);
+        lo[a] = min_d(r->p0[a], r->q[a]);
+        hi[a] = max_d(r->p0[a], r->q[a]);
     }
     fm_octree_query(r->c->tree, lo, hi, ray_visit, r);
     if (r->oom)
@@ -1106,21 +1283,46 @@ static int cast(ray *r)
     return 0;
 }
 
+/* What region_on_ray carries from one point of a lattice line to the next (the points
+ * come in increasing x): the first sharp crossing beyond the last point, and the side of
+ * the crossing triangle seen from before it. Every point before a crossing of the line is
+ * on the same side of that triangle's plane (a line meets a plane once), so the exact
+ * sign found for one holds for all. */
+typedef struct ray_cursor {
+    int64_t first;      /* no sharp crossing before it lies beyond px - slack */
+    int64_t side_first; /* the crossing `side` belongs to, -1: none yet */
+    int side;
+} ray_cursor;
+
+static void cursor_reset(ray_cursor *cur)
+{
+    cur->first = 0;
+    cur->side_first = -1;
+    cur->side = 0;
+}
+
 /* The region of point p (abscissa p[0]) on the ray r, which runs along +x through p:
- * a region id, FM_EXTERIOR, or REGION_AMBIGUOUS when the doubles cannot tell. */
-static int32_t region_on_ray(const ray *r, const double *p)
+ * a region id, FM_EXTERIOR, or REGION_AMBIGUOUS when the doubles cannot tell. cur: NULL,
+ * or the cursor of r's points so far (in increasing x). */
+static int32_t region_on_ray(const ray *r, const double *p, ray_cursor *cur)
 {
     const lattice_ctx *c = r->c;
     const double px = p[0], slack = c->slack;
     /* the first sharp crossing beyond px - slack */
     int64_t lo = 0, hi = r->nsharp;
-    while (lo < hi) {
-        const int64_t mid = lo + (hi - lo) / 2;
-        if (r->sharp[mid].x > px - slack)
-            hi = mid;
-        else
-            lo = mid + 1;
-    }
+    if (cur) {
+        lo = cur->first;
+        while (lo < hi && !(r->sharp[lo].x > px - slack))
+            lo++;
+        cur->first = lo;
+    } else
+        while (lo < hi) {
+            const int64_t mid = lo + (hi - lo) / 2;
+            if (r->sharp[mid].x > px - slack)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
     const int64_t first = lo;
     if (first < r->nsharp && r->sharp[first].x <= px + slack)
         return REGION_AMBIGUOUS;
@@ -1142,8 +1344,17 @@ static int32_t region_on_ray(const ray *r, const double *p)
     if (first == r->nsharp)
         return FM_EXTERIOR;
     const int64_t t = r->sharp[first].tri;
-    const int o = fm_orient3d(c->pred, tri_vertex(c, t, 0), tri_vertex(c, t, 1),
-                              tri_vertex(c, t, 2), p);
+    int o;
+    if (cur && cur->side_first == first)
+        o = cur->side;
+    else {
+        o = fm_orient3d(c->pred, tri_vertex(c, t, 0), tri_vertex(c, t, 1), tri_vertex(c, t, 2),
+                        p);
+        if (cur && o != 0) {
+            cur->side_first = first;
+            cur->side = o;
+        }
+    }
     if (o == 0)
         return REGION_AMBIGUOUS;
     const int64_t f = c->tris->face[t];
@@ -1160,7 +1371,7 @@ static int32_t region_by_recast(ray *r, const double *p, double s, double xfar)
         r->q[2] = p[2] + recast_offset[k][1] * s;
         if (cast(r) < 0)
             return INT32_MIN;
-        const int32_t reg = region_on_ray(r, p);
+        const int32_t reg = region_on_ray(r, p, NULL);
         if (reg != REGION_AMBIGUOUS)
             return reg;
     }
@@ -1336,13 +1547,13 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
             double l = INFINITY, h = -INFINITY;
             for (int k = 0; k < 3; k++) {
                 const double x = tri_vertex(c, t, k)[a];
-                l = fmin(l, x);
-                h = fmax(h, x);
+                l = min_d(l, x);
+                h = max_d(h, x);
             }
             boxes[6 * t + a] = l;
             boxes[6 * t + 3 + a] = h;
-            c->lo[a] = fmin(c->lo[a], l);
-            c->hi[a] = fmax(c->hi[a], h);
+            c->lo[a] = min_d(c->lo[a], l);
+            c->hi[a] = max_d(c->hi[a], h);
         }
     fm_status s = fm_octree_build(boxes, tris->count, LATTICE_OCTREE_LEAF, FM_OCTREE_MAX_DEPTH,
                                   &c->tree);
@@ -1448,7 +1659,7 @@ static int64_t guard_run_end(const lattice_ctx *c, const cand_buf *b, const int6
     int64_t j = j0 + 1;
     for (; j < n && j - j0 < GUARD_RUN_POINTS; j++) {
         const candidate *v = &b->v[idx[j]];
-        reach = fmax(reach, v->s);
+        reach = max_d(reach, v->s);
         if (c->unit * (double)(v->ijk[0] - i0) > GUARD_RUN_LENGTH * c->factor * reach)
             break;
     }
@@ -1475,8 +1686,8 @@ static int guard_run(const lattice_ctx *c, const cand_buf *b, guard_lines *g, in
     for (int64_t j = j0; j < j1; j++) {
         guard_box(c, &b->v[g->idx[j]], p, lo, hi, &r2);
         for (int a = 0; a < 3; a++) {
-            ulo[a] = j == j0 ? lo[a] : fmin(ulo[a], lo[a]);
-            uhi[a] = j == j0 ? hi[a] : fmax(uhi[a], hi[a]);
+            ulo[a] = j == j0 ? lo[a] : min_d(ulo[a], lo[a]);
+            uhi[a] = j == j0 ? hi[a] : max_d(uhi[a], hi[a]);
         }
     }
     g->ntri = 0;
@@ -1560,9 +1771,11 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
         oom = oom || cast_line(&line, &sl, p[1], b->v[i0].ijk[1]) < 0;
         /* the rays first, then the guard of the points they leave, by runs */
         int64_t nguard = 0;
+        ray_cursor cur;
+        cursor_reset(&cur);
         for (int64_t i = i0; i < i1 && !oom; i++) {
             world(c, b->v[i].ijk, p);
-            const int32_t reg = region_on_ray(&line, p);
+            const int32_t reg = region_on_ray(&line, p, &cur);
             g.reg[i - i0] = reg;
             if (reg == REGION_AMBIGUOUS || reg >= 0)
                 g.idx[nguard++] = i;

@@ -50,17 +50,6 @@ static int64_t new_node(fm_octree *t, const double lo[3], double size)
     return t->num_nodes++;
 }
 
-/* Which child of the cell (lo, half = size / 2) holds the centre c; centres on the
- * middle plane go to the upper child, which is consistent and all that matters. */
-static int child_of(const double *c, const double *lo, double half)
-{
-    int k = 0;
-    for (int a = 0; a < 3; a++)
-        if (c[a] >= lo[a] + half)
-            k |= 1 << a;
-    return k;
-}
-
 /* Node `at` owns items[first .. first + n); splits it when it holds too many. Its bounds
  * are those of the items it keeps and of its children's bounds (min and max are exact,
  * so that is the box of every item below it). */
@@ -78,9 +67,15 @@ static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, 
                         lo[0] + half == lo[0]);
     if (split) {
         /* Partition into [stay | child 0 | ... | child 7] through the scratch buffer. */
+        /* The child holding an item's centre: bit a set when the centre is in the upper
+         * half along axis a; centres on the middle plane go up, which is consistent and
+         * all that matters. */
+        const double mid[3] = {lo[0] + half, lo[1] + half, lo[2] + half};
         for (int64_t i = first; i < first + n; i++) {
             const double *c = t->centre + 4 * t->items[i];
-            const int slot = c[3] <= half ? 1 + child_of(c, lo, half) : 0;
+            const int slot = c[3] <= half ? 1 + ((c[0] >= mid[0]) | ((c[1] >= mid[1]) << 1) |
+                                                 ((c[2] >= mid[2]) << 2))
+                                          : 0;
             t->slot[i] = (uint8_t)slot;
             count[slot]++;
         }

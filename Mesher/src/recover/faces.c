@@ -386,12 +386,12 @@ static fm_status check_converging(fm_recovery *r, const cover_scratch *s, int64_
         const double *p = P(r, s->set[i].v);
         if (dist2(x, p) < 1e-18 * l2) {
             int64_t face = r->con->tri_face[t];
-            return fm_fail(error, FM_ERR_RECOVERY_FAILED, face, -1, s->set[i].v, -1, -1,
-                           "face %lld could not be recovered near vertex %lld at (%.17g, "
-                           "%.17g, %.17g): its refinement converges to that vertex, where it "
-                           "meets another face at too sharp an angle for conforming "
-                           "refinement",
-                           (long long)face, (long long)s->set[i].v, p[0], p[1], p[2]);
+            int64_t input = r->con->kind[s->set[i].v] == FM_POINT_INPUT ? s->set[i].v : -1;
+            return fm_fail(error, FM_ERR_RECOVERY_FAILED, face, -1, input, -1, -1,
+                           "face %lld could not be recovered near (%.17g, %.17g, %.17g): its "
+                           "refinement converges to a point there, where it meets another "
+                           "face at too sharp an angle for conforming refinement",
+                           (long long)face, p[0], p[1], p[2]);
         }
     }
     return FM_OK;

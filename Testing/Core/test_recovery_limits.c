@@ -1,0 +1,66 @@
+/*
+ * test_recovery_limits.c -- the models recovery cannot mesh yet end with a clear error,
+ * quickly, instead of refining up to the Steiner-point bound.
+ *
+ * The inputs are the fuzzer's finds kept in Testing/Fuzz/known (README there), decoded by the
+ * harness's own decoder: valid models (they validate) where two faces meet at a sharp fold
+ * or pinch, so that conforming refinement of triangles that carry Steiner points does not
+ * converge. Each must fail with FM_ERR_RECOVERY_FAILED, an error that names an input face of
+ * the model and whose message says where, and leave no mesh. A hang would show as the
+ * ctest TIMEOUT; the run times are printed, not asserted.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fuzz_c_api_decode.h"
+#include "reference.h"
+
+static int read_file(const char *path, uint8_t *buf, size_t cap, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    *size = fread(buf, 1, cap, f);
+    fclose(f);
+    return 1;
+}
+
+static void check_refused(const char *name)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/known/%s", FRAGMESH_FUZZ_DIR, name);
+    uint8_t buf[4096];
+    size_t size = 0;
+    int have = read_file(path, buf, sizeof buf, &size);
+    CHECK(have && size > 0);
+    if (!have)
+        return;
+    fuzz_model fm;
+    fm_model *m = NULL;
+    CHECK(fuzz_decode(buf, size, &fm, &m) == 0);
+    if (!m)
+        return;
+    fm_error e;
+    CHECK(fm_model_validate(m, &e) == FM_OK); /* a valid model: the limit is ours */
+    fm_mesh *mesh = NULL;
+    clock_t c0 = clock();
+    fm_status st = fm_mesh_build(m, &fm.options, &mesh, &e);
+    double seconds = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    printf("%-26s %s in %.2f s: %s\n", name, fm_status_name(st), seconds, e.message);
+    CHECK(st == FM_ERR_RECOVERY_FAILED);
+    CHECK(e.status == st);
+    CHECK(mesh == NULL);
+    CHECK(e.face >= 0 && e.face < fm.num_faces);
+    CHECK(strstr(e.message, "face") != NULL && strstr(e.message, "(") != NULL);
+    fm_mesh_free(mesh);
+    fm_model_free(m);
+}
+
+int main(void)
+{
+    check_refused("c_api_sharp_fold.bin");
+    check_refused("c_api_pinch_1e-300.bin");
+    return ref_report("recovery_limits");
+}

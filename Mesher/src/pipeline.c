@@ -15,7 +15,7 @@
 #include "recover/retri.h"
 
 /* The bound on recovery rounds (edge passes then one face pass; see the loop). */
-#define FM_MAX_RECOVERY_ROUNDS 256
+#define FM_MAX_RECOVERY_ROUNDS 512
 
 struct fm_mesh {
     int64_t num_points;
@@ -518,9 +518,10 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         if (added == 0)
             break;
         /* Every shared model needs at most 5 rounds (each refines every missing triangle
-         * once); rounds beyond this bound mean refinement that does not converge (faces
-         * meeting at a very sharp angle), which would otherwise run up to the Steiner-point
-         * bound, a full pass per round. */
+         * once), the slowest valid model the fuzzer made 382; rounds beyond this bound mean
+         * refinement that does not converge (two faces at a sharp fold or pinch ping-pong
+         * their points towards a common vertex), which would otherwise run up to the
+         * Steiner-point bound, a full pass per round. */
         if (round + 1 >= FM_MAX_RECOVERY_ROUNDS) {
             int64_t t = rec.last_refined;
             const double *x = t >= 0 ? fm_vertex(&mesh, (int32_t)tris.vertices[3 * t]) : NULL;

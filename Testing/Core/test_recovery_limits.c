@@ -5,7 +5,7 @@
  * The inputs are the fuzzer's finds kept in Testing/Fuzz/known (README there), decoded by the
  * harness's own decoder: valid models (they validate) where two faces meet at a sharp fold
  * or pinch, so that conforming refinement of triangles that carry Steiner points does not
- * converge. Each must fail with FM_ERR_RECOVERY_FAILED, an error that names an input face of
+ * converge and the bound on recovery rounds ends it. Each must fail with FM_ERR_RECOVERY_FAILED, an error that names an input face of
  * the model and whose message says where, and leave no mesh. A hang would show as the
  * ctest TIMEOUT; the run times are printed, not asserted.
  */

@@ -365,38 +365,6 @@ static fm_status split_boundary(fm_recovery *r, const cover_scratch *s, int64_t 
 }
 
 /* Adds one Steiner point for the uncovered triangle t. */
-/* Refinement inside a triangle that keeps landing ever closer to one of its vertices does
- * not converge: two faces meeting at a sharp dihedral angle make each one's new points
- * encroach on the other's missing triangles near their common edge, the known limit of
- * conforming Delaunay refinement, and the points shrink geometrically towards a vertex
- * of that edge. Such a point (closer to a vertex of the triangle's set than 1e-9 of the
- * triangle's longest edge) ends the recovery with an error naming the place, instead of
- * refining up to the Steiner-point bound (found by the C API fuzzer: an 8-vertex model
- * refined for minutes). */
-static fm_status check_converging(fm_recovery *r, const cover_scratch *s, int64_t t,
-                                  const double *x, const double *A, const double *B,
-                                  const double *C, fm_error *error)
-{
-    double l2 = dist2(A, B);
-    if (dist2(B, C) > l2)
-        l2 = dist2(B, C);
-    if (dist2(C, A) > l2)
-        l2 = dist2(C, A);
-    for (int64_t i = 0; i < s->set_len; i++) {
-        const double *p = P(r, s->set[i].v);
-        if (dist2(x, p) < 1e-18 * l2) {
-            int64_t face = r->con->tri_face[t];
-            int64_t input = r->con->kind[s->set[i].v] == FM_POINT_INPUT ? s->set[i].v : -1;
-            return fm_fail(error, FM_ERR_RECOVERY_FAILED, face, -1, input, -1, -1,
-                           "face %lld could not be recovered near (%.17g, %.17g, %.17g): its "
-                           "refinement converges to a point there, where it meets another "
-                           "face at too sharp an angle for conforming refinement",
-                           (long long)face, p[0], p[1], p[2]);
-        }
-    }
-    return FM_OK;
-}
-
 static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm_error *error)
 {
     fm_predicates *pred = &r->mesh->pred;
@@ -484,9 +452,6 @@ static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm
                      fm_orient2d_axis(pred, B, C, cc, axis) == tri_sign &&
                      fm_orient2d_axis(pred, C, A, cc, axis) == tri_sign;
             if (in) {
-                st = check_converging(r, s, t, cc, A, B, C, error);
-                if (st != FM_OK)
-                    return st;
                 st = fm_recovery_insert(r, cc, FM_POINT_FACE, t, &inserted, error);
                 if (st != FM_OK || inserted)
                     return st;
@@ -496,9 +461,6 @@ static fm_status refine_triangle(fm_recovery *r, cover_scratch *s, int64_t t, fm
             double g[3];
             for (int k = 0; k < 3; k++)
                 g[k] = (u[k] + v[k] + pw[k]) / 3.0;
-            st = check_converging(r, s, t, g, A, B, C, error);
-            if (st != FM_OK)
-                return st;
             st = fm_recovery_insert(r, g, FM_POINT_FACE, t, &inserted, error);
             if (st != FM_OK || inserted)
                 return st;

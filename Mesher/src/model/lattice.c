@@ -1397,20 +1397,28 @@ typedef struct slab {
     int oom;
 } slab;
 
+/* Appends t to a growing index array; 0 when out of memory (the array is kept). */
+static int push_index(int64_t **v, int64_t *n, int64_t *cap, int64_t t)
+{
+    if (*n == *cap) {
+        const int64_t c = *cap ? 2 * *cap : 256;
+        int64_t *w = realloc(*v, (size_t)c * sizeof *w);
+        if (!w)
+            return 0;
+        *v = w;
+        *cap = c;
+    }
+    (*v)[(*n)++] = t;
+    return 1;
+}
+
 static int slab_visit(void *user, int64_t t)
 {
     slab *sl = user;
-    if (sl->n == sl->cap) {
-        const int64_t cap = sl->cap ? 2 * sl->cap : 256;
-        int64_t *v = realloc(sl->v, (size_t)cap * sizeof *v);
-        if (!v) {
-            sl->oom = 1;
-            return 1;
-        }
-        sl->v = v;
-        sl->cap = cap;
+    if (!push_index(&sl->v, &sl->n, &sl->cap, t)) {
+        sl->oom = 1;
+        return 1;
     }
-    sl->v[sl->n++] = t;
     return 0;
 }
 
@@ -1636,17 +1644,10 @@ typedef struct guard_lines {
 static int guard_gather(void *user, int64_t t)
 {
     guard_lines *g = user;
-    if (g->ntri == g->captri) {
-        const int64_t cap = g->captri ? 2 * g->captri : 256;
-        int64_t *v = realloc(g->tri, (size_t)cap * sizeof *v);
-        if (!v) {
-            g->oom = 1;
-            return 1;
-        }
-        g->tri = v;
-        g->captri = cap;
+    if (!push_index(&g->tri, &g->ntri, &g->captri, t)) {
+        g->oom = 1;
+        return 1;
     }
-    g->tri[g->ntri++] = t;
     return 0;
 }
 

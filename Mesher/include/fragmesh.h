@@ -48,7 +48,10 @@ typedef enum fm_status {
     FM_ERR_OPEN_REGION = 15,       /* a region's boundary is not closed */
     FM_ERR_CONTRADICTING_LABELS = 16, /* the sides of a region's boundary disagree */
     FM_ERR_REGION_LABEL = 17,      /* a region id out of range or a face exterior on both sides */
-    FM_ERR_RECOVERY_FAILED = 18,   /* boundary recovery could not complete (a bug: report it) */
+    FM_ERR_RECOVERY_FAILED = 18,   /* boundary recovery could not complete: a feature
+                                    * below double precision or faces meeting at a very
+                                    * sharp angle (the message says where), else a bug:
+                                    * report it */
     FM_ERR_NOT_IMPLEMENTED = 19,   /* an option the core does not yet support */
     FM_ERR_INTERNAL = 20,          /* an internal consistency check failed (a bug: report it) */
     FM_STATUS_COUNT

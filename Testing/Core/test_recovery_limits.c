@@ -5,9 +5,12 @@
  * The inputs are the fuzzer's finds kept in Testing/Fuzz/known (README there), decoded by the
  * harness's own decoder: valid models (they validate) where two faces meet at a sharp fold
  * or pinch, so that conforming refinement of triangles that carry Steiner points does not
- * converge and the bound on recovery rounds ends it. Each must fail with FM_ERR_RECOVERY_FAILED, an error that names an input face of
- * the model and whose message says where, and leave no mesh. A hang would show as the
- * ctest TIMEOUT; the run times are printed, not asserted.
+ * converge and the bound on recovery rounds ends it, and one where two input edges nearly
+ * touch (1e-300 apart beside unit-size features) and edge stitching reaches the split floor
+ * (FM_MIN_SPLIT_RELATIVE). Each must fail with FM_ERR_RECOVERY_FAILED, an error that names
+ * an input face (the last one: an input vertex, an end of that edge) and whose message says
+ * where, and leave no mesh. A hang would show as the ctest TIMEOUT; the run times are
+ * printed, not asserted.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,7 +30,9 @@ static int read_file(const char *path, uint8_t *buf, size_t cap, size_t *size)
     return 1;
 }
 
-static void check_refused(const char *name)
+/* by_face: the error names an input face (face refinement gave up); else an input vertex, the
+ * end of the input edge that could not be split (edge stitching reached the split floor). */
+static void check_refused(const char *name, int by_face)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/known/%s", FRAGMESH_FUZZ_DIR, name);
@@ -52,15 +57,21 @@ static void check_refused(const char *name)
     CHECK(st == FM_ERR_RECOVERY_FAILED);
     CHECK(e.status == st);
     CHECK(mesh == NULL);
-    CHECK(e.face >= 0 && e.face < fm.num_faces);
-    CHECK(strstr(e.message, "face") != NULL && strstr(e.message, "(") != NULL);
+    if (by_face) {
+        CHECK(e.face >= 0 && e.face < fm.num_faces);
+        CHECK(strstr(e.message, "face") != NULL && strstr(e.message, "(") != NULL);
+    } else {
+        CHECK(e.vertex >= 0 && e.vertex < fm.num_vertices);
+        CHECK(strstr(e.message, "input edge") != NULL && strstr(e.message, "(") != NULL);
+    }
     fm_mesh_free(mesh);
     fm_model_free(m);
 }
 
 int main(void)
 {
-    check_refused("c_api_sharp_fold.bin");
-    check_refused("c_api_pinch_1e-300.bin");
+    check_refused("c_api_sharp_fold.bin", 1);
+    check_refused("c_api_pinch_1e-300.bin", 1);
+    check_refused("c_api_near_edge_1e-300.bin", 0);
     return ref_report("recovery_limits");
 }

@@ -153,6 +153,23 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
         if (encroachers(r, pu, pv, p, q, tw) < encroachers(r, pu, pv, p, q, t))
             t = tw;
     }
+    /* The largest coordinate difference, not the length: |d|^2 underflows on models of
+     * size 1e-300, which are valid. */
+    double extent = 0, magnitude = 0;
+    for (int k = 0; k < 3; k++) {
+        extent = fmax(extent, fabs(d[k]));
+        magnitude = fmax(magnitude, fmax(fabs(p[k]), fabs(q[k])));
+    }
+    double floor_split = magnitude * FM_MIN_SPLIT_RELATIVE; /* exact but for underflow */
+    if (extent < floor_split)
+        return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, a, -1, -1,
+                       "input edge %lld-%lld would need a split between (%.17g, %.17g, "
+                       "%.17g) and (%.17g, %.17g, %.17g), %.3g apart: the model has a feature "
+                       "there below %.3g (2^-44 of the coordinates' magnitude), too small "
+                       "for points rounded to double precision (move the nearby vertices "
+                       "or edges apart, or merge them)",
+                       (long long)a, (long long)b, p[0], p[1], p[2], q[0], q[1], q[2],
+                       extent, floor_split);
     double x[3];
     for (int k = 0; k < 3; k++)
         x[k] = p[k] + t * d[k];
@@ -189,13 +206,19 @@ fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error
             fm_status s = fm_split_subsegment(r, e, u, v, &inserted, error);
             if (s != FM_OK)
                 return s;
-            if (!inserted)
-                return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, u, -1, -1,
+            if (!inserted) {
+                const double *p = fm_vertex(r->mesh, (int32_t)u);
+                return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1,
+                               r->con->edge_vertices[2 * e], -1, -1,
                                "the split point of subsegment %lld-%lld of input edge "
-                               "%lld-%lld coincides with a mesh vertex",
+                               "%lld-%lld, near (%.17g, %.17g, %.17g), rounds to an existing "
+                               "mesh vertex: a vertex of the model lies on that edge, or "
+                               "the model has a feature there below the resolution of "
+                               "double precision",
                                (long long)u, (long long)v,
                                (long long)r->con->edge_vertices[2 * e],
-                               (long long)r->con->edge_vertices[2 * e + 1]);
+                               (long long)r->con->edge_vertices[2 * e + 1], p[0], p[1], p[2]);
+            }
             (*splits)++;
         }
         if (r->progress && (e & 0x3FFF) == 0 &&

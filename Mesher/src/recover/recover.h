@@ -31,6 +31,17 @@ enum {
 
 struct fm_retri_index;
 
+/* A split point is rounded to double precision, off its subsegment by up to about 2^-53 of
+ * the largest coordinate magnitude M of the subsegment's ends: once the subsegment is
+ * within a few thousand ulps of M, split points no longer lie on it to any useful accuracy,
+ * and two nearly touching input edges then encroach on each other's rounded points without
+ * end (a fuzz model with a vertex 1e-300 from an edge near x = 6 was split into thousands
+ * of 1e-22 pieces for minutes). A subsegment whose largest coordinate difference is below
+ * 2^-44 M (a split point would be off by up to ~2^-9 of its length) is not split: the
+ * model is refused with the place named. M is local, so models of size 1e-300 (or with a
+ * far-away vertex) are not affected elsewhere. */
+#define FM_MIN_SPLIT_RELATIVE 0x1p-44
+
 typedef struct fm_recovery {
     fm_tetmesh *mesh;
     fm_dt *dt;

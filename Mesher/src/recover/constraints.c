@@ -142,6 +142,19 @@ typedef struct {
     int64_t v;
 } chain_item;
 
+static int cmp_chain_item(const void *x, const void *y)
+{
+    const chain_item *a = x, *b = y;
+    if (a->t != b->t)
+        return a->t < b->t ? -1 : 1;
+    return (a->v > b->v) - (a->v < b->v);
+}
+
+/* Chains longer than this are sorted by qsort on precomputed parameters; shorter ones by
+ * insertion (the common case: a few points per edge). An edge split into thousands of
+ * pieces made the insertion sort, rerun after every split, the cost of the whole run. */
+#define CHAIN_INSERTION_MAX 32
+
 int64_t fm_edge_chain(const fm_constraints *c, const fm_tetmesh *m, int64_t e,
                       int64_t **chain, int64_t *capacity)
 {
@@ -163,11 +176,25 @@ int64_t fm_edge_chain(const fm_constraints *c, const fm_tetmesh *m, int64_t e,
     for (int64_t v = c->edge_first[e]; v >= 0; v = c->next_same_owner[v])
         out[k++] = v;
     out[k] = b;
-    if (n > 3) {
+    const double *pa = fm_vertex(m, (int32_t)a), *pb = fm_vertex(m, (int32_t)b);
+    const double d[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+    if (n - 2 > CHAIN_INSERTION_MAX) {
+        chain_item *items = malloc((size_t)(n - 2) * sizeof *items);
+        if (!items)
+            return -1;
+        for (int64_t i = 1; i < n - 1; i++) {
+            const double *pv = fm_vertex(m, (int32_t)out[i]);
+            items[i - 1].t = (pv[0] - pa[0]) * d[0] + (pv[1] - pa[1]) * d[1] +
+                             (pv[2] - pa[2]) * d[2];
+            items[i - 1].v = out[i];
+        }
+        qsort(items, (size_t)(n - 2), sizeof *items, cmp_chain_item);
+        for (int64_t i = 1; i < n - 1; i++)
+            out[i] = items[i - 1].v;
+        free(items);
+    } else if (n > 3) {
         /* Order the Steiner points by their parameter along a->b. They were created
          * strictly inside distinct subsegments, so their parameters are distinct. */
-        const double *pa = fm_vertex(m, (int32_t)a), *pb = fm_vertex(m, (int32_t)b);
-        const double d[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
         for (int64_t i = 2; i < n - 1; i++) {
             int64_t v = out[i];
             const double *pv = fm_vertex(m, (int32_t)v);

@@ -74,13 +74,87 @@ static __attribute__((noinline)) int symbolic_conflict(fm_tetmesh *m, const int3
                                 fm_vertex(m, v[2]), fm_vertex(m, v[3]), p, ids) > 0;
 }
 
-static inline int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int32_t pid)
+/* The filter of fm_insphere without its square root, which sat on the critical path of
+ * the conflict test (the branch on its answer waits for the error bound). fm_insphere
+ * certifies the sign of det when |det| > B = FM_ISP_SQRT L^2 sqrt(L) + FM_ISP_UNDERFLOW
+ * (L sqrt(L) + 1), L the largest lift. For 2^-150 <= L <= 2^150 nothing here overflows
+ * or underflows, the underflow term is below 2^-400 B, and fl(det^2) > fl(K2 L^5) with
+ * K2 = (FM_ISP_SQRT (1 + 2^-40))^2 implies det^2 > K2 L^5 (1 - 8 eps), so
+ * |det| > FM_ISP_SQRT L^2.5 (1 + 2^-42) > B. Otherwise (or out of that range) the
+ * answer is fm_insphere's: the same sign in every case, only reached more cheaply. */
+#define FM_DT_ISP_SQ ((FM_ISP_SQRT * (1.0 + 0x1p-40)) * (FM_ISP_SQRT * (1.0 + 0x1p-40)))
+
+static __attribute__((noinline)) int slow_conflict(fm_tetmesh *m, const int32_t *v,
+                                                   const double *p, int32_t pid)
 {
     int s = fm_insphere(&m->pred, fm_vertex(m, v[0]), fm_vertex(m, v[1]), fm_vertex(m, v[2]),
                         fm_vertex(m, v[3]), p);
-    if (__builtin_expect(s != 0, 1))
+    if (s != 0)
         return s > 0;
     return symbolic_conflict(m, v, p, pid);
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+/* The determinant in 4-wide vectors, lane k holding point k of (a, b, c, d): the same
+ * IEEE operations on the same operands as the scalar form below (and as fm_insphere),
+ * in about half the instructions. GCC's generic vectors, so that both target clones of
+ * the insertion compile it (the default one as pairs of SSE2 operations). */
+typedef double fm_v4d __attribute__((vector_size(32)));
+typedef int64_t fm_v4i __attribute__((vector_size(32)));
+#define FM_ROT1(x) __builtin_shuffle((x), (fm_v4i){1, 2, 3, 0})
+#define FM_ROT2(x) __builtin_shuffle((x), (fm_v4i){2, 3, 0, 1})
+
+static inline int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int32_t pid)
+{
+    const double *a = fm_vertex(m, v[0]), *b = fm_vertex(m, v[1]), *c = fm_vertex(m, v[2]),
+                 *d = fm_vertex(m, v[3]);
+    const fm_v4d x = (fm_v4d){a[0], b[0], c[0], d[0]} - p[0];
+    const fm_v4d y = (fm_v4d){a[1], b[1], c[1], d[1]} - p[1];
+    const fm_v4d z = (fm_v4d){a[2], b[2], c[2], d[2]} - p[2];
+    const fm_v4d lifts = x * x + y * y + z * z;
+    /* (ab, bc, cd, da) and (ac, bd, -ac, -bd): the xy minors of the point pairs */
+    const fm_v4d m1 = x * FM_ROT1(y) - FM_ROT1(x) * y;
+    const fm_v4d m2 = x * FM_ROT2(y) - FM_ROT2(x) * y;
+    /* (abc, bcd, cda, dab) */
+    const fm_v4d tri = (z * FM_ROT1(m1) - FM_ROT1(z) * m2) + FM_ROT2(z) * m1;
+    /* (alift bcd, blift cda, clift dab, dlift abc), then their alternating sum */
+    const fm_v4d prod = lifts * FM_ROT1(tri);
+    const fm_v4d diff = FM_ROT1(prod) - prod;
+    const double det = -(diff[2] + diff[0]);
+    const double lift = fm_max_(fm_max_(lifts[0], lifts[1]), fm_max_(lifts[2], lifts[3]));
+#else
+static inline int finite_conflict(fm_tetmesh *m, const int32_t *v, const double *p, int32_t pid)
+{
+    const double *a = fm_vertex(m, v[0]), *b = fm_vertex(m, v[1]), *c = fm_vertex(m, v[2]),
+                 *d = fm_vertex(m, v[3]);
+    const double aex = a[0] - p[0], aey = a[1] - p[1], aez = a[2] - p[2];
+    const double bex = b[0] - p[0], bey = b[1] - p[1], bez = b[2] - p[2];
+    const double cex = c[0] - p[0], cey = c[1] - p[1], cez = c[2] - p[2];
+    const double dex = d[0] - p[0], dey = d[1] - p[1], dez = d[2] - p[2];
+    const double ab = aex * bey - bex * aey;
+    const double bc = bex * cey - cex * bey;
+    const double cd = cex * dey - dex * cey;
+    const double da = dex * aey - aex * dey;
+    const double ac = aex * cey - cex * aey;
+    const double bd = bex * dey - dex * bey;
+    const double abc = aez * bc - bez * ac + cez * ab;
+    const double bcd = bez * cd - cez * bd + dez * bc;
+    const double cda = cez * da + dez * ac + aez * cd;
+    const double dab = dez * ab + aez * bd + bez * da;
+    const double alift = aex * aex + aey * aey + aez * aez;
+    const double blift = bex * bex + bey * bey + bez * bez;
+    const double clift = cex * cex + cey * cey + cez * cez;
+    const double dlift = dex * dex + dey * dey + dez * dez;
+    const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
+    const double lift = fm_max_(fm_max_(alift, blift), fm_max_(clift, dlift));
+#endif
+    const double l2 = lift * lift;
+    if (__builtin_expect(lift >= 0x1p-150 && lift <= 0x1p150 &&
+                             det * det > FM_DT_ISP_SQ * ((l2 * l2) * lift), 1)) {
+        m->pred.counts.insphere_calls++;
+        return det > 0;
+    }
+    return slow_conflict(m, v, p, pid);
 }
 
 /* in_conflict for an infinite tet: p strictly beyond its hull face -- or in that face's
@@ -162,49 +236,143 @@ static uint32_t locate_by_scan(fm_tetmesh *m, const double *p)
     return FM_NOREF;
 }
 
+/* The walk's orientation tests share one error bound per tet. With the tet's vertices
+ * translated by p (A = a - p, ...), the orientation of the tet with p in place of vertex
+ * i is, exactly, det[B,C,D], -det[A,C,D], det[A,B,D], -det[A,B,C] for i = 0..3, each the
+ * determinant of three rounded coordinate differences evaluated like fm_orient3d's: its
+ * error is at most FM_O3D_BOUND times the permanent (plus fm_orient3d's underflow term),
+ * and the permanent's 6 products of one x, one y and one z are each at most Mx My Mz,
+ * the largest |differences| of the tet per axis (or anything larger, such as their
+ * sums over the 4 vertices). The 2^-40 margin covers the rounding
+ * of the bound's own products and that of the permanent fm_orient3d would have computed.
+ * A sign the bound cannot certify is decided by fm_orient3d_exact, so every answer is
+ * fm_orient3d's, and the walk takes the same path. */
+#define FM_DT_WALK_BOUND (6.0 * FM_O3D_BOUND * (1.0 + 0x1p-40))
+
 FM_HOT uint32_t fm_dt_locate(fm_dt *dt, const double *p, uint32_t start)
 {
     fm_tetmesh *m = dt->mesh;
+    const fm_tet *const tets = m->tets;
     uint32_t t = start;
     if (t >= m->num_slots || fm_tet_is_dead(m, t))
         t = any_live_tet(m);
     {
-        int k = infinite_slot(m->tets[t].v);
+        int k = infinite_slot(tets[t].v);
         if (k >= 0)
-            t = fm_ref_tet(m->tets[t].n[k]);
+            t = fm_ref_tet(tets[t].n[k]);
     }
+    const double px = p[0], py = p[1], pz = p[2];
     int from = -1; /* the face we entered through: p is known to be on its inner side */
     uint64_t steps = 0, max_steps = 4ull * m->num_slots + 1000;
+    uint32_t rng = dt->rng;
     for (;;) {
-        const int32_t *v = m->tets[t].v;
+        const int32_t *v = tets[t].v;
         const double *q[4] = {fm_vertex(m, v[0]), fm_vertex(m, v[1]), fm_vertex(m, v[2]),
                               fm_vertex(m, v[3])};
-        dt->rng = dt->rng * 1664525u + 1013904223u;
-        int first = (int)(dt->rng >> 30);
-        int moved = 0;
-        for (int k = 0; k < 4; k++) {
-            int i = (first + k) & 3;
-            if (i == from)
-                continue;
-            const double *saved = q[i];
-            q[i] = p;
-            int o = fm_orient3d(&m->pred, q[0], q[1], q[2], q[3]);
-            q[i] = saved;
-            if (o < 0) {
-                fm_ref r = m->tets[t].n[i];
-                uint32_t n = fm_ref_tet(r);
-                if (fm_tet_is_infinite(m, n))
-                    return n;
-                t = n;
-                from = fm_ref_face(r);
-                moved = 1;
-                break;
+        rng = rng * 1664525u + 1013904223u;
+        const int first = (int)(rng >> 30);
+        /* All four orientations at once: no branch per face (which face is tested first
+         * is random, so such branches mispredict); the walk then leaves through the
+         * first negative face in the random order, as a face-by-face test would. */
+#if defined(__GNUC__) && !defined(__clang__)
+        /* Lane k holds vertex k. With the xy minors of the point pairs, lane k of tri is
+         * det[(k, k+1, k+2) mod 4] expanded along z, as fm_orient3d evaluates it. The
+         * bound uses sums of |differences| instead of maxima (generic vectors have no
+         * max; the sums are larger, so the bound stays valid). */
+        const fm_v4d x = (fm_v4d){q[0][0], q[1][0], q[2][0], q[3][0]} - px;
+        const fm_v4d y = (fm_v4d){q[0][1], q[1][1], q[2][1], q[3][1]} - py;
+        const fm_v4d z = (fm_v4d){q[0][2], q[1][2], q[2][2], q[3][2]} - pz;
+        const fm_v4d m1 = x * FM_ROT1(y) - FM_ROT1(x) * y;
+        const fm_v4d m2 = x * FM_ROT2(y) - FM_ROT2(x) * y;
+        const fm_v4d tri = (z * FM_ROT1(m1) - FM_ROT1(z) * m2) + FM_ROT2(z) * m1;
+        /* det[B,C,D], -det[C,D,A] = -det[A,C,D], det[D,A,B], -det[A,B,C] */
+        const fm_v4d o = FM_ROT1(tri) * (fm_v4d){1.0, -1.0, 1.0, -1.0};
+        const fm_v4i abs_mask = (fm_v4i){INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX};
+        const fm_v4d ax = (fm_v4d)((fm_v4i)x & abs_mask), ay = (fm_v4d)((fm_v4i)y & abs_mask),
+                     az = (fm_v4d)((fm_v4i)z & abs_mask);
+        const fm_v4d s2x = ax + FM_ROT2(ax), s2y = ay + FM_ROT2(ay), s2z = az + FM_ROT2(az);
+        const double sx = s2x[0] + s2x[1], sy = s2y[0] + s2y[1], sz = s2z[0] + s2z[1];
+        const double bound = FM_DT_WALK_BOUND * ((sx * sy) * sz) +
+                             FM_O3D_UNDERFLOW * (((sx + sy) + sz) + 1.0);
+#else
+        double d[4][3];
+        for (int j = 0; j < 4; j++) {
+            d[j][0] = q[j][0] - px;
+            d[j][1] = q[j][1] - py;
+            d[j][2] = q[j][2] - pz;
+        }
+        const double mx = fm_max_(fm_max_(fabs(d[0][0]), fabs(d[1][0])),
+                                  fm_max_(fabs(d[2][0]), fabs(d[3][0])));
+        const double my = fm_max_(fm_max_(fabs(d[0][1]), fabs(d[1][1])),
+                                  fm_max_(fabs(d[2][1]), fabs(d[3][1])));
+        const double mz = fm_max_(fm_max_(fabs(d[0][2]), fabs(d[1][2])),
+                                  fm_max_(fabs(d[2][2]), fabs(d[3][2])));
+        const double bound = FM_DT_WALK_BOUND * ((mx * my) * mz) +
+                             FM_O3D_UNDERFLOW * (fm_max_(fm_max_(mx, my), mz) + 1.0);
+        /* sharing C x D and A x B */
+        const double cdx = d[2][1] * d[3][2] - d[2][2] * d[3][1];
+        const double cdy = d[2][2] * d[3][0] - d[2][0] * d[3][2];
+        const double cdz = d[2][0] * d[3][1] - d[2][1] * d[3][0];
+        const double abx = d[0][1] * d[1][2] - d[0][2] * d[1][1];
+        const double aby = d[0][2] * d[1][0] - d[0][0] * d[1][2];
+        const double abz = d[0][0] * d[1][1] - d[0][1] * d[1][0];
+        const double o[4] = {
+            d[1][0] * cdx + d[1][1] * cdy + d[1][2] * cdz,    /* det[B,C,D] */
+            -(d[0][0] * cdx + d[0][1] * cdy + d[0][2] * cdz), /* -det[A,C,D] */
+            d[3][0] * abx + d[3][1] * aby + d[3][2] * abz,    /* det[D,A,B] */
+            -(d[2][0] * abx + d[2][1] * aby + d[2][2] * abz)}; /* -det[C,A,B] */
+#endif
+        const unsigned skip = from >= 0 ? 1u << from : 0u;
+        const unsigned neg = ((unsigned)(o[0] < -bound) | (unsigned)(o[1] < -bound) << 1 |
+                              (unsigned)(o[2] < -bound) << 2 | (unsigned)(o[3] < -bound) << 3) &
+                             ~skip;
+        const unsigned pos = ((unsigned)(o[0] > bound) | (unsigned)(o[1] > bound) << 1 |
+                              (unsigned)(o[2] > bound) << 2 | (unsigned)(o[3] > bound) << 3) |
+                             skip;
+        m->pred.counts.orient3d_calls += 4;
+        int moved = 0, i = -1;
+        if (__builtin_expect((neg | pos) == 15u, 1)) {
+            if (neg) {
+                const unsigned rot = ((neg >> first) | (neg << (4 - first))) & 15u;
+                i = (first + __builtin_ctz(rot)) & 3;
+            }
+        } else {
+            /* A sign the bound cannot certify: face by face in the walk's order, the
+             * uncertain ones exactly, up to the first negative. */
+            for (int k = 0; k < 4 && i < 0; k++) {
+                const int f = (first + k) & 3;
+                if (f == from || (pos >> f & 1))
+                    continue;
+                int negative = neg >> f & 1;
+                if (!negative) {
+                    const double *saved = q[f];
+                    q[f] = p;
+                    negative = fm_orient3d_exact(&m->pred, q[0], q[1], q[2], q[3]) < 0;
+                    q[f] = saved;
+                }
+                if (negative)
+                    i = f;
             }
         }
-        if (!moved)
+        if (i >= 0) {
+            fm_ref r = tets[t].n[i];
+            uint32_t n = fm_ref_tet(r);
+            if (fm_tet_is_infinite(m, n)) {
+                dt->rng = rng;
+                return n;
+            }
+            t = n;
+            from = fm_ref_face(r);
+            moved = 1;
+        }
+        if (!moved) {
+            dt->rng = rng;
             return t;
-        if (++steps > max_steps)
+        }
+        if (++steps > max_steps) {
+            dt->rng = rng;
             return locate_by_scan(m, p);
+        }
     }
 }
 
@@ -320,13 +488,14 @@ static void link_by_table(fm_dt *dt, fm_tetmesh *m)
  * (the insertion resets the ones it set). */
 static inline uint32_t local_number(uint32_t *vl, int32_t *lv, size_t *nloc, int32_t v)
 {
-    uint32_t k = vl[v];
-    if (k != FM_NOREF)
-        return k;
-    k = (uint32_t)*nloc;
-    lv[(*nloc)++] = v;
-    vl[v] = k;
-    return k;
+    /* Branch-free: whether v is new is a coin toss for the predictor. */
+    const uint32_t k = vl[v], next = (uint32_t)*nloc;
+    const int fresh = k == FM_NOREF;
+    lv[next] = v; /* kept only when fresh (the room is there either way) */
+    const uint32_t r = fresh ? next : k;
+    vl[v] = r;
+    *nloc = next + (size_t)fresh;
+    return r;
 }
 
 /* vertex_local covers every vertex of the mesh, and FM_VINF at its index 0. */
@@ -399,6 +568,11 @@ FM_HOT fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_err
     cav[ncav++] = t0;
     mark[t0] = 1;
     for (size_t c = 0; c < ncav; c++) {
+        /* room for what the 4 faces of this tet can add to each array */
+        if (!FM_ROOM(cav, ncav, dt->cavity, dt->cavity_cap, 4) ||
+            !FM_ROOM(tested, ntested, dt->tested, dt->tested_cap, 4) ||
+            !FM_ROOM(bf, nb, dt->bfaces, dt->bface_cap, 4))
+            goto oom_search;
         const uint32_t t = cav[c];
         for (int i = 0; i < 4; i++) {
             const fm_ref r = tets[t].n[i];
@@ -406,55 +580,56 @@ FM_HOT fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_err
             const uint8_t mk = mark[n];
             if (mk == 1)
                 continue;
+            size_t outside = 1;
             if (mk == 0 && !(blocked && blocked(dt->blocked_user, fm_make_ref(t, i)))) {
-                if (in_conflict(m, n, p, pid)) {
-                    if (!FM_ROOM(cav, ncav, dt->cavity, dt->cavity_cap, 1))
-                        goto oom_search;
-                    mark[n] = 1;
-                    cav[ncav++] = n;
-                    /* Its neighbours are tested when the search reaches it: start
-                     * fetching their records (often far away in memory) now. */
-                    const fm_ref *nn = tets[n].n;
-                    __builtin_prefetch(&tets[fm_ref_tet(nn[0])]);
-                    __builtin_prefetch(&tets[fm_ref_tet(nn[1])]);
-                    __builtin_prefetch(&tets[fm_ref_tet(nn[2])]);
-                    __builtin_prefetch(&tets[fm_ref_tet(nn[3])]);
-                    continue;
-                }
-                if (!FM_ROOM(tested, ntested, dt->tested, dt->tested_cap, 1))
-                    goto oom_search;
-                mark[n] = 2;
-                tested[ntested++] = n;
+                /* No branch on the answer: it is a coin toss for the predictor, and known
+                 * only at the end of a long chain of arithmetic. Both lists get the tet
+                 * written and only one grows; so does the boundary face below. */
+                const size_t in = (size_t)in_conflict(m, n, p, pid);
+                outside = 1 - in;
+                mark[n] = (uint8_t)(2 - in);
+                cav[ncav] = n;
+                ncav += in;
+                tested[ntested] = n;
+                ntested += outside;
+                /* If in, its neighbours are tested when the search reaches it: start
+                 * fetching their records (often far away in memory) now. */
+                const fm_ref *nn = tets[n].n;
+                __builtin_prefetch(&tets[fm_ref_tet(nn[0])]);
+                __builtin_prefetch(&tets[fm_ref_tet(nn[1])]);
+                __builtin_prefetch(&tets[fm_ref_tet(nn[2])]);
+                __builtin_prefetch(&tets[fm_ref_tet(nn[3])]);
             }
-            if (!FM_ROOM(bf, nb, dt->bfaces, dt->bface_cap, 1) ||
-                !FM_ROOM(lv, nloc, dt->local_vertex, dt->local_cap, 3))
-                goto oom_search;
-            fm_bface *b = &bf[nb++];
+            fm_bface *b = &bf[nb];
             memcpy(b->v, tets[t].v, sizeof b->v);
             b->v[i] = pid;
             b->outer = r;
             b->face = i;
-            const int8_t *cyc = face_cycle[i];
-            for (int q = 0; q < 3; q++)
-                b->local[q] = (uint16_t)local_number(vlocal, lv, &nloc, b->v[cyc[q]]);
+            nb += outside;
         }
     }
     for (size_t i = 0; i < ntested; i++)
         mark[tested[i]] = 0;
-    for (size_t i = 0; i < nloc; i++)
-        vlocal[lv[i]] = FM_NOREF;
     dt->cavity_len = ncav;
     dt->tested_len = ntested;
     dt->bface_len = nb;
-    dt->num_local = nloc;
-    /* Replace the cavity by the new tets: the cavity's slots are reused in place (no trip
-     * through the free list), further ones come from the mesh. */
-    const int by_table = nloc <= FM_DT_TABLE_SIDE;
-    if (by_table && !dt->edge_table) {
-        dt->edge_table = malloc(FM_DT_TABLE_SIDE * FM_DT_TABLE_SIDE * sizeof *dt->edge_table);
-        if (!dt->edge_table)
-            goto oom;
+    if (!FM_ROOM(lv, nloc, dt->local_vertex, dt->local_cap, 3 * nb)) {
+        for (size_t i = 0; i < ncav; i++)
+            mark[cav[i]] = 0;
+        goto oom;
     }
+    if (!dt->edge_table) {
+        dt->edge_table = malloc(FM_DT_TABLE_SIDE * FM_DT_TABLE_SIDE * sizeof *dt->edge_table);
+        if (!dt->edge_table) {
+            for (size_t i = 0; i < ncav; i++)
+                mark[cav[i]] = 0;
+            goto oom;
+        }
+    }
+    /* Replace the cavity by the new tets: the cavity's slots are reused in place (no trip
+     * through the free list), further ones come from the mesh. The boundary vertices are
+     * numbered on the way; the directed-edge table is filled while the numbers fit in it
+     * (when some do not, the hash links the tets instead). */
     fm_ref *const table = dt->edge_table;
     for (size_t k = 0; k < nb; k++) {
         uint32_t t;
@@ -463,8 +638,11 @@ FM_HOT fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_err
             m->tet_mark[t] = 0; /* (new_tet may have moved the marks) */
         } else {
             fm_status s = fm_tetmesh_new_tet(m, &t, error);
-            if (s != FM_OK)
+            if (s != FM_OK) {
+                for (size_t i = 0; i < nloc; i++)
+                    vlocal[lv[i]] = FM_NOREF;
                 return s;
+            }
         }
         fm_bface *b = &bf[k];
         fm_tet *nt = &m->tets[t]; /* (and the tets) */
@@ -472,38 +650,45 @@ FM_HOT fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_err
         nt->n[b->face] = b->outer;
         m->tets[fm_ref_tet(b->outer)].n[fm_ref_face(b->outer)] = fm_make_ref(t, b->face);
         b->tet = t;
-        if (by_table) {
-            const int8_t *cyc = face_cycle[b->face];
-            const uint32_t x = b->local[0], y = b->local[1], z = b->local[2];
+        const int8_t *cyc = face_cycle[b->face];
+        const uint32_t x = local_number(vlocal, lv, &nloc, b->v[cyc[0]]);
+        const uint32_t y = local_number(vlocal, lv, &nloc, b->v[cyc[1]]);
+        const uint32_t z = local_number(vlocal, lv, &nloc, b->v[cyc[2]]);
+        b->local[0] = (uint16_t)x;
+        b->local[1] = (uint16_t)y;
+        b->local[2] = (uint16_t)z;
+        if (__builtin_expect((x | y | z) < FM_DT_TABLE_SIDE, 1)) {
             table[edge_slot(y, z)] = fm_make_ref(t, cyc[0]);
             table[edge_slot(z, x)] = fm_make_ref(t, cyc[1]);
             table[edge_slot(x, y)] = fm_make_ref(t, cyc[2]);
         }
     }
+    for (size_t i = 0; i < nloc; i++)
+        vlocal[lv[i]] = FM_NOREF;
+    dt->num_local = nloc;
     for (size_t k = nb; k < ncav; k++) { /* a cavity with more tets than boundary faces */
         m->tet_mark[cav[k]] = 0;
         fm_tetmesh_free_tet(m, cav[k]);
     }
-    if (by_table)
+    if (nloc <= FM_DT_TABLE_SIDE)
         link_by_table(dt, m);
     else if (!link_by_hash(dt, m))
         goto oom;
     const uint32_t last = bf[nb - 1].tet;
-    m->vertex_tet[pid] = last;
-    if (dt->all_hints)
+    if (m->vertex_tet) /* (NULL: a mesh that keeps no hints, see fm_delaunay_create) */
+        m->vertex_tet[pid] = last;
+    if (dt->all_hints && m->vertex_tet)
         for (size_t k = 0; k < nb; k++)
             for (int i = 0; i < 4; i++)
                 if (bf[k].v[i] >= 0)
                     m->vertex_tet[bf[k].v[i]] = bf[k].tet;
     dt->hint = last;
     return FM_OK;
-oom_search: /* leave the marks and numbers clean: the mesh is unchanged so far */
+oom_search: /* leave the marks clean: the mesh is unchanged so far */
     for (size_t i = 0; i < ncav; i++)
         mark[cav[i]] = 0;
     for (size_t i = 0; i < ntested; i++)
         mark[tested[i]] = 0;
-    for (size_t i = 0; i < nloc; i++)
-        vlocal[lv[i]] = FM_NOREF;
 oom:
     return fm_fail(error, FM_ERR_MEMORY, -1, -1, pid, -1, -1,
                    "out of memory inserting point %d", pid);
@@ -566,8 +751,9 @@ static fm_status make_first_tet(fm_tetmesh *m, const int32_t v[4], fm_error *err
                         fm_tet_link(m, fm_make_ref(t[x], fx), fm_make_ref(t[y], fy));
                 }
         }
-    for (int i = 0; i < 4; i++)
-        m->vertex_tet[v[i]] = t[0];
+    if (m->vertex_tet)
+        for (int i = 0; i < 4; i++)
+            m->vertex_tet[v[i]] = t[0];
     return FM_OK;
 }
 
@@ -594,6 +780,83 @@ static fm_status renumber_vertices(fm_tetmesh *m, int64_t n, int32_t *order, fm_
     return FM_OK;
 }
 
+/* Inserts the vertices order[0..n-1] (order NULL: 0..n-1) in that order. A duplicate v
+ * of vertex w is recorded as dup_of[v] = w, or with ids as dup_of[ids[v]] = ids[w]; the
+ * other entries of dup_of are left alone. */
+static fm_status insert_all(fm_dt *dt, int64_t n, const int32_t *order, fm_progress_fn progress,
+                            void *progress_user, int32_t *dup_of, const int32_t *ids,
+                            fm_error *error)
+{
+#define FM_ORDER(i) (order ? order[i] : (int32_t)(i))
+    fm_tetmesh *m = dt->mesh;
+    fm_status s;
+    /* The first four affinely independent points in insertion order. */
+    int64_t pick[4] = {0, -1, -1, -1};
+    const double *a = fm_vertex(m, FM_ORDER(0));
+    for (int64_t i = 1; i < n && pick[3] < 0; i++) {
+        const double *x = fm_vertex(m, FM_ORDER(i));
+        if (pick[1] < 0) {
+            if (!same_point(a, x))
+                pick[1] = i;
+        } else if (pick[2] < 0) {
+            if (!collinear(&m->pred, a, fm_vertex(m, FM_ORDER(pick[1])), x))
+                pick[2] = i;
+        } else if (fm_orient3d(&m->pred, a, fm_vertex(m, FM_ORDER(pick[1])),
+                               fm_vertex(m, FM_ORDER(pick[2])), x) != 0) {
+            pick[3] = i;
+        }
+    }
+    if (pick[3] < 0)
+        return fm_fail(error, FM_ERR_DEGENERATE_INPUT, -1, -1, -1, -1, -1,
+                       "the %lld points are %s: a 3D tetrahedralization needs 4 points that "
+                       "are not coplanar",
+                       (long long)n,
+                       pick[1] < 0 ? "all identical"
+                                   : (pick[2] < 0 ? "all collinear" : "all coplanar"));
+    int32_t first[4];
+    for (int k = 0; k < 4; k++)
+        first[k] = FM_ORDER(pick[k]);
+    if (fm_orient3d(&m->pred, fm_vertex(m, first[0]), fm_vertex(m, first[1]),
+                    fm_vertex(m, first[2]), fm_vertex(m, first[3])) < 0) {
+        int32_t tmp = first[0];
+        first[0] = first[1];
+        first[1] = tmp;
+    }
+    s = make_first_tet(m, first, error);
+    if (s != FM_OK)
+        return s;
+    dt->hint = 0;
+    /* While building, only the new point's hint is kept (the others would be random
+     * writes per new tet); all hints are recomputed in one pass at the end. */
+    int saved_hints = dt->all_hints;
+    dt->all_hints = 0;
+    for (int64_t i = 0; i < n; i++) {
+        if (i == pick[0] || i == pick[1] || i == pick[2] || i == pick[3])
+            continue;
+        const int32_t v = FM_ORDER(i);
+        int32_t dup;
+        s = fm_dt_insert(dt, v, &dup, error);
+        if (s != FM_OK)
+            return s;
+        if (dup >= 0) {
+            if (ids)
+                dup_of[ids[v]] = ids[dup];
+            else
+                dup_of[v] = dup;
+        }
+        if (progress && (i & 0xFFFF) == 0 &&
+            progress(progress_user, "Delaunay", (double)i / (double)n))
+            return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
+                           "aborted after inserting %lld of %lld points", (long long)i,
+                           (long long)n);
+    }
+    dt->all_hints = saved_hints;
+    if (!dt->skip_final_hints)
+        fm_tetmesh_rebuild_hints(m);
+    return FM_OK;
+#undef FM_ORDER
+}
+
 fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_progress_fn progress,
                       void *progress_user, int32_t *dup_of, fm_error *error)
 {
@@ -605,73 +868,11 @@ fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_prog
     fm_status s = fm_brio_hilbert_order(m->xyz, n, seed, order, error);
     if (s == FM_OK && renumber)
         s = renumber_vertices(m, n, order, error);
-    if (s != FM_OK)
-        goto done;
-    for (int64_t i = 0; i < n; i++)
-        dup_of[i] = (int32_t)i;
-    /* The first four affinely independent points in insertion order. */
-    int64_t pick[4] = {0, -1, -1, -1};
-    const double *a = fm_vertex(m, order[0]);
-    for (int64_t i = 1; i < n && pick[3] < 0; i++) {
-        const double *x = fm_vertex(m, order[i]);
-        if (pick[1] < 0) {
-            if (!same_point(a, x))
-                pick[1] = i;
-        } else if (pick[2] < 0) {
-            if (!collinear(&m->pred, a, fm_vertex(m, order[pick[1]]), x))
-                pick[2] = i;
-        } else if (fm_orient3d(&m->pred, a, fm_vertex(m, order[pick[1]]),
-                               fm_vertex(m, order[pick[2]]), x) != 0) {
-            pick[3] = i;
-        }
+    if (s == FM_OK) {
+        for (int64_t i = 0; i < n; i++)
+            dup_of[i] = (int32_t)i;
+        s = insert_all(dt, n, order, progress, progress_user, dup_of, NULL, error);
     }
-    if (pick[3] < 0) {
-        s = fm_fail(error, FM_ERR_DEGENERATE_INPUT, -1, -1, -1, -1, -1,
-                    "the %lld points are %s: a 3D tetrahedralization needs 4 points that are "
-                    "not coplanar",
-                    (long long)n,
-                    pick[1] < 0 ? "all identical"
-                                : (pick[2] < 0 ? "all collinear" : "all coplanar"));
-        goto done;
-    }
-    int32_t first[4];
-    for (int k = 0; k < 4; k++)
-        first[k] = order[pick[k]];
-    if (fm_orient3d(&m->pred, fm_vertex(m, first[0]), fm_vertex(m, first[1]),
-                    fm_vertex(m, first[2]), fm_vertex(m, first[3])) < 0) {
-        int32_t tmp = first[0];
-        first[0] = first[1];
-        first[1] = tmp;
-    }
-    s = make_first_tet(m, first, error);
-    if (s != FM_OK)
-        goto done;
-    dt->hint = 0;
-    /* While building, only the new point's hint is kept (the others would be random
-     * writes per new tet); all hints are recomputed in one pass at the end. */
-    int saved_hints = dt->all_hints;
-    dt->all_hints = 0;
-    for (int64_t i = 0; i < n; i++) {
-        if (i == pick[0] || i == pick[1] || i == pick[2] || i == pick[3])
-            continue;
-        int32_t dup;
-        s = fm_dt_insert(dt, order[i], &dup, error);
-        if (s != FM_OK)
-            goto done;
-        if (dup >= 0)
-            dup_of[order[i]] = dup;
-        if (progress && (i & 0xFFFF) == 0 &&
-            progress(progress_user, "Delaunay", (double)i / (double)n)) {
-            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
-                        "aborted after inserting %lld of %lld points", (long long)i,
-                        (long long)n);
-            goto done;
-        }
-    }
-    dt->all_hints = saved_hints;
-    if (!dt->skip_final_hints)
-        fm_tetmesh_rebuild_hints(m);
-done:
     free(order);
     return s;
 }
@@ -725,41 +926,61 @@ fm_status fm_delaunay_create(const double *xyz, int64_t n, const fm_delaunay_opt
     fm_delaunay *d = calloc(1, sizeof *d);
     if (!d)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    fm_tetmesh_init(&d->mesh);
+    fm_tetmesh *m = &d->mesh;
+    fm_tetmesh_init(m);
     d->num_points = n;
     d->dup_of = fm_big_malloc((size_t)n * sizeof *d->dup_of);
+    m->vertex_id = fm_big_malloc((size_t)n * sizeof *m->vertex_id);
     /* About 6.75 tets per point for uniform points, plus the hull's infinite ones: 7 per
      * point avoids growing (a copy) in that case; growth covers the rest. */
-    fm_status s = d->dup_of ? fm_tetmesh_reserve(&d->mesh, n, 7 * n + 64, error)
-                            : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                                      "out of memory for %lld points", (long long)n);
+    fm_status s = d->dup_of && m->vertex_id
+                      ? fm_tetmesh_reserve(m, n, 7 * n + 64, error)
+                      : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                                "out of memory for %lld points", (long long)n);
     if (s == FM_OK) {
-        memcpy(d->mesh.xyz, xyz, (size_t)n * 3 * sizeof *xyz);
-        for (int64_t i = 0; i < n; i++)
-            d->mesh.vertex_tet[i] = FM_NOREF;
-        d->mesh.num_vertices = n;
-        fm_dt dt;
-        fm_dt_init(&dt, &d->mesh);
-        dt.skip_final_hints = 1; /* the handle reads only tets and neighbours */
-        int32_t *dup_internal = fm_big_malloc((size_t)n * sizeof *dup_internal);
-        s = dup_internal ? fm_dt_build(&dt, n, options->seed, 1, options->progress,
-                                       options->progress_user, dup_internal, error)
-                         : fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        if (s == FM_OK) /* back to the caller's numbering */
-            for (int64_t i = 0; i < n; i++)
-                d->dup_of[d->mesh.vertex_id[i]] = d->mesh.vertex_id[dup_internal[i]];
-        free(dup_internal);
-        fm_dt_clear(&dt);
+        /* The handle reads only tets and neighbours: no vertex hints (the insertion and
+         * the compaction skip them when the array is absent). */
+        free(m->vertex_tet);
+        m->vertex_tet = NULL;
+        /* Every temporary of the ordering lives in the tet array, which no tet uses yet
+         * and whose pages the insertion touches anyway: fresh scratch memory would cost
+         * its first-touch page faults on top (7 n tet slots of 32 bytes hold the 24 n
+         * bytes). The vertices are stored in insertion order straight from the caller's
+         * array (much better memory locality), and each keeps the caller's index as its
+         * id, which is also its id for the symbolic perturbation. */
+        char *scratch = (char *)m->tets;
+        size_t scratch_bytes = (size_t)m->slot_capacity * sizeof(fm_tet);
+        int32_t *order = (int32_t *)(void *)scratch;
+        size_t order_bytes = ((size_t)n * sizeof *order + 63) & ~(size_t)63;
+        s = fm_brio_hilbert_order_in(xyz, n, options->seed, order, scratch + order_bytes,
+                                     scratch_bytes - order_bytes, error);
+        if (s == FM_OK) {
+            double *dst = m->xyz;
+            for (int64_t i = 0; i < n; i++) {
+                const double *src = &xyz[3 * (size_t)order[i]];
+                dst[3 * i] = src[0];
+                dst[3 * i + 1] = src[1];
+                dst[3 * i + 2] = src[2];
+                m->vertex_id[i] = order[i];
+                d->dup_of[i] = (int32_t)i;
+            }
+            m->num_vertices = n;
+            fm_dt dt;
+            fm_dt_init(&dt, m);
+            dt.skip_final_hints = 1;
+            s = insert_all(&dt, n, NULL, options->progress, options->progress_user, d->dup_of,
+                           m->vertex_id, error);
+            fm_dt_clear(&dt);
+        }
     }
-    if (s == FM_OK) {
-        free(d->mesh.tet_mark);
-        d->mesh.tet_mark = NULL;
-        s = fm_tetmesh_compact_finite(&d->mesh, error);
-    }
+    if (s == FM_OK)
+        s = fm_tetmesh_compact_finite(m, error); /* (borrows the marks as scratch) */
     if (s != FM_OK) {
         fm_delaunay_free(d);
         return s;
     }
+    free(m->tet_mark);
+    m->tet_mark = NULL;
     for (int64_t i = 0; i < n; i++)
         d->num_duplicates += d->dup_of[i] != i;
     d->seconds = fm_seconds() - start;

@@ -6,6 +6,7 @@
  * rotations and reflections bit plane by bit plane, Gray-encode, then interleave the bits.
  * The points are then sorted by (round, index) keys with an LSD radix sort.
  */
+#include <assert.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -68,7 +69,8 @@ static uint64_t splitmix64(uint64_t *state)
     return z ^ (z >> 31);
 }
 
-/* LSD radix sort of (key, value) pairs by key, 11 bits a pass. */
+/* LSD radix sort of (key, value) pairs by key, 11 bits a pass (the general case: keys
+ * too long to carry the value in the same word). */
 static void radix_sort(uint64_t *key, int32_t *val, uint64_t *key_tmp, int32_t *val_tmp,
                        int64_t n, int key_bits)
 {
@@ -95,21 +97,73 @@ static void radix_sort(uint64_t *key, int32_t *val, uint64_t *key_tmp, int32_t *
     }
 }
 
+/* LSD radix sort of words whose bits [low, low + key_bits) are the key and whose low
+ * bits are the point's index (so equal keys stay in index order, as a stable sort of
+ * (key, index) pairs would leave them). The histograms of all passes come from one read;
+ * the passes alternate between the two arrays, and a pass whose digit is the same for
+ * every word is skipped. Returns the array that holds the result. */
+static uint64_t *radix_sort_packed(uint64_t *a, uint64_t *tmp, int64_t n, int low, int key_bits)
+{
+    enum { DIGIT = 11, BUCKETS = 1 << DIGIT, MAX_PASSES = 6 };
+    const uint64_t mask = BUCKETS - 1;
+    const int passes = (key_bits + DIGIT - 1) / DIGIT;
+    static_assert(64 <= MAX_PASSES * DIGIT, "a 64-bit key fits in MAX_PASSES digits");
+    uint32_t count[MAX_PASSES][BUCKETS];
+    memset(count, 0, sizeof count);
+    for (int64_t i = 0; i < n; i++) {
+        const uint64_t k = a[i] >> low;
+        for (int d = 0; d < passes; d++)
+            count[d][(k >> (d * DIGIT)) & mask]++;
+    }
+    for (int d = 0; d < passes; d++) {
+        uint32_t *c = count[d];
+        const int shift = low + d * DIGIT;
+        if (c[(a[0] >> shift) & mask] == (uint64_t)n)
+            continue; /* one digit value: the order stays */
+        uint32_t sum = 0;
+        for (int b = 0; b < BUCKETS; b++) {
+            uint32_t x = c[b];
+            c[b] = sum;
+            sum += x;
+        }
+        for (int64_t i = 0; i < n; i++) {
+            const uint64_t w = a[i];
+            tmp[c[(w >> shift) & mask]++] = w;
+        }
+        uint64_t *t = a;
+        a = tmp;
+        tmp = t;
+    }
+    return a;
+}
+
+size_t fm_brio_scratch_bytes(int64_t n)
+{
+    return n > 0 ? (size_t)n * (2 * sizeof(uint64_t) + sizeof(int32_t)) : 0;
+}
+
 fm_status fm_brio_hilbert_order(const double *xyz, int64_t n, uint64_t seed, int32_t *order,
                                 fm_error *error)
 {
+    return fm_brio_hilbert_order_in(xyz, n, seed, order, NULL, 0, error);
+}
+
+fm_status fm_brio_hilbert_order_in(const double *xyz, int64_t n, uint64_t seed, int32_t *order,
+                                   void *scratch, size_t scratch_bytes, fm_error *error)
+{
     if (n <= 0)
         return FM_OK;
-    uint64_t *key = fm_big_malloc((size_t)n * sizeof *key);
-    uint64_t *key_tmp = fm_big_malloc((size_t)n * sizeof *key_tmp);
-    int32_t *val_tmp = fm_big_malloc((size_t)n * sizeof *val_tmp);
-    if (!key || !key_tmp || !val_tmp) {
-        free(key);
-        free(key_tmp);
-        free(val_tmp);
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                       "out of memory sorting %lld points", (long long)n);
+    void *owned = NULL;
+    if (!scratch || scratch_bytes < fm_brio_scratch_bytes(n)) {
+        owned = fm_big_malloc(fm_brio_scratch_bytes(n));
+        if (!owned)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                           "out of memory sorting %lld points", (long long)n);
+        scratch = owned;
     }
+    uint64_t *key = scratch;
+    uint64_t *key_tmp = key + n;
+    int32_t *val_tmp = (int32_t *)(void *)(key_tmp + n);
     double lo[3], hi[3];
     for (int k = 0; k < 3; k++)
         lo[k] = hi[k] = xyz[k];
@@ -139,6 +193,13 @@ fm_status fm_brio_hilbert_order(const double *xyz, int64_t n, uint64_t seed, int
     int rounds = 1;
     while (rounds < 60 && (n >> rounds) > 64)
         rounds++;
+    const int key_bits = 3 * bits + 6;
+    /* When the key and the index fit in one word (up to a few million points), the sort
+     * moves 8 bytes a point instead of 12. */
+    int index_bits = 1;
+    while (index_bits < 63 && ((int64_t)1 << index_bits) < n)
+        index_bits++;
+    const int packed = key_bits + index_bits <= 64;
     uint64_t state = seed ^ 0x6A09E667F3BCC909ull;
     for (int64_t i = 0; i < n; i++) {
         uint32_t c[3];
@@ -151,13 +212,22 @@ fm_status fm_brio_hilbert_order(const double *xyz, int64_t n, uint64_t seed, int
         int round = rounds - 1 - level;
         if (round < 0)
             round = 0;
-        key[i] = ((uint64_t)round << (3 * bits)) | hilbert_index(c[0], c[1], c[2], bits);
-        order[i] = (int32_t)i;
+        const uint64_t k = ((uint64_t)round << (3 * bits)) | hilbert_index(c[0], c[1], c[2], bits);
+        if (packed) {
+            key[i] = k << index_bits | (uint64_t)i;
+        } else {
+            key[i] = k;
+            order[i] = (int32_t)i;
+        }
     }
-    int key_bits = 3 * bits + 6;
-    radix_sort(key, order, key_tmp, val_tmp, n, key_bits);
-    free(key);
-    free(key_tmp);
-    free(val_tmp);
+    if (packed) {
+        const uint64_t *sorted = radix_sort_packed(key, key_tmp, n, index_bits, key_bits);
+        const uint64_t index_mask = ((uint64_t)1 << index_bits) - 1;
+        for (int64_t i = 0; i < n; i++)
+            order[i] = (int32_t)(sorted[i] & index_mask);
+    } else {
+        radix_sort(key, order, key_tmp, val_tmp, n, key_bits);
+    }
+    free(owned);
     return FM_OK;
 }

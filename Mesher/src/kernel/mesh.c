@@ -190,6 +190,8 @@ void fm_tetmesh_free_tet(fm_tetmesh *m, uint32_t t)
 
 void fm_tetmesh_rebuild_hints(fm_tetmesh *m)
 {
+    if (!m->vertex_tet)
+        return;
     for (int64_t v = 0; v < m->num_vertices; v++)
         m->vertex_tet[v] = FM_NOREF;
     for (uint32_t t = 0; t < m->num_slots; t++) {
@@ -210,34 +212,84 @@ int64_t fm_tetmesh_count_finite(const fm_tetmesh *m)
     return n;
 }
 
-fm_status fm_tetmesh_compact_finite(fm_tetmesh *m, fm_error *error)
+/* The compaction's map from old slots to new indices, as a rank structure instead of an
+ * array of 4 bytes a slot: a bit per slot (kept: live and finite) and per 64-slot word
+ * the number of kept slots before it, 12 bytes per 64 slots. It stays in cache while the
+ * neighbour references are translated, and it fits in the mark array (1 byte a slot),
+ * whose pages are already mapped: a fresh map array would cost its page faults. */
+typedef struct slot_rank {
+    uint64_t *bits;
+    uint32_t *before;
+} slot_rank;
+
+static inline uint32_t rank_of(const slot_rank *r, uint32_t t)
 {
-    uint32_t *map = fm_big_malloc((size_t)(m->num_slots ? m->num_slots : 1) * sizeof *map);
-    if (!map)
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                       "out of memory compacting %u tets", m->num_slots);
-    uint32_t n = 0;
-    for (uint32_t t = 0; t < m->num_slots; t++)
-        map[t] = (!fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t)) ? n++ : FM_NOREF;
-    /* New indices never exceed old ones, so moving forward in slot order is safe. */
+    const uint64_t w = r->bits[t >> 6], bit = (uint64_t)1 << (t & 63);
+    if (!(w & bit))
+        return FM_NOREF;
+    return r->before[t >> 6] + (uint32_t)__builtin_popcountll(w & (bit - 1));
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) &&  \
+    !defined(__SANITIZE_ADDRESS__)
+#define FM_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#else
+#define FM_POPCNT_CLONES
+#endif
+
+FM_POPCNT_CLONES fm_status fm_tetmesh_compact_finite(fm_tetmesh *m, fm_error *error)
+{
+    const uint32_t slots = m->num_slots;
+    const size_t words = (size_t)slots / 64 + 1;
+    const size_t need = words * (sizeof(uint64_t) + sizeof(uint32_t));
+    void *owned = NULL, *scratch;
+    if (m->tet_mark && (size_t)m->slot_capacity >= need &&
+        ((uintptr_t)m->tet_mark & (sizeof(uint64_t) - 1)) == 0) {
+        scratch = m->tet_mark;
+    } else {
+        owned = malloc(need);
+        if (!owned)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                           "out of memory compacting %u tets", slots);
+        scratch = owned;
+    }
+    slot_rank rank = {scratch, (uint32_t *)(void *)((uint64_t *)scratch + words)};
     fm_tet *const tets = m->tets;
-    for (uint32_t t = 0, slots = m->num_slots; t < slots; t++) {
-        const uint32_t nt = map[t];
-        if (nt == FM_NOREF)
+    uint32_t n = 0;
+    for (size_t w = 0; w < words; w++) {
+        uint64_t bits = 0;
+        const uint32_t end = (uint32_t)(w * 64 + 64 < slots ? w * 64 + 64 : slots);
+        for (uint32_t t = (uint32_t)(w * 64); t < end; t++) {
+            const int32_t *v = tets[t].v;
+            /* FM_VINF and FM_VDEAD are the only negative entries: dropped */
+            if ((v[0] | v[1] | v[2] | v[3]) >= 0)
+                bits |= (uint64_t)1 << (t & 63);
+        }
+        rank.bits[w] = bits;
+        rank.before[w] = n;
+        n += (uint32_t)__builtin_popcountll(bits);
+    }
+    /* New indices never exceed old ones, so moving forward in slot order is safe. */
+    for (uint32_t t = 0, nt = 0; t < slots; t++) {
+        if (!(rank.bits[t >> 6] >> (t & 63) & 1))
             continue;
         fm_tet rec = tets[t];
         for (int i = 0; i < 4; i++) {
             const fm_ref r = rec.n[i];
-            const uint32_t other = map[fm_ref_tet(r)];
+            const uint32_t other = rank_of(&rank, fm_ref_tet(r));
             rec.n[i] = other == FM_NOREF ? FM_NOREF : fm_make_ref(other, fm_ref_face(r));
         }
-        tets[nt] = rec;
+        tets[nt++] = rec;
     }
-    for (int64_t v = 0; v < m->num_vertices; v++) {
-        uint32_t h = m->vertex_tet[v];
-        m->vertex_tet[v] = h == FM_NOREF ? FM_NOREF : map[h];
-    }
-    free(map);
+    if (m->vertex_tet)
+        for (int64_t v = 0; v < m->num_vertices; v++) {
+            uint32_t h = m->vertex_tet[v];
+            m->vertex_tet[v] = h < slots ? rank_of(&rank, h) : FM_NOREF;
+        }
+    if (owned)
+        free(owned);
+    else
+        memset(scratch, 0, need); /* the marks are 0 outside of an operation */
     m->num_slots = n;
     m->free_head = FM_NOREF;
     m->num_free = 0;

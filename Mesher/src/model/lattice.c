@@ -5,7 +5,9 @@
  * origin + unit * (I, J, K):
  *   1. candidates: the chosen lattice inside the model's bounding box (for adaptive, the
  *      corners and centres of the leaves of a 2:1-balanced octree), each with its local
- *      spacing s;
+ *      spacing s, produced one plane K at a time into a reused buffer (see cand_source)
+ *      rather than all at once: on small models the first touch of fresh memory pages
+ *      costs more than the arithmetic;
  *   2. the guard: a candidate closer than guard_factor * s to an input triangle is
  *      dropped. The octree over the triangles gives the triangles whose boxes meet the
  *      threshold ball's box; the distance to each is computed in double. That is safe
@@ -96,7 +98,9 @@ typedef struct lattice_ctx {
      * and squared lengths neither overflow (1e300 models) nor underflow (1e-300). Lengths
      * in the context (h, coarse, diag, ...) are scaled; the output is scaled back. */
     double scale;
-    double *corner; /* 9 per triangle */
+    double *corner; /* 3 per model vertex (tri_vertex) */
+    const double *tbox; /* the octree's item boxes (tri_box) */
+    const int32_t *tpos;
 } lattice_ctx;
 
 /* fmin and fmax of two numbers (never NaN here), as glibc's give them, without a call
@@ -111,16 +115,24 @@ static double max_d(double x, double y)
     return x > y ? x : y;
 }
 
-static const double *tri_vertex(const lattice_ctx *c, int64_t t, int k)
+/* The bounding box of triangle t (fm_octree_item_box, without a call per box). */
+static const double *tri_box(const lattice_ctx *c, int64_t t)
 {
-    return &c->corner[9 * t + 3 * k];
+    return c->tbox + 6 * (int64_t)c->tpos[t];
 }
 
-/* Fills c->corner and c->scale. */
+static const double *tri_vertex(const lattice_ctx *c, int64_t t, int k)
+{
+    return &c->corner[3 * c->tris->vertices[3 * t + k]];
+}
+
+/* Fills c->corner (the model's vertices, scaled: shared by the triangles rather than
+ * copied per corner, a sixth of the memory) and c->scale, which depends only on the
+ * triangles' corners. */
 static fm_status scale_corners(lattice_ctx *c, fm_error *e)
 {
-    const int64_t n = c->tris->count;
-    c->corner = malloc((size_t)(n ? n : 1) * 9 * sizeof *c->corner);
+    const int64_t n = c->tris->count, nv = c->m->num_vertices;
+    c->corner = malloc((size_t)(nv ? nv : 1) * 3 * sizeof *c->corner);
     if (!c->corner)
         return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     double big = 0;
@@ -133,12 +145,12 @@ static fm_status scale_corners(lattice_ctx *c, fm_error *e)
     int ex = big > 0 && isfinite(big) ? -ilogb(big) : 0;
     ex = ex > 1000 ? 1000 : (ex < -1000 ? -1000 : ex); /* 2^ex and 2^-ex both normal */
     c->scale = ldexp(1.0, ex);
-    for (int64_t t = 0; t < n; t++)
-        for (int k = 0; k < 3; k++) {
-            const double *p = fm_model_vertex(c->m, c->tris->vertices[3 * t + k]);
-            for (int a = 0; a < 3; a++)
-                c->corner[9 * t + 3 * k + a] = p[a] * c->scale;
-        }
+    /* a vertex on no triangle may overflow here; it is never read */
+    for (int64_t v = 0; v < nv; v++) {
+        const double *p = fm_model_vertex(c->m, v);
+        for (int a = 0; a < 3; a++)
+            c->corner[3 * v + a] = p[a] * c->scale;
+    }
     return FM_OK;
 }
 
@@ -146,14 +158,6 @@ static void world(const lattice_ctx *c, const int32_t ijk[3], double p[3])
 {
     for (int a = 0; a < 3; a++)
         p[a] = c->origin[a] + c->unit * (double)ijk[a];
-}
-
-static int in_bbox(const lattice_ctx *c, const double p[3])
-{
-    for (int a = 0; a < 3; a++)
-        if (p[a] < c->lo[a] || p[a] > c->hi[a])
-            return 0;
-    return 1;
 }
 
 static int progress(const lattice_ctx *c, double fraction)
@@ -280,9 +284,9 @@ static int64_t half_range(const lattice_ctx *c, int a)
     return n < (double)LATTICE_COORD_LIMIT ? (int64_t)n : LATTICE_COORD_LIMIT;
 }
 
-static fm_status uniform_candidates(lattice_ctx *c, int bcc, cand_buf *out, fm_error *e)
+/* The index ranges [-n, n] of the uniform lattice, with the checks on its size. */
+static fm_status uniform_range(lattice_ctx *c, int bcc, int64_t n[3], fm_error *e)
 {
-    int64_t n[3];
     double total = 1;
     for (int a = 0; a < 3; a++) {
         n[a] = half_range(c, a);
@@ -304,39 +308,18 @@ static fm_status uniform_candidates(lattice_ctx *c, int bcc, cand_buf *out, fm_e
                        "the lattice of spacing %g (about %.3g candidates) exceeds the memory "
                        "limit of %llu bytes", c->h / c->scale, total,
                        (unsigned long long)c->par->memory_limit);
-    int32_t ijk[3];
-    double p[3];
-    for (int64_t k = -n[2]; k <= n[2]; k++)
-        for (int64_t j = -n[1]; j <= n[1]; j++) {
-            if (bcc && ((j ^ k) & 1))
-                continue;
-            int64_t i0 = -n[0], step = 1;
-            if (bcc) {
-                step = 2;
-                if (((i0 ^ k) & 1) != 0)
-                    i0++;
-            }
-            for (int64_t i = i0; i <= n[0]; i += step) {
-                ijk[0] = (int32_t)i;
-                ijk[1] = (int32_t)j;
-                ijk[2] = (int32_t)k;
-                world(c, ijk, p);
-                if (in_bbox(c, p) && push_candidate(out, ijk, c->h) < 0)
-                    return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                                   "out of memory for the lattice candidates");
-            }
-        }
     return FM_OK;
 }
 
 /* ------------------------------------------------------------------------------------
  * Adaptive lattice: a 2:1-balanced octree of cubic cells in lattice units
  * ---------------------------------------------------------------------------------- */
+/* 24 bytes: ids fit int32, as there are at most FM_LATTICE_MAX_CANDIDATES / 8 cells. */
 typedef struct cell {
     int32_t lo[3];
     int32_t size;  /* in units; the finest cells have size 2 (so centres are integer) */
-    int64_t child; /* the first of 8 consecutive children, -1 for a leaf */
-    int64_t parent; /* -1 for the root */
+    int32_t child; /* the first of 8 consecutive children, -1 for a leaf */
+    int32_t parent; /* -1 for the root */
 } cell;
 
 typedef struct cell_tree {
@@ -359,7 +342,7 @@ static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size, int64_t par
     memcpy(t->v[t->n].lo, lo, sizeof t->v[t->n].lo);
     t->v[t->n].size = size;
     t->v[t->n].child = -1;
-    t->v[t->n].parent = parent;
+    t->v[t->n].parent = (int32_t)parent;
     t->n++;
     return 0;
 }
@@ -399,10 +382,10 @@ static int split_cell(cell_tree *t, int64_t id)
             ch[k].lo[a] = base[a] + (((k >> a) & 1) ? half : 0);
         ch[k].size = half;
         ch[k].child = -1;
-        ch[k].parent = id;
+        ch[k].parent = (int32_t)id;
     }
     t->n += 8;
-    t->v[id].child = first;
+    t->v[id].child = (int32_t)first;
     return 0;
 }
 
@@ -461,9 +444,10 @@ static int box_meets_bbox(const lattice_ctx *c, const double lo[3], const double
 /* Per cell of the refinement: the triangles its parent handed down, a range of one of two
  * pools (the parents' level and the current one: cells are processed level by level). */
 typedef struct tri_lists {
-    int64_t *first, *count;
+    int32_t *count; /* per cell: the length of its list; the lists of one level follow
+                     * each other in cell order, so each starts where the last ended */
     int64_t cap;
-    int64_t *pool[2];
+    int32_t *pool[2]; /* triangle ids (the octree holds at most INT32_MAX) */
     int64_t npool[2], cappool[2];
 } tri_lists;
 
@@ -472,11 +456,7 @@ static int lists_reserve(tri_lists *l, int64_t cells)
     if (cells <= l->cap)
         return 0;
     const int64_t cap = cells + cells / 2 + 64;
-    int64_t *f = realloc(l->first, (size_t)cap * sizeof *f);
-    if (!f)
-        return -1;
-    l->first = f;
-    int64_t *n = realloc(l->count, (size_t)cap * sizeof *n);
+    int32_t *n = realloc(l->count, (size_t)cap * sizeof *n);
     if (!n)
         return -1;
     l->count = n;
@@ -491,7 +471,7 @@ static int pool_reserve(tri_lists *l, int k, int64_t n)
     int64_t cap = l->cappool[k] ? 2 * l->cappool[k] : 4096;
     while (cap < n)
         cap *= 2;
-    int64_t *v = realloc(l->pool[k], (size_t)cap * sizeof *v);
+    int32_t *v = realloc(l->pool[k], (size_t)cap * sizeof *v);
     if (!v)
         return -1;
     l->pool[k] = v;
@@ -503,13 +483,13 @@ static int pool_push(tri_lists *l, int k, int64_t t)
 {
     if (l->npool[k] == l->cappool[k]) {
         const int64_t cap = l->cappool[k] ? 2 * l->cappool[k] : 4096;
-        int64_t *v = realloc(l->pool[k], (size_t)cap * sizeof *v);
+        int32_t *v = realloc(l->pool[k], (size_t)cap * sizeof *v);
         if (!v)
             return -1;
         l->pool[k] = v;
         l->cappool[k] = cap;
     }
-    l->pool[k][l->npool[k]++] = t;
+    l->pool[k][l->npool[k]++] = (int32_t)t;
     return 0;
 }
 
@@ -527,7 +507,7 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
     const int64_t nt = c->tris->count;
     int cur = 0; /* pool holding the current level's lists; 1 - cur receives the next's */
     int32_t level_size = t->v[0].size;
-    int64_t *down = NULL; /* the triangles handed down by the current cell */
+    int32_t *down = NULL; /* the triangles handed down by the current cell */
     uint8_t *sides = NULL; /* per such triangle: the children it goes to (bit k: child k) */
     down = malloc((size_t)(nt ? nt : 1) * sizeof *down);
     sides = malloc((size_t)(nt ? nt : 1));
@@ -537,11 +517,11 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
         double lo[3], hi[3];
         cell_box(c, &t->v[0], lo, hi);
         for (int64_t k = 0; k < nt; k++)
-            if (boxes_touch(fm_octree_item_box(c->tree, k), lo, hi) && pool_push(&l, cur, k) < 0)
+            if (boxes_touch(tri_box(c, k), lo, hi) && pool_push(&l, cur, k) < 0)
                 goto oom;
     }
-    l.first[0] = 0;
-    l.count[0] = l.npool[cur];
+    l.count[0] = (int32_t)l.npool[cur];
+    int64_t first = 0; /* the current cell's list in pool[cur] */
     for (int64_t id = 0; id < t->n; id++) {
         const cell cl = t->v[id];
         if (cl.size <= 2)
@@ -550,7 +530,10 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
             level_size = cl.size;
             cur = 1 - cur;
             l.npool[1 - cur] = 0;
+            first = 0;
         }
+        const int32_t *list = l.pool[cur] + first;
+        first += l.count[id];
         double lo[3], hi[3], mid[3], ctr[3], ext[3];
         const double size = c->unit * (double)cl.size, half = 0.5 * size;
         int split = size > c->cell_scale * c->coarse * (1 + 1e-12);
@@ -567,7 +550,6 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
         }
         const int hand_down = cl.size > 4; /* children of size 2 never split */
         int64_t ndown = 0, per_child[8] = {0};
-        const int64_t *list = l.pool[cur] + l.first[id];
         for (int64_t i = 0; i < l.count[id]; i++) {
             const int64_t tri = list[i];
             const double tg = c->target[tri];
@@ -577,12 +559,12 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
                 split = 1;
             if (hand_down && tg < half && tri_may_meet_children(s, r)) {
                 /* the children whose halves the box touches: bit k for child k */
-                const double *bx = fm_octree_item_box(c->tree, tri);
+                const double *bx = tri_box(c, tri);
                 const unsigned mx = (bx[0] <= mid[0] ? 0x55u : 0u) | (bx[3] >= mid[0] ? 0xAAu : 0u);
                 const unsigned my = (bx[1] <= mid[1] ? 0x33u : 0u) | (bx[4] >= mid[1] ? 0xCCu : 0u);
                 const unsigned mz = (bx[2] <= mid[2] ? 0x0Fu : 0u) | (bx[5] >= mid[2] ? 0xF0u : 0u);
                 const unsigned m = mx & my & mz;
-                down[ndown] = tri;
+                down[ndown] = (int32_t)tri;
                 sides[ndown++] = (uint8_t)m;
                 for (unsigned w = m; w; w &= w - 1)
                     per_child[__builtin_ctz(w)]++;
@@ -604,14 +586,13 @@ static fm_status refine_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
         const int next = 1 - cur;
         int64_t at[8], total = l.npool[next];
         for (int k = 0; k < 8; k++) {
-            const int64_t child = t->v[id].child + k;
-            at[k] = l.first[child] = total;
-            l.count[child] = per_child[k];
+            at[k] = total;
+            l.count[t->v[id].child + k] = (int32_t)per_child[k];
             total += per_child[k];
         }
         if (pool_reserve(&l, next, total) < 0)
             goto oom;
-        int64_t *pool = l.pool[next];
+        int32_t *pool = l.pool[next];
         for (int64_t i = 0; i < ndown; i++)
             for (unsigned w = sides[i]; w; w &= w - 1)
                 pool[at[__builtin_ctz(w)]++] = down[i];
@@ -625,28 +606,24 @@ oom:
 out:
     free(down);
     free(sides);
-    free(l.first);
     free(l.count);
     free(l.pool[0]);
     free(l.pool[1]);
     return st;
 }
 
-/* The set of the cells' centres, relative to the root's low corner (21 bits per axis,
- * the root being at most 2^20 units wide): a centre names one cell, as its lowest set
- * bit is half the cell's size. The balance asks it whether the neighbour of P's size
- * around a probe exists, which is nearly always so, before walking the tree. Open
- * addressing; 0 (never a centre) marks a free slot. */
+/* The set of the split cells' centres, relative to the root's low corner (21 bits per
+ * axis, the root being at most 2^20 units wide): a centre names one cell, as its lowest
+ * set bit is half the cell's size. A cell exists exactly when its parent is split, so
+ * the balance asks it whether the neighbour of P's size around a probe exists, which is
+ * nearly always so, before walking the tree. Only the split cells (an eighth of all) are
+ * kept, so that the table stays small and in cache. Open addressing; 0 (never a centre)
+ * marks a free slot. */
 typedef struct centre_set {
     uint64_t *v;
     int64_t n, mask;
     int shift;
 } centre_set;
-
-static uint64_t centre_key(uint32_t x, uint32_t y, uint32_t z)
-{
-    return (uint64_t)x | ((uint64_t)y << 21) | ((uint64_t)z << 42);
-}
 
 static int64_t centre_slot(const centre_set *h, uint64_t key)
 {
@@ -677,10 +654,9 @@ static int centre_reserve(centre_set *h, int64_t more)
 {
     if (h->v && 2 * (h->n + more) <= h->mask + 1)
         return 0;
-    int bits = 10;
+    int bits = 8;
     while (((int64_t)1 << bits) < 2 * (h->n + more))
         bits++;
-    bits++; /* headroom for the balance's own splits */
     uint64_t *v = calloc((size_t)1 << bits, sizeof *v);
     if (!v)
         return -1;
@@ -696,8 +672,9 @@ static int centre_reserve(centre_set *h, int64_t more)
 static uint64_t cell_centre_key(const cell *cl, int32_t rootlo)
 {
     const int32_t half = cl->size / 2;
-    return centre_key((uint32_t)(cl->lo[0] + half - rootlo), (uint32_t)(cl->lo[1] + half - rootlo),
-                      (uint32_t)(cl->lo[2] + half - rootlo));
+    return (uint64_t)(uint32_t)(cl->lo[0] + half - rootlo) |
+           ((uint64_t)(uint32_t)(cl->lo[1] + half - rootlo) << 21) |
+           ((uint64_t)(uint32_t)(cl->lo[2] + half - rootlo) << 42);
 }
 
 /* 2:1 balance over all 26 neighbours. Every neighbour of a leaf L lies in its parent P
@@ -726,8 +703,9 @@ static int balance_probe(cell_tree *t, int64_t pid, const int32_t probe[3], cent
         node = t->v[node].parent;
     while (t->v[node].size > P.size) {
         if (t->v[node].child < 0) {
-            if (split_cell(t, node) < 0 || centre_reserve(cs, 8) < 0)
+            if (split_cell(t, node) < 0 || centre_reserve(cs, 1) < 0)
                 return -1;
+            centre_put(cs, cell_centre_key(&t->v[node], rootlo));
             if (t->n > *done_cap) {
                 const int64_t cap = t->n + t->n / 2 + 64;
                 uint8_t *dn = realloc(*done, (size_t)cap);
@@ -738,11 +716,9 @@ static int balance_probe(cell_tree *t, int64_t pid, const int32_t probe[3], cent
                 *done_cap = cap;
             }
             const int64_t first = t->v[node].child;
-            for (int k = 0; k < 8; k++) {
-                centre_put(cs, cell_centre_key(&t->v[first + k], rootlo));
+            for (int k = 0; k < 8; k++)
                 if (push_work(t, first + k) < 0)
                     return -1;
-            }
         }
         const cell *nd = &t->v[node];
         const int32_t half = nd->size / 2;
@@ -761,37 +737,45 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
     int64_t done_cap = t->n + t->n / 2 + 64;
     uint8_t *done = calloc((size_t)done_cap, 1); /* per node: its neighbourhood checked */
     centre_set cs = {0};
-    if (!done || centre_reserve(&cs, t->n) < 0) {
+    if (!done || centre_reserve(&cs, (t->n - 1) / 8 + (t->n - 1) / 32 + 64) < 0) {
         free(done);
-        free(cs.v);
         return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
     for (int64_t id = 0; id < t->n; id++)
-        centre_put(&cs, cell_centre_key(&t->v[id], rootlo));
+        if (t->v[id].child >= 0)
+            centre_put(&cs, cell_centre_key(&t->v[id], rootlo));
     fm_status st = FM_OK;
-    for (int64_t id = 0; id < t->n; id++)
-        if (t->v[id].child < 0 && push_work(t, id) < 0) {
-            st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-            goto out;
-        }
-    while (t->nwork > 0) {
-        const int64_t id = t->work[--t->nwork];
+    /* The work is a stack holding first the leaves of the refined tree in id order, then
+     * the leaves made by splits: those leaves are not stored but taken from `rest` down
+     * once the stored part is empty, which visits the same ids in the same order. */
+    int64_t rest = t->n - 1;
+    t->nwork = 0;
+    for (;;) {
+        int64_t id;
+        if (t->nwork > 0)
+            id = t->work[--t->nwork];
+        else if (rest >= 0)
+            id = rest--;
+        else
+            break;
         if (t->v[id].child >= 0 || t->v[id].parent < 0 || done[t->v[id].parent])
             continue;
         const int64_t pid = t->v[id].parent;
         done[pid] = 1;
         const cell P = t->v[pid];
-        /* per axis and offset -1, 0, 1: the probe coordinate, its key field, and whether
-         * it is outside the root */
+        /* per axis and offset -1, 0, 1: the probe coordinate, the key field of the centre of
+         * the probe's cell of twice P's size, and whether the probe is outside the root */
         int32_t pr[3][3];
         uint64_t field[3][3];
         unsigned out_of[3] = {0, 0, 0};
+        const uint32_t above = ~(2 * (uint32_t)P.size - 1);
         for (int a = 0; a < 3; a++) {
             const int32_t centre = P.lo[a] + P.size / 2;
             for (int o = 0; o < 3; o++) {
                 pr[a][o] = centre + (o - 1) * P.size;
                 out_of[a] |= (unsigned)(pr[a][o] <= rootlo || pr[a][o] >= roothi) << o;
-                field[a][o] = (uint64_t)(uint32_t)(pr[a][o] - rootlo) << (21 * a);
+                const uint32_t x = (uint32_t)(pr[a][o] - rootlo);
+                field[a][o] = (uint64_t)((x & above) | (uint32_t)P.size) << (21 * a);
             }
         }
         for (int oz = 0; oz < 3; oz++) {
@@ -804,7 +788,7 @@ static fm_status balance_tree(lattice_ctx *c, cell_tree *t, fm_error *e)
                     if ((ox == 1 && oy == 1 && oz == 1) || ((out_of[0] >> ox) & 1))
                         continue;
                     if (centre_has(&cs, field[0][ox] | field[1][oy] | field[2][oz]))
-                        continue; /* the neighbour of P's size exists */
+                        continue; /* its parent is split: the neighbour of P's size exists */
                     const int32_t probe[3] = {pr[0][ox], pr[1][oy], pr[2][oz]};
                     if (balance_probe(t, pid, probe, &cs, &done, &done_cap) < 0) {
                         st = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
@@ -826,17 +810,16 @@ out:
     return st;
 }
 
-/* Sort keys of the adaptive candidates, K most significant, so that key order is the
- * candidates' (K, J, I) order. Every candidate has three coordinates of one parity (leaf
- * corners and centres: -root_half plus multiples of the leaf size, or of half of it, the
- * same on every axis), so within one K the J and I of the keys share a parity and
- * halving them keeps their order: the fields are K - lo[2], (J - lo[1]) / 2 and
+/* Sort keys of the adaptive candidates of one plane K, J most significant, so that key
+ * order is the candidates' (J, I) order. Every candidate has three coordinates of one
+ * parity (leaf corners and centres: -root_half plus multiples of the leaf size, or of
+ * half of it, the same on every axis), so within one K the J and I of the keys share a
+ * parity and halving them keeps their order: the fields are (J - lo[1]) / 2 and
  * (I - lo[0]) / 2 over the box's index range lo, which keeps the radix sort to few
- * passes (at most 61 bits). The log2 of each key's leaf size travels in an array of
- * its own. */
+ * passes. The log2 of each key's leaf size travels in an array of its own. */
 typedef struct key_packing {
     int32_t lo[3];
-    int wi, wj, wk; /* field widths */
+    int wi, wj; /* field widths */
 } key_packing;
 
 static int bits_for(int64_t range)
@@ -845,24 +828,6 @@ static int bits_for(int64_t range)
     while (((int64_t)1 << b) <= range)
         b++;
     return b;
-}
-
-static uint64_t pack_key(const key_packing *kp, const int32_t ijk[3])
-{
-    const uint64_t i = (uint64_t)(ijk[0] - kp->lo[0]) >> 1, j = (uint64_t)(ijk[1] - kp->lo[1]) >> 1;
-    const uint64_t k = (uint64_t)(ijk[2] - kp->lo[2]);
-    return (((k << kp->wj) | j) << kp->wi) | i;
-}
-
-static void unpack_key(const key_packing *kp, uint64_t key, int32_t ijk[3])
-{
-    const uint64_t i = key & (((uint64_t)1 << kp->wi) - 1);
-    key >>= kp->wi;
-    const uint64_t j = key & (((uint64_t)1 << kp->wj) - 1);
-    ijk[2] = (int32_t)((int64_t)(key >> kp->wj) + kp->lo[2]);
-    const uint32_t parity = (uint32_t)ijk[2] & 1u; /* that of all three coordinates */
-    ijk[1] = kp->lo[1] + (int32_t)(2 * j) + (int32_t)((parity ^ (uint32_t)kp->lo[1]) & 1u);
-    ijk[0] = kp->lo[0] + (int32_t)(2 * i) + (int32_t)((parity ^ (uint32_t)kp->lo[0]) & 1u);
 }
 
 /* Sorts v[0..n) by the low `bits` bits of the keys, stably (LSD radix sort in the
@@ -916,7 +881,8 @@ static uint64_t *radix_sort_keys(uint64_t *v, uint64_t *tmp, uint8_t **lv, uint8
 }
 
 /* The index range [lo[a], hi[a]] along each axis of the points inside the bounding box:
- * by monotonicity of world(), exactly the indices in_bbox accepts. */
+ * by monotonicity of world(), exactly the indices whose coordinate is within the box's
+ * (world() computes it by the same operations). */
 static void bbox_index_range(const lattice_ctx *c, int32_t lim, int32_t lo[3], int32_t hi[3])
 {
     for (int a = 0; a < 3; a++) {
@@ -933,8 +899,104 @@ static void bbox_index_range(const lattice_ctx *c, int32_t lim, int32_t lo[3], i
     }
 }
 
-static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_points *pts,
-                                     fm_error *e)
+/* The candidates, plane by plane: each plane K's in (J, I) order, into a buffer reused
+ * from plane to plane, so that the whole lattice never sits in memory (on small models
+ * the first touch of fresh pages is a large part of the lattice's time). Adaptive:
+ * the leaves (or blocks of eight sibling leaves) whose points lie on a plane are listed
+ * per plane by a counting sort, and each plane's keys are sorted and merged on their
+ * own. */
+typedef struct cand_source {
+    int adaptive, bcc;
+    int64_t n[3];       /* uniform: the index ranges [-n, n] */
+    int64_t k, kbegin, kend; /* the next plane, and the range [kbegin, kend) */
+    int64_t bound;      /* at least the number of candidates */
+    int32_t jlo, jhi;   /* every candidate's J is within */
+    int32_t blo[3], bhi[3]; /* the box's index range (bbox_index_range) */
+    /* adaptive */
+    cell_tree t;
+    key_packing kp;     /* (J, I) fields */
+    int64_t *start;     /* per plane - blo[2]: the first of its entries (planes + 1) */
+    int32_t *entry;     /* a leaf id, or -1 - the first child of a block of 8 leaves */
+    uint64_t *keys;     /* one plane's keys, and the sort's scratch */
+    uint8_t *levels;    /* per key (and the scratch): log2 of its leaf size */
+    int64_t capkeys;
+    int64_t *count;     /* the radix sort's buckets */
+} cand_source;
+
+static void source_free(cand_source *src)
+{
+    free(src->t.v);
+    free(src->t.work);
+    free(src->start);
+    free(src->entry);
+    free(src->keys);
+    free(src->levels);
+    free(src->count);
+    memset(src, 0, sizeof *src);
+}
+
+static int32_t log2_size(int32_t size)
+{
+    return (int32_t)__builtin_ctz((unsigned)size);
+}
+
+/* The leaf cl is one of eight siblings forming a block: cl is the first child, all eight
+ * are leaves, and the parent is within the box's index range. */
+static int is_block(const cand_source *src, int64_t id)
+{
+    const cell *cl = &src->t.v[id];
+    if (cl->parent < 0 || id != src->t.v[cl->parent].child)
+        return 0;
+    const cell *P = &src->t.v[cl->parent];
+    for (int a = 0; a < 3; a++)
+        if (!(P->lo[a] >= src->blo[a] && P->lo[a] + P->size <= src->bhi[a]))
+            return 0;
+    for (int k = 1; k < 8; k++)
+        if (src->t.v[id + k].child >= 0)
+            return 0;
+    return 1;
+}
+
+/* Per axis of leaf cl: bit q of ok[a] when its q-th coordinate (q = 0 low side, 1 high
+ * side, 2 centre) is within the box's index range. */
+static void leaf_ok(const cand_source *src, const cell *cl, unsigned ok[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const int32_t lo = cl->lo[a], hi = cl->lo[a] + cl->size;
+        if (lo >= src->blo[a] && hi <= src->bhi[a]) {
+            ok[a] = 7u; /* the common case: the leaf within the range */
+            continue;
+        }
+        const int32_t at[3] = {lo, hi, lo + cl->size / 2};
+        ok[a] = 0;
+        for (int q = 0; q < 3; q++)
+            ok[a] |= (unsigned)(at[q] >= src->blo[a] && at[q] <= src->bhi[a]) << q;
+    }
+}
+
+/* What leaf id puts on the planes: ENTRY_BLOCK when it is the first of a block of 8
+ * sibling leaves (27 corners and 8 centres on the planes P.lo + {0, 1/4, 1/2, 3/4, 1} P.size
+ * of their parent P), else bit q for each of its planes lo, lo + size, lo + size / 2
+ * (q = 0, 1, 2) holding some of its points within the box's index range. */
+#define ENTRY_BLOCK 0x80u
+static unsigned entry_code(const cand_source *src, int64_t id)
+{
+    if (is_block(src, id))
+        return ENTRY_BLOCK;
+    unsigned ok[3];
+    leaf_ok(src, &src->t.v[id], ok);
+    unsigned code = 0;
+    for (int q = 0; q < 3; q++) {
+        const unsigned mx = q == 2 ? (ok[0] >> 2) & 1u : ok[0] & 3u;
+        const unsigned my = q == 2 ? (ok[1] >> 2) & 1u : ok[1] & 3u;
+        code |= (unsigned)(((ok[2] >> q) & 1u) && mx && my) << q;
+    }
+    return code;
+}
+
+/* Builds the graded octree and lists its leaves per plane into *out. */
+static fm_status adaptive_source(lattice_ctx *c, cand_source *out, fm_lattice_points *pts,
+                                 fm_error *e)
 {
     /* Targets: the edge length of each triangle (setup), within [fine, coarse], as a leaf
      * edge; a leaf is split while it is more than FM_LATTICE_LEVEL_ROUND x a target it meets,
@@ -969,166 +1031,211 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
                        "adaptive lattice fine size %g is too small for the model's extent %g "
                        "(at most 2^%d cells per side)", c->h / c->scale, ext / c->scale,
                        LATTICE_MAX_DEPTH);
-    cell_tree t = {0};
+    cand_source *src = out;
+    src->adaptive = 1;
+    cell_tree *tp = &src->t;
     fm_status s = FM_OK;
     const int32_t root_half = (int32_t)1 << depth;
     const int32_t root_lo[3] = {-root_half, -root_half, -root_half};
-    uint64_t *keys = NULL;
-    uint8_t *levels = NULL; /* per key (and the sort's scratch): log2 of its leaf size */
-    int64_t *count = NULL; /* the radix sort's buckets */
-    if (add_cell(&t, root_lo, 2 * root_half, -1) < 0) {
-        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        goto done;
-    }
-    s = refine_tree(c, &t, e);
+    if (add_cell(tp, root_lo, 2 * root_half, -1) < 0)
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    s = refine_tree(c, tp, e);
+    /* only the refinement reads them: their memory goes to what follows */
+    free(c->target);
+    c->target = NULL;
+    free(c->normal);
+    c->normal = NULL;
     if (s == FM_OK)
-        s = balance_tree(c, &t, e);
+        s = balance_tree(c, tp, e);
+    free(tp->work);
+    tp->work = NULL;
+    tp->nwork = tp->capwork = 0;
     if (s != FM_OK)
-        goto done;
+        return s;
+    const cell_tree *t = tp;
     int64_t leaves = 0;
-    for (int64_t id = 0; id < t.n; id++)
-        leaves += t.v[id].child < 0;
-    keys = malloc((size_t)(18 * leaves + 1) * sizeof *keys); /* and the sort's scratch */
-    levels = malloc((size_t)(18 * leaves + 1));
-    if (!keys || !levels) {
-        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        goto done;
-    }
+    for (int64_t id = 0; id < t->n; id++)
+        leaves += t->v[id].child < 0;
+    c->leaves = leaves;
     if (c->par->keep_cells) {
         pts->cells = malloc((size_t)(4 * leaves + 1) * sizeof *pts->cells);
-        if (!pts->cells) {
-            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-            goto done;
-        }
-    }
-    count = malloc(((size_t)1 << RADIX_MAX_DIGIT) * sizeof *count);
-    if (!count) {
-        s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        goto done;
-    }
-    int32_t blo[3], bhi[3];
-    bbox_index_range(c, 2 * root_half, blo, bhi);
-    key_packing kp;
-    memcpy(kp.lo, blo, sizeof blo);
-    kp.wi = bits_for(((int64_t)bhi[0] - blo[0]) / 2);
-    kp.wj = bits_for(((int64_t)bhi[1] - blo[1]) / 2);
-    kp.wk = bits_for((int64_t)bhi[2] - blo[2]);
-
-    int64_t nk = 0, nl = 0, group_end = 0;
-    int32_t last_size = 0;
-    uint64_t level = 0;
-    for (int64_t id = 0; id < t.n; id++) {
-        const cell *cl = &t.v[id];
-        if (cl->child >= 0)
-            continue;
-        if (pts->cells) {
+        if (!pts->cells)
+            return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        int64_t nl = 0;
+        for (int64_t id = 0; id < t->n; id++) {
+            const cell *cl = &t->v[id];
+            if (cl->child >= 0)
+                continue;
             double lo[3], hi[3];
             cell_box(c, cl, lo, hi);
             memcpy(pts->cells + 4 * nl, lo, sizeof lo);
-            pts->cells[4 * nl + 3] = c->unit * (double)cl->size;
+            pts->cells[4 * nl++ + 3] = c->unit * (double)cl->size;
         }
-        nl++;
-        if (cl->size != last_size) {
-            last_size = cl->size;
-            for (level = 0; ((int32_t)1 << level) < cl->size; level++)
-                ;
-        }
-        if (id < group_end)
-            continue; /* its keys came with its siblings' */
-        if (cl->parent >= 0 && id == t.v[cl->parent].child) {
-            /* eight sibling leaves within the box's range share 27 corners: those and the
-             * 8 centres instead of 72 keys (only the set of keys and each one's smallest
-             * level matter) */
-            const cell *P = &t.v[cl->parent];
-            int block = 1;
-            for (int a = 0; a < 3; a++)
-                block &= P->lo[a] >= blo[a] && P->lo[a] + P->size <= bhi[a];
-            for (int k = 1; k < 8 && block; k++)
-                block = t.v[id + k].child < 0;
-            if (block) {
-                const uint64_t di = (uint64_t)(cl->size / 2);
-                const uint64_t dj = di << kp.wi, dk = (uint64_t)cl->size << (kp.wi + kp.wj);
-                const int32_t centre[3] = {cl->lo[0] + cl->size / 2, cl->lo[1] + cl->size / 2,
-                                           cl->lo[2] + cl->size / 2};
-                const uint64_t corner = pack_key(&kp, P->lo), mid = pack_key(&kp, centre);
-                uint64_t *k = keys + nk;
-                for (uint64_t z = 0; z < 3; z++)
-                    for (uint64_t y = 0; y < 3; y++)
-                        for (uint64_t x = 0; x < 3; x++)
-                            *k++ = corner + z * dk + y * dj + x * di;
-                for (uint64_t z = 0; z < 2; z++)
-                    for (uint64_t y = 0; y < 2; y++)
-                        for (uint64_t x = 0; x < 2; x++)
-                            *k++ = mid + z * dk + y * dj + x * di;
-                memset(levels + nk, (int)level, 35);
-                nk += 35;
-                group_end = id + 8;
-                continue;
+        pts->num_cells = nl;
+    }
+    bbox_index_range(c, 2 * root_half, src->blo, src->bhi);
+    memcpy(src->kp.lo, src->blo, sizeof src->blo);
+    src->kp.wi = bits_for(((int64_t)src->bhi[0] - src->blo[0]) / 2);
+    src->kp.wj = bits_for(((int64_t)src->bhi[1] - src->blo[1]) / 2);
+    src->jlo = src->blo[1];
+    src->jhi = src->bhi[1];
+    const int64_t planes = src->blo[2] <= src->bhi[2] ? (int64_t)src->bhi[2] - src->blo[2] + 1 : 0;
+    src->kbegin = src->k = 0;
+    src->kend = planes;
+    /* per plane: its entries (counted into start[plane + 1]) and its keys */
+    src->start = calloc((size_t)planes + 2, sizeof *src->start);
+    int64_t *nkeys_of = calloc((size_t)planes + 1, sizeof *nkeys_of);
+    if (!src->start || !nkeys_of) {
+        free(nkeys_of);
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    /* per leaf: its entry_code (0 for the other cells and a block's other leaves) */
+    uint8_t *code = malloc((size_t)t->n);
+    if (!code) {
+        free(nkeys_of);
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    int64_t entries = 0;
+    for (int64_t id = 0; id < t->n; id++) {
+        const cell *cl = &t->v[id];
+        code[id] = 0;
+        if (cl->child >= 0)
+            continue;
+        const unsigned cd = entry_code(src, id);
+        code[id] = (uint8_t)cd;
+        if (cd == ENTRY_BLOCK) {
+            const int64_t z = (int64_t)t->v[cl->parent].lo[2] - src->blo[2];
+            for (int q = 0; q < 5; q++) {
+                src->start[z + q * (cl->size / 2) + 1]++;
+                nkeys_of[z + q * (cl->size / 2)] += (q & 1) ? 4 : 9;
             }
-        }
-        /* per axis: the low side, the high side, the centre, and which are in the box */
-        int32_t at[3][3];
-        unsigned ok[3];
-        int all = 1; /* the leaf within the box's index range (so are its nine points) */
-        for (int a = 0; a < 3; a++) {
-            at[a][0] = cl->lo[a];
-            at[a][1] = cl->lo[a] + cl->size;
-            at[a][2] = cl->lo[a] + cl->size / 2;
-            all &= at[a][0] >= blo[a] && at[a][1] <= bhi[a];
-        }
-        if (!all)
-            for (int a = 0; a < 3; a++) {
-                ok[a] = 0;
-                for (int q = 0; q < 3; q++)
-                    ok[a] |= (unsigned)(at[a][q] >= blo[a] && at[a][q] <= bhi[a]) << q;
-            }
-        if (all) {
-            /* all nine in the box: the corners by offsets (the size is even, so the
-             * halved fields move by half of it) */
-            const uint64_t base = pack_key(&kp, cl->lo);
-            const uint64_t di = (uint64_t)(cl->size / 2);
-            const uint64_t dj = di << kp.wi, dk = (uint64_t)cl->size << (kp.wi + kp.wj);
-            uint64_t *k = keys + nk;
-            k[0] = base;
-            k[1] = base + di;
-            k[2] = base + dj;
-            k[3] = base + di + dj;
-            k[4] = base + dk;
-            k[5] = base + dk + di;
-            k[6] = base + dk + dj;
-            k[7] = base + dk + di + dj;
-            const int32_t centre[3] = {at[0][2], at[1][2], at[2][2]};
-            k[8] = pack_key(&kp, centre);
-            memset(levels + nk, (int)level, 9);
-            nk += 9;
+            entries += 5;
+            for (int k = 1; k < 8; k++)
+                code[++id] = 0; /* the block's siblings come with it */
             continue;
         }
-        if (!ok[0] || !ok[1] || !ok[2])
-            continue; /* none of its points in the box */
-        for (int k = 0; k < 9; k++) {
-            const int qx = k == 8 ? 2 : k & 1, qy = k == 8 ? 2 : (k >> 1) & 1;
-            const int qz = k == 8 ? 2 : k >> 2;
-            if (!((ok[0] >> qx) & (ok[1] >> qy) & (ok[2] >> qz) & 1u))
+        const int64_t z[3] = {(int64_t)cl->lo[2] - src->blo[2],
+                              (int64_t)cl->lo[2] + cl->size - src->blo[2],
+                              (int64_t)cl->lo[2] + cl->size / 2 - src->blo[2]};
+        for (int q = 0; q < 3; q++)
+            if ((cd >> q) & 1u) {
+                src->start[z[q] + 1]++;
+                nkeys_of[z[q]] += q == 2 ? 1 : 4; /* at most */
+                entries++;
+            }
+    }
+    int64_t most = 0;
+    src->bound = 0;
+    for (int64_t k = 0; k < planes; k++) {
+        most = nkeys_of[k] > most ? nkeys_of[k] : most;
+        src->bound += nkeys_of[k];
+        src->start[k + 1] += src->start[k];
+    }
+    free(nkeys_of);
+    src->entry = malloc((size_t)(entries + 1) * sizeof *src->entry);
+    src->keys = malloc((size_t)(2 * most + 1) * sizeof *src->keys);
+    src->levels = malloc((size_t)(2 * most + 1));
+    src->capkeys = most;
+    int bits = src->kp.wi + src->kp.wj, digit = bits < RADIX_MAX_DIGIT ? bits : RADIX_MAX_DIGIT;
+    src->count = malloc(((size_t)1 << digit) * sizeof *src->count);
+    if (!src->entry || !src->keys || !src->levels || !src->count) {
+        free(code);
+        return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    /* fill: start[plane] moves to the end of the plane's entries, then back */
+    for (int64_t id = 0; id < t->n; id++) {
+        const unsigned cd = code[id];
+        if (cd == 0)
+            continue;
+        const cell *cl = &t->v[id];
+        if (cd == ENTRY_BLOCK) {
+            const int64_t z = (int64_t)t->v[cl->parent].lo[2] - src->blo[2];
+            for (int q = 0; q < 5; q++)
+                src->entry[src->start[z + q * (cl->size / 2)]++] = -1 - (int32_t)id;
+            continue;
+        }
+        const int64_t z[3] = {(int64_t)cl->lo[2] - src->blo[2],
+                              (int64_t)cl->lo[2] + cl->size - src->blo[2],
+                              (int64_t)cl->lo[2] + cl->size / 2 - src->blo[2]};
+        for (int q = 0; q < 3; q++)
+            if ((cd >> q) & 1u)
+                src->entry[src->start[z[q]]++] = (int32_t)id;
+    }
+    free(code);
+    for (int64_t k = planes; k > 0; k--)
+        src->start[k] = src->start[k - 1];
+    src->start[0] = 0;
+    return FM_OK;
+}
+
+static uint64_t pack_ji(const key_packing *kp, int32_t i, int32_t j)
+{
+    return ((uint64_t)(j - kp->lo[1]) >> 1 << kp->wi) | ((uint64_t)(i - kp->lo[0]) >> 1);
+}
+
+/* The candidates of adaptive plane index k (K = blo[2] + k) into out. */
+static void adaptive_plane(const lattice_ctx *c, cand_source *src, int64_t k, cand_buf *out)
+{
+    const cell *v = src->t.v;
+    const key_packing *kp = &src->kp;
+    const int32_t K = src->blo[2] + (int32_t)k;
+    uint64_t *keys = src->keys;
+    uint8_t *levels = src->levels;
+    int64_t nk = 0;
+    for (int64_t at = src->start[k]; at < src->start[k + 1]; at++) {
+        const int32_t ent = src->entry[at];
+        if (ent < 0) {
+            /* a block of 8 sibling leaves of size s: 9 corners on the planes P.lo + {0, s,
+             * 2s}, 4 centres on P.lo + {s/2, 3s/2}; the size is even, so the halved fields
+             * move by half of it */
+            const cell *cl = &v[-1 - (int64_t)ent];
+            const cell *P = &v[cl->parent];
+            const int32_t sz = cl->size;
+            const uint64_t di = (uint64_t)(sz / 2), dj = di << kp->wi;
+            const uint8_t level = (uint8_t)log2_size(sz);
+            if ((K - P->lo[2]) % sz == 0) {
+                const uint64_t base = pack_ji(kp, P->lo[0], P->lo[1]);
+                for (uint64_t y = 0; y < 3; y++)
+                    for (uint64_t x = 0; x < 3; x++) {
+                        levels[nk] = level;
+                        keys[nk++] = base + y * dj + x * di;
+                    }
+            } else {
+                const uint64_t base = pack_ji(kp, cl->lo[0] + sz / 2, cl->lo[1] + sz / 2);
+                for (uint64_t y = 0; y < 2; y++)
+                    for (uint64_t x = 0; x < 2; x++) {
+                        levels[nk] = level;
+                        keys[nk++] = base + y * dj + x * di;
+                    }
+            }
+            continue;
+        }
+        const cell *cl = &v[ent];
+        const uint8_t level = (uint8_t)log2_size(cl->size);
+        unsigned ok[3];
+        leaf_ok(src, cl, ok);
+        if (K == cl->lo[2] + cl->size / 2) {
+            levels[nk] = level;
+            keys[nk++] = pack_ji(kp, cl->lo[0] + cl->size / 2, cl->lo[1] + cl->size / 2);
+            continue;
+        }
+        for (int q = 0; q < 4; q++) {
+            const int qx = q & 1, qy = q >> 1;
+            if (!((ok[0] >> qx) & (ok[1] >> qy) & 1u))
                 continue;
-            const int32_t ijk[3] = {at[0][qx], at[1][qy], at[2][qz]};
-            levels[nk] = (uint8_t)level;
-            keys[nk++] = pack_key(&kp, ijk);
+            levels[nk] = level;
+            keys[nk++] = pack_ji(kp, cl->lo[0] + qx * cl->size, cl->lo[1] + qy * cl->size);
         }
     }
-    pts->num_cells = pts->cells ? nl : 0;
-    c->leaves = nl;
     uint8_t *lv_sorted = levels;
-    const uint64_t *sorted = radix_sort_keys(keys, keys + nk, &lv_sorted, levels + nk, nk,
-                                             kp.wi + kp.wj + kp.wk, count);
-    if (nk > out->cap) {
-        candidate *v = realloc(out->v, (size_t)nk * sizeof *v);
-        if (!v) {
-            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-            goto done;
-        }
-        out->v = v;
-        out->cap = nk;
-    }
+    const uint64_t *sorted = radix_sort_keys(keys, keys + src->capkeys, &lv_sorted,
+                                             levels + src->capkeys, nk, kp->wi + kp->wj,
+                                             src->count);
+    out->n = 0; /* its capacity is at least the bound of one plane (source_plane) */
+    const uint32_t parity = (uint32_t)K & 1u; /* that of all three coordinates */
+    const int32_t pj = (int32_t)((parity ^ (uint32_t)kp->lo[1]) & 1u);
+    const int32_t pi = (int32_t)((parity ^ (uint32_t)kp->lo[0]) & 1u);
+    const uint64_t imask = ((uint64_t)1 << kp->wi) - 1;
     for (int64_t i = 0; i < nk;) {
         /* a point shared by several leaves takes the smallest one's spacing */
         uint8_t lv = lv_sorted[i];
@@ -1136,17 +1243,92 @@ static fm_status adaptive_candidates(lattice_ctx *c, cand_buf *out, fm_lattice_p
         for (; j < nk && sorted[j] == sorted[i]; j++)
             lv = lv_sorted[j] < lv ? lv_sorted[j] : lv;
         candidate *cd = &out->v[out->n++];
-        unpack_key(&kp, sorted[i], cd->ijk);
+        cd->ijk[0] = kp->lo[0] + (int32_t)(2 * (sorted[i] & imask)) + pi;
+        cd->ijk[1] = kp->lo[1] + (int32_t)(2 * (sorted[i] >> kp->wi)) + pj;
+        cd->ijk[2] = K;
         cd->s = c->unit * (double)((int32_t)1 << lv) / c->cell_scale;
         i = j;
     }
-done:
-    free(keys);
-    free(levels);
-    free(count);
-    free(t.v);
-    free(t.work);
-    return s;
+}
+
+/* The uniform source: every plane of [-n[2], n[2]]. */
+static fm_status uniform_source(lattice_ctx *c, int bcc, cand_source *src, fm_error *e)
+{
+    fm_status s = uniform_range(c, bcc, src->n, e);
+    if (s != FM_OK)
+        return s;
+    src->bcc = bcc;
+    src->kbegin = src->k = -src->n[2];
+    src->kend = src->n[2] + 1;
+    bbox_index_range(c, LATTICE_COORD_LIMIT, src->blo, src->bhi);
+    for (int a = 0; a < 3; a++) {
+        src->blo[a] = src->blo[a] > -src->n[a] ? src->blo[a] : (int32_t)-src->n[a];
+        src->bhi[a] = src->bhi[a] < src->n[a] ? src->bhi[a] : (int32_t)src->n[a];
+    }
+    src->jlo = (int32_t)-src->n[1];
+    src->jhi = (int32_t)src->n[1];
+    /* the points of the grid, of one parity on all axes for bcc */
+    double total = 0;
+    for (int par = 0; par < 2; par++) {
+        double prod = 1;
+        for (int a = 0; a < 3; a++) {
+            const double all = (double)(2 * src->n[a] + 1);
+            /* [-n, n] holds n + 1 numbers of n's parity and n of the other */
+            prod *= !bcc ? all : (double)(src->n[a] + ((src->n[a] & 1) == par ? 1 : 0));
+        }
+        total += prod;
+        if (!bcc)
+            break;
+    }
+    src->bound = (int64_t)total;
+    return FM_OK;
+}
+
+/* The candidates of uniform plane K into out: the grid points of [-n, n] (one parity on
+ * all axes for bcc) within the box's index range, i.e. exactly those whose world point
+ * is inside the bounding box (bbox_index_range). */
+static int uniform_plane(const lattice_ctx *c, const cand_source *src, int64_t k, cand_buf *out)
+{
+    out->n = 0;
+    if (k < src->blo[2] || k > src->bhi[2])
+        return 0;
+    const int64_t step = src->bcc ? 2 : 1;
+    int64_t j0 = src->blo[1], i0 = src->blo[0];
+    if (src->bcc) { /* J and I of K's parity */
+        j0 += (j0 ^ k) & 1;
+        i0 += (i0 ^ k) & 1;
+    }
+    for (int64_t j = j0; j <= src->bhi[1]; j += step)
+        for (int64_t i = i0; i <= src->bhi[0]; i += step) {
+            const int32_t ijk[3] = {(int32_t)i, (int32_t)j, (int32_t)k};
+            if (push_candidate(out, ijk, c->h) < 0)
+                return -1;
+        }
+    return 0;
+}
+
+/* The next non-empty plane into out (its previous content dropped): 1, 0 when there is
+ * none, -1 when out of memory. */
+static int source_plane(const lattice_ctx *c, cand_source *src, cand_buf *out)
+{
+    while (src->k < src->kend) {
+        const int64_t k = src->k++;
+        if (src->adaptive) {
+            const int64_t most = src->capkeys;
+            if (out->cap < most) {
+                candidate *v = realloc(out->v, (size_t)most * sizeof *v);
+                if (!v)
+                    return -1;
+                out->v = v;
+                out->cap = most;
+            }
+            adaptive_plane(c, src, k, out);
+        } else if (uniform_plane(c, src, k, out) < 0)
+            return -1;
+        if (out->n > 0)
+            return 1;
+    }
+    return 0;
 }
 
 /* ------------------------------------------------------------------------------------
@@ -1459,7 +1641,7 @@ static int slab_gather(const lattice_ctx *c, slab *sl, double x0, double x1, dou
     const int64_t lines = (int64_t)sl->jmax - sl->jmin + 2;
     memset(sl->start, 0, (size_t)(lines + 1) * sizeof *sl->start);
     for (int64_t i = 0; i < sl->n; i++) {
-        const int64_t k = entry_line(c, sl, fm_octree_item_box(c->tree, sl->v[i])[1]) - sl->jmin;
+        const int64_t k = entry_line(c, sl, tri_box(c, sl->v[i])[1]) - sl->jmin;
         sl->enter[i] = k;
         sl->start[k + 1]++;
     }
@@ -1488,7 +1670,7 @@ static int cast_line(ray *r, slab *sl, double y, int32_t j)
     int64_t keep = 0;
     for (int64_t i = 0; i < sl->nactive; i++) {
         const int64_t t = sl->active[i];
-        if (fm_octree_item_box(r->c->tree, t)[4] < y)
+        if (tri_box(r->c, t)[4] < y)
             continue; /* passed for good */
         sl->active[keep++] = t;
         if (ray_visit(r, t))
@@ -1568,6 +1750,7 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
     free(boxes);
     if (s != FM_OK)
         return fm_fail(e, s, -1, -1, -1, -1, -1, "could not build the triangle octree");
+    fm_octree_item_boxes(c->tree, &c->tbox, &c->tpos);
     double d2 = 0;
     for (int a = 0; a < 3; a++) {
         d2 += (c->hi[a] - c->lo[a]) * (c->hi[a] - c->lo[a]);
@@ -1701,7 +1884,7 @@ static int guard_run(const lattice_ctx *c, const cand_buf *b, guard_lines *g, in
         uint8_t close = 0;
         for (int64_t k = 0; k < g->ntri && !close; k++) {
             const int64_t t = g->tri[k];
-            close = boxes_touch(fm_octree_item_box(c->tree, t), lo, hi) &&
+            close = boxes_touch(tri_box(c, t), lo, hi) &&
                     fm_point_triangle_distance2(p, tri_vertex(c, t, 0), tri_vertex(c, t, 1),
                                                 tri_vertex(c, t, 2)) < r2;
         }
@@ -1710,18 +1893,44 @@ static int guard_run(const lattice_ctx *c, const cand_buf *b, guard_lines *g, in
     return 0;
 }
 
+/* Doubles the capacity of the outputs (at most to bound). -1 when out of memory (the
+ * arrays are kept). */
+static int grow_output(fm_lattice_points *out, int64_t *cap, int64_t bound, int extra)
+{
+    const int64_t c = 2 * *cap < bound ? 2 * *cap : bound;
+    double *x = realloc(out->xyz, (size_t)c * 3 * sizeof *x);
+    if (!x)
+        return -1;
+    out->xyz = x;
+    if (extra) {
+        double *sp = realloc(out->spacing, (size_t)c * sizeof *sp);
+        if (!sp)
+            return -1;
+        out->spacing = sp;
+        int32_t *rg = realloc(out->region, (size_t)c * sizeof *rg);
+        if (!rg)
+            return -1;
+        out->region = rg;
+    }
+    *cap = c;
+    return 0;
+}
+
 /* The guard and the exterior test, per lattice line: the line's ray first (cheap per
  * point), then the guard only for the points inside a region (most candidates of a
  * thin model are exterior) and for the ambiguous ones before re-casting them (a point
  * on a face is ambiguous for every ray, and the guard always drops it). */
-static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattice_points *out,
-                              fm_lattice_stats *st, fm_error *e)
+static fm_status run_guard_exterior(lattice_ctx *c, cand_source *src, fm_lattice_points *out,
+                                    fm_lattice_stats *st, fm_error *e)
 {
-    const int64_t n = b->n;
-    out->xyz = malloc((size_t)(n > 0 ? n : 1) * 3 * sizeof *out->xyz);
-    out->spacing = malloc((size_t)(n > 0 ? n : 1) * sizeof *out->spacing);
-    out->region = malloc((size_t)(n > 0 ? n : 1) * sizeof *out->region);
-    if (!out->xyz || !out->spacing || !out->region)
+    /* the outputs grow with the kept points (a few of the candidates) up to the bound */
+    const int64_t bound = src->bound > 0 ? src->bound : 1;
+    int64_t capout = bound < 4096 ? bound : 4096;
+    const int extra = !c->par->points_only;
+    out->xyz = malloc((size_t)capout * 3 * sizeof *out->xyz);
+    out->spacing = extra ? malloc((size_t)capout * sizeof *out->spacing) : NULL;
+    out->region = extra ? malloc((size_t)capout * sizeof *out->region) : NULL;
+    if (!out->xyz || (extra && (!out->spacing || !out->region)))
         return fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     ray r;
     memset(&r, 0, sizeof r);
@@ -1738,92 +1947,126 @@ static fm_status run_guard_exterior(lattice_ctx *c, const cand_buf *b, fm_lattic
     line.axial = 1;
     slab sl;
     memset(&sl, 0, sizeof sl);
-    sl.jmin = n ? b->v[0].ijk[1] : 0;
-    sl.jmax = sl.jmin;
-    for (int64_t i = 0; i < n; i++) {
-        sl.jmin = b->v[i].ijk[1] < sl.jmin ? b->v[i].ijk[1] : sl.jmin;
-        sl.jmax = b->v[i].ijk[1] > sl.jmax ? b->v[i].ijk[1] : sl.jmax;
-    }
+    /* any range holding the candidates' J gives the same sweep (see slab_gather) */
+    sl.jmin = src->jlo;
+    sl.jmax = src->jhi >= src->jlo ? src->jhi : src->jlo;
     sl.start = malloc((size_t)((int64_t)sl.jmax - sl.jmin + 3) * sizeof *sl.start);
     guard_lines g;
     memset(&g, 0, sizeof g);
-    g.reg = malloc((size_t)(n > 0 ? n : 1) * sizeof *g.reg);
-    g.idx = malloc((size_t)(n > 0 ? n : 1) * sizeof *g.idx);
-    g.guarded = malloc((size_t)(n > 0 ? n : 1));
-    if (!g.reg || !g.idx || !g.guarded || !sl.start) {
+    cand_buf plane = {0};
+    const cand_buf *b = &plane;
+    int64_t capline = 0;
+    if (!sl.start) {
         s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
-    for (int64_t i0 = 0; i0 < n;) {
-        int64_t i1 = i0 + 1;
-        while (i1 < n && b->v[i1].ijk[1] == b->v[i0].ijk[1] && b->v[i1].ijk[2] == b->v[i0].ijk[2])
-            i1++;
-        if ((++lines & 255) == 0 && progress(c, 0.2 + 0.8 * (double)i0 / (double)n)) {
-            s = aborted(e);
+    for (;;) {
+        const int got = source_plane(c, src, &plane);
+        if (got < 0) {
+            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                        "out of memory for the lattice candidates");
             goto done;
         }
-        double p[3];
-        world(c, b->v[i0].ijk, p);
-        int oom = 0;
-        if (i0 == 0 || b->v[i0].ijk[2] != b->v[i0 - 1].ijk[2])
-            oom = slab_gather(c, &sl, line.p0[0], xfar, p[2]) < 0;
-        line.p0[1] = line.q[1] = p[1];
-        line.p0[2] = line.q[2] = p[2];
-        oom = oom || cast_line(&line, &sl, p[1], b->v[i0].ijk[1]) < 0;
-        /* the rays first, then the guard of the points they leave, by runs */
-        int64_t nguard = 0;
-        ray_cursor cur;
-        cursor_reset(&cur);
-        for (int64_t i = i0; i < i1 && !oom; i++) {
-            world(c, b->v[i].ijk, p);
-            const int32_t reg = region_on_ray(&line, p, &cur);
-            g.reg[i - i0] = reg;
-            if (reg == REGION_AMBIGUOUS || reg >= 0)
-                g.idx[nguard++] = i;
+        if (got == 0)
+            break;
+        const int64_t n = plane.n;
+        st->proposed += n;
+        if (n > capline) {
+            int32_t *rg = realloc(g.reg, (size_t)n * sizeof *rg);
+            if (rg)
+                g.reg = rg;
+            int64_t *ix = rg ? realloc(g.idx, (size_t)n * sizeof *ix) : NULL;
+            if (ix)
+                g.idx = ix;
+            uint8_t *gd = ix ? realloc(g.guarded, (size_t)n) : NULL;
+            if (!gd) {
+                s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                goto done;
+            }
+            g.guarded = gd;
+            capline = n;
         }
-        for (int64_t j0 = 0; j0 < nguard && !oom;) {
-            int64_t j1 = guard_run_end(c, b, g.idx, j0, nguard);
-            oom = guard_run(c, b, &g, j0, j1) < 0;
-            j0 = j1;
+        const double fraction = (double)(src->k - src->kbegin) /
+                                (double)(src->kend > src->kbegin ? src->kend - src->kbegin : 1);
+        for (int64_t i0 = 0; i0 < n;) {
+            int64_t i1 = i0 + 1;
+            while (i1 < n && b->v[i1].ijk[1] == b->v[i0].ijk[1]) /* one plane: same K */
+                i1++;
+            if ((++lines & 255) == 0 && progress(c, 0.2 + 0.8 * fraction)) {
+                s = aborted(e);
+                goto done;
+            }
+            double p[3];
+            world(c, b->v[i0].ijk, p);
+            int oom = 0;
+            if (i0 == 0) /* a new plane */
+                oom = slab_gather(c, &sl, line.p0[0], xfar, p[2]) < 0;
+            line.p0[1] = line.q[1] = p[1];
+            line.p0[2] = line.q[2] = p[2];
+            oom = oom || cast_line(&line, &sl, p[1], b->v[i0].ijk[1]) < 0;
+            /* the rays first, then the guard of the points they leave, by runs */
+            int64_t nguard = 0;
+            ray_cursor cur;
+            cursor_reset(&cur);
+            for (int64_t i = i0; i < i1 && !oom; i++) {
+                world(c, b->v[i].ijk, p);
+                const int32_t reg = region_on_ray(&line, p, &cur);
+                g.reg[i - i0] = reg;
+                if (reg == REGION_AMBIGUOUS || reg >= 0)
+                    g.idx[nguard++] = i;
+            }
+            for (int64_t j0 = 0; j0 < nguard && !oom;) {
+                int64_t j1 = guard_run_end(c, b, g.idx, j0, nguard);
+                oom = guard_run(c, b, &g, j0, j1) < 0;
+                j0 = j1;
+            }
+            for (int64_t i = i0, j = 0; i < i1 && !oom; i++) {
+                int32_t reg = g.reg[i - i0];
+                if (reg != REGION_AMBIGUOUS && reg < 0) {
+                    st->rejected_exterior++;
+                    continue;
+                }
+                world(c, b->v[i].ijk, p);
+                if (g.guarded[j++]) {
+                    st->rejected_guard++;
+                    continue;
+                }
+                if (reg == REGION_AMBIGUOUS) {
+                    st->recast++;
+                    reg = region_by_recast(&r, p, b->v[i].s, xfar);
+                }
+                if (reg == INT32_MIN) {
+                    oom = 1;
+                    break;
+                }
+                if (reg == REGION_AMBIGUOUS) {
+                    st->rejected_unresolved++;
+                    continue;
+                }
+                if (reg < 0) {
+                    st->rejected_exterior++;
+                    continue;
+                }
+                if (kept == capout && grow_output(out, &capout, bound, extra) < 0) {
+                    oom = 1;
+                    break;
+                }
+                memcpy(out->xyz + 3 * kept, p, sizeof p);
+                if (extra) {
+                    out->spacing[kept] = b->v[i].s;
+                    out->region[kept] = reg;
+                }
+                kept++;
+            }
+            if (oom) {
+                s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory casting rays");
+                goto done;
+            }
+            i0 = i1;
         }
-        for (int64_t i = i0, j = 0; i < i1 && !oom; i++) {
-            int32_t reg = g.reg[i - i0];
-            if (reg != REGION_AMBIGUOUS && reg < 0) {
-                st->rejected_exterior++;
-                continue;
-            }
-            world(c, b->v[i].ijk, p);
-            if (g.guarded[j++]) {
-                st->rejected_guard++;
-                continue;
-            }
-            if (reg == REGION_AMBIGUOUS) {
-                st->recast++;
-                reg = region_by_recast(&r, p, b->v[i].s, xfar);
-            }
-            if (reg == INT32_MIN) {
-                oom = 1;
-                break;
-            }
-            if (reg == REGION_AMBIGUOUS) {
-                st->rejected_unresolved++;
-                continue;
-            }
-            if (reg < 0) {
-                st->rejected_exterior++;
-                continue;
-            }
-            memcpy(out->xyz + 3 * kept, p, sizeof p);
-            out->spacing[kept] = b->v[i].s;
-            out->region[kept++] = reg;
-        }
-        if (oom) {
-            s = fm_fail(e, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory casting rays");
-            goto done;
-        }
-        i0 = i1;
     }
 done:
+    free(plane.v);
     free(r.sharp);
     free(r.fuzzy);
     free(line.sharp);
@@ -1868,22 +2111,22 @@ fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
     c.tris = tris;
     c.pred = pred;
     c.par = params;
-    cand_buf cand = {0};
+    cand_source src;
+    memset(&src, 0, sizeof src);
     fm_status s = setup(&c, e);
     if (s == FM_OK && progress(&c, 0))
         s = aborted(e);
     if (s == FM_OK)
         s = params->kind == FM_LATTICE_ADAPTIVE
-                ? adaptive_candidates(&c, &cand, out, e)
-                : uniform_candidates(&c, params->kind == FM_LATTICE_HEXAGONAL, &cand, e);
-    st.proposed = cand.n;
+                ? adaptive_source(&c, &src, out, e)
+                : uniform_source(&c, params->kind == FM_LATTICE_HEXAGONAL, &src, e);
     if (s == FM_OK && progress(&c, 0.2))
         s = aborted(e);
     if (s == FM_OK)
-        s = run_guard_exterior(&c, &cand, out, &st, e);
+        s = run_guard_exterior(&c, &src, out, &st, e);
     if (s == FM_OK && progress(&c, 1))
         s = aborted(e);
-    free(cand.v);
+    source_free(&src);
     free(c.target);
     free(c.normal);
     free(c.corner);
@@ -1925,6 +2168,7 @@ fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
     *count = 0;
     fm_lattice_params par;
     fm_lattice_params_from_options(options, &par);
+    par.points_only = 1;
     fm_lattice_points pts;
     fm_status s = fm_lattice_build(m, tris, &par, pred, &pts, stats, e);
     if (s != FM_OK)

@@ -104,6 +104,7 @@ typedef struct fm_lattice_params {
                               * x diagonal */
     double guard_factor;     /* threshold = guard_factor x local spacing; <= 0: default */
     int keep_cells;          /* adaptive: return the octree leaves (tests, debugging) */
+    int points_only;         /* only the coordinates: spacing and region stay NULL */
     fm_progress_fn progress; /* may be NULL; stage "Lattice" */
     void *progress_user;
     uint64_t memory_limit;   /* bytes, 0: none */
@@ -116,8 +117,10 @@ void fm_lattice_params_from_options(const fm_options *options, fm_lattice_params
 typedef struct fm_lattice_points {
     int64_t count;
     double *xyz;       /* 3 per point */
-    double *spacing;   /* per point: the local spacing (its threshold is factor x this) */
-    int32_t *region;   /* per point: its region (labelled models) or 0 (unlabelled) */
+    double *spacing;   /* per point: the local spacing (its threshold is factor x this);
+                        * NULL with points_only */
+    int32_t *region;   /* per point: its region (labelled models) or 0 (unlabelled); NULL
+                        * with points_only */
     int64_t num_cells;
     double *cells;     /* adaptive with keep_cells: 4 per leaf, low corner x y z and edge
                         * (2^(1/3) x its local spacing) */

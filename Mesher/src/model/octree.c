@@ -10,28 +10,33 @@
 
 #include "model/octree.h"
 
+/* Only what queries read: a node's cube is passed down while building. */
 typedef struct octree_node {
     double blo[3], bhi[3]; /* the bounding box of every item in the subtree */
-    int64_t first, count;  /* the node's own items: items[first .. first + count) */
-    int64_t child;         /* the first child (children are consecutive, in slot order) */
+    int32_t first, count;  /* the node's own items: items[first .. first + count) */
+    int32_t child;         /* the first child (children are consecutive, in slot order) */
     int32_t nchild;
-    double lo[3], size;    /* the cell's cube: lo + [0, size]^3 */
 } octree_node;
 
+/* Items are int32 (fm_octree_build refuses more), and each box is stored once, in the
+ * order of items: on small models the first touch of fresh memory costs as much as the
+ * build itself, so the tree keeps no copy it does not need. */
 struct fm_octree {
     int64_t num_items;
-    double *boxes;    /* per item, as given */
     double *sorted;   /* the boxes in the order of items, so queries read them in turn */
+    int32_t *pos;     /* per item, its position in items (fm_octree_item_box) */
     octree_node *nodes;
     int64_t num_nodes, cap_nodes;
-    int64_t *items;   /* a permutation of 0..n-1, grouped by node */
-    int64_t *scratch; /* build only */
+    int32_t *items;   /* a permutation of 0..n-1, grouped by node */
+    const double *boxes; /* build only: the caller's boxes */
+    int32_t *scratch; /* build only */
     uint8_t *slot;    /* build only: per position in items, the slot it goes to */
-    double *centre;   /* build only: per item, its box centre and (4th) its extent */
+    double *centre;   /* build only: per item, its box centre and (4th) its extent, kept in
+                       * `sorted` before that is filled (4 of its 6 doubles per item) */
     int leaf_size, max_depth;
 };
 
-static int64_t new_node(fm_octree *t, const double lo[3], double size)
+static int64_t new_node(fm_octree *t)
 {
     if (t->num_nodes == t->cap_nodes) {
         int64_t c = t->cap_nodes ? 2 * t->cap_nodes : 64;
@@ -42,8 +47,6 @@ static int64_t new_node(fm_octree *t, const double lo[3], double size)
         t->cap_nodes = c;
     }
     octree_node *nd = &t->nodes[t->num_nodes];
-    memcpy(nd->lo, lo, sizeof nd->lo);
-    nd->size = size;
     nd->child = -1;
     nd->nchild = 0;
     nd->first = nd->count = 0;
@@ -53,15 +56,14 @@ static int64_t new_node(fm_octree *t, const double lo[3], double size)
 /* Node `at` owns items[first .. first + n); splits it when it holds too many. Its bounds
  * are those of the items it keeps and of its children's bounds (min and max are exact,
  * so that is the box of every item below it). */
-static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, int depth)
+static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, int depth,
+                            const double lo[3], double size)
 {
     octree_node *nd = &t->nodes[at];
-    nd->first = first;
-    nd->count = n;
-    const double half = 0.5 * nd->size;
+    nd->first = (int32_t)first;
+    nd->count = (int32_t)n;
+    const double half = 0.5 * size;
     int64_t count[9] = {0}, start[9];
-    double lo[3];
-    memcpy(lo, nd->lo, sizeof lo);
     /* A cell too small to halve exactly (or empty in size) cannot be split usefully. */
     const int split = !(n <= t->leaf_size || depth >= t->max_depth || !(half > 0) ||
                         lo[0] + half == lo[0]);
@@ -88,29 +90,29 @@ static fm_status build_node(fm_octree *t, int64_t at, int64_t first, int64_t n, 
         memcpy(fill, start, sizeof fill);
         for (int64_t i = first; i < first + n; i++)
             t->scratch[fill[t->slot[i]]++] = t->items[i];
-        memcpy(t->items + first, t->scratch + first, (size_t)n * sizeof(int64_t));
-        nd->count = count[0];
+        memcpy(t->items + first, t->scratch + first, (size_t)n * sizeof *t->items);
+        nd->count = (int32_t)count[0];
         int64_t made = -1;
         int32_t nchild = 0;
         for (int k = 0; k < 8; k++) { /* the children first, so that they are consecutive */
             if (count[k + 1] == 0)
                 continue;
-            double clo[3];
-            for (int a = 0; a < 3; a++)
-                clo[a] = lo[a] + (((k >> a) & 1) ? half : 0.0);
-            const int64_t c = new_node(t, clo, half);
+            const int64_t c = new_node(t);
             if (c < 0)
                 return FM_ERR_MEMORY;
             made = made < 0 ? c : made;
             nchild++;
         }
-        t->nodes[at].child = made; /* `nd` may have moved with the realloc */
+        t->nodes[at].child = (int32_t)made; /* `nd` may have moved with the realloc */
         t->nodes[at].nchild = nchild;
         int64_t c = made;
         for (int k = 0; k < 8; k++) {
             if (count[k + 1] == 0)
                 continue;
-            fm_status st = build_node(t, c++, start[k + 1], count[k + 1], depth + 1);
+            double clo[3]; /* the child's cube: clo + [0, half]^3 */
+            for (int a = 0; a < 3; a++)
+                clo[a] = lo[a] + (((k >> a) & 1) ? half : 0.0);
+            fm_status st = build_node(t, c++, start[k + 1], count[k + 1], depth + 1, clo, half);
             if (st != FM_OK)
                 return st;
         }
@@ -147,7 +149,7 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
     if (!out)
         return FM_ERR_ARGUMENT;
     *out = NULL;
-    if (n < 0 || (n > 0 && !boxes) || leaf_size < 1 || max_depth < 0 ||
+    if (n < 0 || n > INT32_MAX || (n > 0 && !boxes) || leaf_size < 1 || max_depth < 0 ||
         max_depth > FM_OCTREE_MAX_DEPTH)
         return FM_ERR_ARGUMENT;
     fm_octree *t = calloc(1, sizeof *t);
@@ -156,25 +158,25 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
     t->leaf_size = leaf_size;
     t->max_depth = max_depth;
     t->num_items = n;
-    t->boxes = malloc((size_t)(6 * n + 1) * sizeof(double));
+    t->boxes = boxes;
     t->sorted = malloc((size_t)(6 * n + 1) * sizeof(double));
-    t->items = malloc((size_t)(n + 1) * sizeof(int64_t));
-    t->scratch = malloc((size_t)(n + 1) * sizeof(int64_t));
+    t->pos = malloc((size_t)(n + 1) * sizeof *t->pos);
+    t->items = malloc((size_t)(n + 1) * sizeof *t->items);
+    t->scratch = malloc((size_t)(n + 1) * sizeof *t->scratch);
     t->slot = malloc((size_t)(n + 1));
-    t->centre = malloc((size_t)(4 * n + 1) * sizeof(double));
+    t->centre = t->sorted;
     fm_status st = FM_OK;
-    if (!t->boxes || !t->sorted || !t->items || !t->scratch || !t->slot || !t->centre) {
+    if (!t->sorted || !t->pos || !t->items || !t->scratch || !t->slot) {
         st = FM_ERR_MEMORY;
         goto done;
     }
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     if (n > 0) {
-        memcpy(t->boxes, boxes, (size_t)(6 * n) * sizeof(double));
         memcpy(lo, boxes, sizeof lo);
         memcpy(hi, boxes + 3, sizeof hi);
     }
     for (int64_t i = 0; i < n; i++) {
-        t->items[i] = i;
+        t->items[i] = (int32_t)i;
         const double *box = boxes + 6 * i;
         double e = 0;
         for (int a = 0; a < 3; a++) {
@@ -191,19 +193,21 @@ fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max
     for (int a = 0; a < 3; a++)
         if (hi[a] - lo[a] > size)
             size = hi[a] - lo[a];
-    if (new_node(t, lo, size) < 0) {
+    if (new_node(t) < 0) {
         st = FM_ERR_MEMORY;
         goto done;
     }
-    st = build_node(t, 0, 0, n, 0);
-    for (int64_t i = 0; i < n && st == FM_OK; i++)
-        memcpy(t->sorted + 6 * i, t->boxes + 6 * t->items[i], 6 * sizeof(double));
+    st = build_node(t, 0, 0, n, 0, lo, size);
+    for (int64_t i = 0; i < n && st == FM_OK; i++) {
+        memcpy(t->sorted + 6 * i, boxes + 6 * t->items[i], 6 * sizeof(double));
+        t->pos[t->items[i]] = (int32_t)i;
+    }
 done:
+    t->boxes = NULL;
     free(t->scratch);
     t->scratch = NULL;
     free(t->slot);
     t->slot = NULL;
-    free(t->centre);
     t->centre = NULL;
     if (st != FM_OK) {
         fm_octree_free(t);
@@ -217,13 +221,12 @@ void fm_octree_free(fm_octree *t)
 {
     if (!t)
         return;
-    free(t->boxes);
     free(t->sorted);
+    free(t->pos);
     free(t->nodes);
     free(t->items);
     free(t->scratch);
     free(t->slot);
-    free(t->centre);
     free(t);
 }
 
@@ -245,7 +248,7 @@ int fm_octree_query(const fm_octree *t, const double lo[3], const double hi[3],
     int top = 0;
     stack[top++] = 0;
     const octree_node *nodes = t->nodes;
-    const int64_t *items = t->items;
+    const int32_t *items = t->items;
     const double *sorted = t->sorted;
     while (top > 0) {
         const octree_node *nd = &nodes[stack[--top]];
@@ -271,7 +274,13 @@ int64_t fm_octree_num_items(const fm_octree *t)
 
 const double *fm_octree_item_box(const fm_octree *t, int64_t i)
 {
-    return t->boxes + 6 * i;
+    return t->sorted + 6 * (int64_t)t->pos[i];
+}
+
+void fm_octree_item_boxes(const fm_octree *t, const double **boxes, const int32_t **pos)
+{
+    *boxes = t->sorted;
+    *pos = t->pos;
 }
 
 void fm_octree_bounds(const fm_octree *t, double lo[3], double hi[3])

@@ -31,7 +31,7 @@ typedef int (*fm_octree_visit_fn)(void *user, int64_t item);
 /* Builds the tree over n boxes: boxes[6i .. 6i+2] the low corner, [6i+3 .. 6i+5] the high
  * corner of item i (low <= high, finite). The boxes are copied. leaf_size >= 1 and
  * 0 <= max_depth <= FM_OCTREE_MAX_DEPTH (the query's stack is sized for it; use the
- * FM_OCTREE_* defaults when unsure). n may be 0.
+ * FM_OCTREE_* defaults when unsure). 0 <= n <= INT32_MAX.
  * FM_ERR_ARGUMENT on bad arguments, FM_ERR_MEMORY on allocation failure. */
 fm_status fm_octree_build(const double *boxes, int64_t n, int leaf_size, int max_depth,
                           fm_octree **out);
@@ -47,5 +47,11 @@ int fm_octree_query(const fm_octree *t, const double lo[3], const double hi[3],
 int64_t fm_octree_num_items(const fm_octree *t);
 const double *fm_octree_item_box(const fm_octree *t, int64_t i);
 void fm_octree_bounds(const fm_octree *t, double lo[3], double hi[3]);
+
+/* For callers reading many item boxes in a loop: the boxes as stored (6 doubles each, in
+ * the tree's order) and per item its position there, so that item i's box is
+ * boxes + 6 * pos[i], the pointer fm_octree_item_box returns. Valid until the tree is
+ * freed. */
+void fm_octree_item_boxes(const fm_octree *t, const double **boxes, const int32_t **pos);
 
 #endif

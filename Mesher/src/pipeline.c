@@ -493,6 +493,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     double t_edges_total = 0, t_faces_total = 0;
     for (int round = 0;; round++) {
         double t0 = fm_seconds();
+        rec.local_steiner = round >= FM_LOCAL_STEINER_ROUND;
         int64_t splits = 1;
         while (splits > 0 && s == FM_OK)
             s = fm_recover_edges_pass(&rec, &splits, error);
@@ -504,9 +505,10 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_recover_faces_pass(&rec, &added, error);
         if (s == FM_OK && added == 0) {
             /* Phase B: nothing more to insert, so the mesh may stop being Delaunay. The
-             * deferred triangles are re-triangulated; when that fails, the mesh is back to
-             * what it was, one more triangle is marked for refinement and Phase A resumes
-             * (bounded: each restart marks a new triangle). */
+             * deferred triangles (plain ones, and from round FM_LOCAL_STEINER_ROUND on
+             * also those with Steiner points) are re-triangulated; when that fails, the
+             * mesh is back to what it was, one more triangle is marked for refinement and
+             * Phase A resumes (bounded: each restart marks a new triangle). */
             rec.retri_stats[FM_RETRI_DEFERRED] += rec.num_deferred;
             int restart = 0;
             s = fm_recover_faces_local(&rec, &restart, error);

@@ -3,11 +3,15 @@
  * quickly, instead of refining up to the Steiner-point bound.
  *
  * The inputs are the fuzzer's finds kept in Testing/Fuzz/known (README there), decoded by the
- * harness's own decoder: valid models (they validate) where two faces meet at a sharp fold
- * or pinch, so that conforming refinement of triangles that carry Steiner points does not
- * converge and the bound on recovery rounds ends it, and one where two input edges nearly
+ * harness's own decoder: a valid model (it validates) where two faces meet at a pinch 1e-300
+ * wide, so that neither conforming refinement of the triangles that carry Steiner points
+ * nor their local re-triangulation recovers them and the bound on recovery rounds ends it
+ * (the sharp fold that used to be here now meshes by local re-triangulation and moved to
+ * test_recovery_steiner_faces and the regressions), and one where two input edges nearly
  * touch (1e-300 apart beside unit-size features) and edge stitching reaches the split floor
- * (FM_MIN_SPLIT_RELATIVE). Each must fail with FM_ERR_RECOVERY_FAILED, an error that names
+ * (FM_MIN_SPLIT_RELATIVE), and one with two vertices 1e-300 apart, so that two input edges
+ * from a common vertex to them are the same edge in double precision and the split point
+ * of one rounds onto the other's (edges.c refuses it). Each must fail with FM_ERR_RECOVERY_FAILED, an error that names
  * an input face (the last one: an input vertex, an end of that edge) and whose message says
  * where, and leave no mesh. A hang would show as the ctest TIMEOUT; the run times are
  * printed, not asserted.
@@ -70,8 +74,8 @@ static void check_refused(const char *name, int by_face)
 
 int main(void)
 {
-    check_refused("c_api_sharp_fold.bin", 1);
     check_refused("c_api_pinch_1e-300.bin", 1);
     check_refused("c_api_near_edge_1e-300.bin", 0);
+    check_refused("c_api_twin_edges_1e-300.bin", 0);
     return ref_report("recovery_limits");
 }

@@ -11,7 +11,10 @@
  * A missing plain triangle (no Steiner point on it or its edges) whose edges are mesh
  * edges is not refined when local re-triangulation (retri.c) can recover it: it is
  * deferred to Phase B, after the last Steiner point, because re-triangulation leaves the
- * mesh non-Delaunay and the insertion kernel needs a Delaunay mesh.
+ * mesh non-Delaunay and the insertion kernel needs a Delaunay mesh. With
+ * r->local_steiner, so is a missing triangle with Steiner points (its edges are chains of
+ * mesh edges after the edge passes): refining two such triangles that meet at a sharp
+ * dihedral angle may never converge, their re-triangulation needs no new point.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -264,7 +267,7 @@ static int mesh_has_face(fm_recovery *r, int64_t a, int64_t b, int64_t c)
 }
 
 /* A triangle with no Steiner point is covered exactly when it is a mesh face. */
-static int is_plain(const fm_recovery *r, int64_t t)
+int fm_triangle_is_plain(const fm_recovery *r, int64_t t)
 {
     const fm_constraints *c = r->con;
     if (c->tri_first[t] >= 0)
@@ -277,7 +280,7 @@ static int is_plain(const fm_recovery *r, int64_t t)
 
 int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *capacity)
 {
-    if (is_plain(r, t)) {
+    if (fm_triangle_is_plain(r, t)) {
         const int64_t *v = &r->con->tri_vertices[3 * t];
         if (!mesh_has_face(r, v[0], v[1], v[2]))
             return -1;
@@ -512,14 +515,16 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
     *insertions = 0;
     r->num_deferred = 0;
     if (!r->refine_mark) {
-        r->refine_mark = calloc((size_t)(r->con->num_triangles ? r->con->num_triangles : 1), 1);
-        if (!r->refine_mark)
+        size_t n = (size_t)(r->con->num_triangles ? r->con->num_triangles : 1);
+        r->refine_mark = calloc(n, 1);
+        r->steiner_tries = calloc(n, 1);
+        if (!r->refine_mark || !r->steiner_tries)
             return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
     cover_scratch s = {0};
     fm_status st = FM_OK;
     for (int64_t t = 0; t < r->con->num_triangles && st == FM_OK; t++) {
-        if (is_plain(r, t)) {
+        if (fm_triangle_is_plain(r, t)) {
             const int64_t *v = &r->con->tri_vertices[3 * t];
             if (mesh_has_face(r, v[0], v[1], v[2]))
                 continue;
@@ -543,6 +548,23 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
         }
         if (tiles(&s))
             continue;
+        if (r->local_steiner && !r->refine_mark[t] &&
+            r->steiner_tries[t] < FM_LOCAL_STEINER_TRIES && !fm_triangle_is_plain(r, t)) {
+            int defer;
+            st = fm_retriangulate_face(r, t, 0, &defer, error);
+            if (st != FM_OK)
+                break;
+            r->steiner_tries[t]++;
+            if (defer) {
+                if (!reserve((void **)&r->deferred, &r->deferred_cap, r->num_deferred + 1,
+                             sizeof *r->deferred)) {
+                    st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                    break;
+                }
+                r->deferred[r->num_deferred++] = t;
+                continue;
+            }
+        }
         int64_t before = r->mesh->num_vertices;
         r->last_refined = t;
         st = refine_triangle(r, &s, t, error);

@@ -21,11 +21,14 @@
 
 /* Counters of the local re-triangulation (retri.c), per result: faces recovered with
  * 1 crossed edge (tet-tet), 2 (tet-pyramid), 3 (tet-prism), 4 (prism-prism), more
- * (general cavity); then the triangles deferred to Phase B and the Phase B restarts. */
+ * (general cavity); then the triangles deferred to Phase B, the Phase B restarts, and
+ * how many of the recovered faces carried Steiner points (also counted by operator;
+ * internal: fm_statistics has no field for it). */
 enum {
     FM_RETRI_OPERATORS = 5,
     FM_RETRI_DEFERRED = FM_RETRI_OPERATORS,
     FM_RETRI_RESTARTS,
+    FM_RETRI_STEINER,
     FM_RETRI_STATS
 };
 
@@ -41,6 +44,16 @@ struct fm_retri_index;
  * model is refused with the place named. M is local, so models of size 1e-300 (or with a
  * far-away vertex) are not affected elsewhere. */
 #define FM_MIN_SPLIT_RELATIVE 0x1p-44
+
+/* From this recovery round on (fm_recovery.local_steiner), triangles that carry Steiner
+ * points may be recovered by local re-triangulation instead of more refinement. */
+#define FM_LOCAL_STEINER_ROUND 0
+/* A triangle with Steiner points is dry-run at most this many times (once per face pass
+ * in which it is missing), then left to refinement: each dry run costs a cavity analysis
+ * and a filling (cubic in the cavity, in exact arithmetic), and a triangle deferred while
+ * refinement elsewhere goes on (Phase B only runs once nothing is inserted) would pay it
+ * every round up to the bound on rounds (a fuzz model near a pinch took minutes). */
+#define FM_LOCAL_STEINER_TRIES 16
 
 typedef struct fm_recovery {
     fm_tetmesh *mesh;
@@ -59,6 +72,7 @@ typedef struct fm_recovery {
     /* local re-triangulation (retri.c) */
     int64_t retri_stats[FM_RETRI_STATS];
     uint8_t *refine_mark;     /* per input triangle: 1 = recover by refinement only */
+    uint8_t *steiner_tries;   /* per input triangle: failed dry runs with Steiner points */
     int64_t *deferred;        /* triangles the last face pass left to Phase B */
     int64_t num_deferred, deferred_cap;
     struct fm_retri_index *retri_index;
@@ -69,6 +83,10 @@ typedef struct fm_recovery {
     int8_t *side_where;       /* for a vertex on the plane: where on it (retri.c) */
     int64_t side_cap;
     uint32_t side_epoch;
+    /* nonzero: the face pass may also defer to Phase B a missing triangle that carries
+     * Steiner points (on its edges or inside), when its edges are recovered and a dry run
+     * of the local re-triangulation succeeds (set by the pipeline, see its recovery loop) */
+    int local_steiner;
 } fm_recovery;
 
 /* Inserts point xyz as a Steiner point of the given kind and owner (edge or triangle).
@@ -87,9 +105,14 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
 /* One pass over the input triangles: each one not yet covered by mesh triangles gets one
  * Steiner point (on it or on its boundary), except a plain one (no Steiner point on it or
  * its edges) whose edges are mesh edges and which local re-triangulation can recover
- * (retri.h): it goes to r->deferred instead, unless r->refine_mark says otherwise.
+ * (retri.h): it goes to r->deferred instead, unless r->refine_mark says otherwise. With
+ * r->local_steiner, the same holds for a triangle with Steiner points whose edges are
+ * chains of mesh edges.
  * *insertions receives how many points were added. */
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error);
+
+/* Whether input triangle t is plain: no Steiner point recorded on it or on its edges. */
+int fm_triangle_is_plain(const fm_recovery *r, int64_t t);
 
 /* The mesh triangles covering input triangle t (sorted vertex triples, 3 per triangle,
  * written to *out), or -1 when t is not covered; -2 on allocation failure. */

@@ -2,8 +2,8 @@
  * retri.c -- face recovery by local re-triangulation (retri.h).
  *
  * Crossing. Let abc be an input triangle whose edges are mesh edges and whose vertices
- * are its own corners (a plain triangle), so every test below is exact on input
- * coordinates. A tet's interior meets the open triangle exactly when one of its edges
+ * are its own corners (a plain triangle; triangles with Steiner points are at the end of
+ * this comment), so every test below is exact on input coordinates. A tet's interior meets the open triangle exactly when one of its edges
  * crosses the open triangle (FM_ST_CROSS), unless a mesh vertex lies on the open
  * triangle: the cross-section of such a tet by abc's plane cannot leave abc (that would
  * put a mesh edge ab, bc or ca inside the tet), so its corners that are not tet vertices
@@ -26,6 +26,28 @@
  * part and their interiors are disjoint (the sum of their indicator functions is the
  * winding number of the boundary, 1 inside and 0 outside). This holds whatever the
  * choices were; the validity tests only make the filling succeed more often.
+ *
+ * Triangles with Steiner points. A missing triangle may carry Steiner points on its edges
+ * (edge stitching) or inside (refinement); where two such triangles meet at a sharp
+ * dihedral angle, refinement does not converge. When its edges are chains of mesh
+ * edges, its own vertices (corners, chain vertices, the points recorded inside it) are
+ * on it by the constraint record and get side 0 whatever their rounded coordinates say;
+ * every other vertex is classified exactly against abc's plane as above. The subfaces are
+ * a triangulation of the own vertices in abc's plane (projected on the dominant axis,
+ * exact orient2d): the boundary subsegments and every mesh edge between own vertices are
+ * kept (so the subfaces already in the mesh are among them), the rest is completed by
+ * the shortest edges that fit, and the result must tile the triangle (counts of triangles
+ * and edge uses). The crossing analysis is the one above with "corner" read as "own
+ * vertex": edges at own vertices are skipped, a foreign vertex on the open triangle or
+ * on its edges is still refused. A cavity tet has at most two own vertices (three would
+ * make a face on the triangle, and its interior would not meet it), so no boundary face
+ * is flat and each lies on one side; the search for crossed tets starts around every own
+ * vertex, since subfaces already in the mesh may cut the uncovered part in pieces. The
+ * front of each part is made of the missing subfaces (not abc), whose corners must all
+ * be cavity vertices. Rounding makes the own vertices only nearly coplanar, which may make
+ * a filling fail but not a wrong one succeed: the argument above uses only the
+ * orientation of the new tets and the pairing of their faces with the cavity's
+ * boundary, both exact, and Phase B checks afterwards that every input triangle is tiled.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -58,6 +80,16 @@ typedef struct {
 typedef struct {
     int32_t v[4];            /* positively oriented */
 } rt_tet;
+
+typedef struct {
+    int32_t v;               /* a mesh vertex on the triangle */
+    int edges;               /* bit k: it is on the triangle's edge k (its chain) */
+} rt_own;
+
+typedef struct {
+    int32_t v[3];            /* oriented as abc */
+    int exists;              /* already a mesh face: not part of the front */
+} rt_sub;
 
 typedef struct {
     uint64_t key;            /* the three vertices, sorted, 21 bits each or a hash */
@@ -99,6 +131,19 @@ typedef struct {
     int64_t nslots, capslots;
     int crossed_edges;
     int axis, tri_sign;      /* abc's dominant normal axis and its orientation there */
+    /* A triangle with Steiner points (steiner = 1): its own vertices (corners, chains of
+     * its edges, points recorded inside it, sorted by vertex), the subfaces chosen on
+     * them and the tets around them where the search for crossed tets starts. A plain
+     * triangle has its corners and the single subface abc. */
+    int steiner;
+    rt_own *own;
+    int64_t nown, capown;
+    int64_t *bseg;           /* boundary subsegments, 2 local indices each */
+    int64_t nbseg, capbseg;
+    rt_sub *sub;
+    int64_t nsub, capsub;
+    uint32_t *seeds;
+    int64_t nseeds, capseeds;
 } rt;
 
 static int grow(void **arr, int64_t *cap, size_t elem)
@@ -125,6 +170,10 @@ static void rt_free(rt *s)
     free(s->tets);
     free(s->cand);
     free(s->slots);
+    free(s->own);
+    free(s->bseg);
+    free(s->sub);
+    free(s->seeds);
 }
 
 static const double *P(const rt *s, int32_t v) { return fm_vertex(s->m, v); }
@@ -321,7 +370,20 @@ enum { RT_OOM = -2, RT_REFUSE = -1 };
  * every tet around it, and a vertex exactly on the plane (common on planar horizons)
  * costs an exact evaluation each time. For a vertex on the plane the cache also keeps
  * where it lies relative to the triangle (SIDE_*), decided in 2D once. */
-enum { SIDE_UNKNOWN = 0, SIDE_OUT = 1, SIDE_IN = 2, SIDE_ON_EDGE = 3 };
+enum { SIDE_UNKNOWN = 0, SIDE_OUT = 1, SIDE_IN = 2, SIDE_ON_EDGE = 3, SIDE_OWN = 4 };
+
+/* Whether v is one of the triangle's own vertices (a corner, or for a triangle with
+ * Steiner points a vertex recorded on it or its edges, stamped SIDE_OWN with side 0 when
+ * the triangle is set up): by the constraint record it lies on the triangle, whatever its
+ * rounded coordinates say. */
+static int is_own(const rt *s, int32_t v)
+{
+    if (is_corner(s, v))
+        return 1;
+    const fm_recovery *r = s->r;
+    return s->steiner && v >= 0 && r->side_stamp[v] == r->side_epoch &&
+           r->side_where[v] == SIDE_OWN;
+}
 
 static int side(rt *s, int32_t v)
 {
@@ -396,8 +458,11 @@ static int tet_crossed(rt *s, uint32_t k)
             int32_t p = tv[i], q = tv[j];
             /* An edge at a corner meets the open triangle only if it lies in the plane
              * and then nothing is refused for it: only edges between other vertices
-             * count. */
-            if (p < 0 || q < 0 || is_corner(s, p) || is_corner(s, q))
+             * count. The same holds for an edge at any own vertex of a triangle with
+             * Steiner points (the own vertices are on the triangle by record, side 0):
+             * such an edge meets the triangle at its own end or lies in it, and one
+             * between own vertices is a constraint of the subfaces. */
+            if (p < 0 || q < 0 || is_own(s, p) || is_own(s, q))
                 continue;
             int sp = side(s, p), sq = side(s, q);
             if (sp * sq > 0)
@@ -417,7 +482,7 @@ static int tet_crossed(rt *s, uint32_t k)
                 s->xedges[s->nxedges++] = edge_key(p, q);
             } else if (st == FM_ST_ENDPOINT_IN || st == FM_ST_TOUCH_EDGE) {
                 return RT_REFUSE;
-            } else if (st == FM_ST_COPLANAR && !is_corner(s, p) && !is_corner(s, q)) {
+            } else if (st == FM_ST_COPLANAR) {
                 return RT_REFUSE;
             }
         }
@@ -426,7 +491,7 @@ static int tet_crossed(rt *s, uint32_t k)
     if (fm_tet_is_infinite(s->m, k))
         return RT_REFUSE;
     for (int i = 0; i < 4; i++)
-        if (!is_corner(s, tv[i]) && side(s, tv[i]) == 0)
+        if (!is_own(s, tv[i]) && side(s, tv[i]) == 0)
             return RT_REFUSE;
     return 1;
 }
@@ -480,13 +545,23 @@ static int add_vert(rt *s, int32_t v)
 static int analyse(rt *s)
 {
     fm_tetmesh *m = s->m;
-    int64_t n = fm_vertex_star(m, s->abc[0], &s->r->star, &s->r->star_cap);
-    if (n < 0)
-        return RT_OOM;
-    for (int64_t i = 0; i < n; i++) {
-        int x = visit(s, s->r->star[i]);
-        if (x < 0)
-            return x;
+    if (s->steiner) {
+        /* the uncovered part of the triangle need not be connected (subfaces already in
+         * the mesh may cut it): start from around every own vertex */
+        for (int64_t i = 0; i < s->nseeds; i++) {
+            int x = visit(s, s->seeds[i]);
+            if (x < 0)
+                return x;
+        }
+    } else {
+        int64_t n = fm_vertex_star(m, s->abc[0], &s->r->star, &s->r->star_cap);
+        if (n < 0)
+            return RT_OOM;
+        for (int64_t i = 0; i < n; i++) {
+            int x = visit(s, s->r->star[i]);
+            if (x < 0)
+                return x;
+        }
     }
     for (int64_t i = 0; i < s->ncavity; i++)
         for (int f = 0; f < 4; f++) {
@@ -560,6 +635,304 @@ static int analyse(rt *s)
             return RT_REFUSE;
     }
     return 0;
+}
+
+/* ---------------------------------------------------------------------------------- */
+/* The subfaces of a triangle with Steiner points                                     */
+/* ---------------------------------------------------------------------------------- */
+
+/* More own vertices than this are left to refinement: the choice of subfaces below is
+ * cubic in their number. */
+#define RT_MAX_OWN 64
+
+static int cmp_own(const void *x, const void *y)
+{
+    const rt_own *p = x, *q = y;
+    return p->v < q->v ? -1 : (p->v > q->v);
+}
+
+/* The local index of mesh vertex v among the own vertices, or -1. */
+static int64_t own_index(const rt *s, int32_t v)
+{
+    rt_own key = {v, 0};
+    const rt_own *o = bsearch(&key, s->own, (size_t)s->nown, sizeof key, cmp_own);
+    return o ? o - s->own : -1;
+}
+
+/* Orientation of own vertices i, j, k in abc's plane, projected along the dominant axis
+ * (exact on the projected coordinates), positive when it is abc's. */
+static int o2(rt *s, int64_t i, int64_t j, int64_t k)
+{
+    return fm_orient2d_axis(s->pred, P(s, s->own[i].v), P(s, s->own[j].v), P(s, s->own[k].v),
+                            s->axis) * s->tri_sign;
+}
+
+/* Whether the projections of own vertex w and segment ij are such that w lies on the
+ * closed segment's line strictly between i and j (the coordinate boxes, exact). */
+static int between(rt *s, int64_t i, int64_t j, int64_t w)
+{
+    const double *a = P(s, s->own[i].v), *b = P(s, s->own[j].v), *x = P(s, s->own[w].v);
+    int c0 = (s->axis + 1) % 3, c1 = (s->axis + 2) % 3;
+    int in0 = (a[c0] < x[c0] && x[c0] < b[c0]) || (b[c0] < x[c0] && x[c0] < a[c0]);
+    int in1 = (a[c1] < x[c1] && x[c1] < b[c1]) || (b[c1] < x[c1] && x[c1] < a[c1]);
+    int eq0 = a[c0] == x[c0] && x[c0] == b[c0], eq1 = a[c1] == x[c1] && x[c1] == b[c1];
+    return (in0 || eq0) && (in1 || eq1) && !(eq0 && eq1);
+}
+
+/* Whether segments ij and kl (projected) meet other than at a shared endpoint, exactly. */
+static int conflict(rt *s, int64_t i, int64_t j, int64_t k, int64_t l)
+{
+    if ((i == k && j == l) || (i == l && j == k))
+        return 1;
+    if (i == k || i == l || j == k || j == l) { /* shared endpoint: overlap if collinear */
+        int64_t p = (i == k || i == l) ? i : j;
+        int64_t q = p == i ? j : i, r = p == k ? l : k;
+        if (o2(s, p, q, r) != 0)
+            return 0;
+        return between(s, p, q, r) || between(s, p, r, q);
+    }
+    int a = o2(s, i, j, k), b = o2(s, i, j, l), c = o2(s, k, l, i), d = o2(s, k, l, j);
+    if (a == 0 && b == 0) /* collinear: overlap when an endpoint is inside the other */
+        return between(s, i, j, k) || between(s, i, j, l) || between(s, k, l, i) ||
+               between(s, k, l, j);
+    if (a == 0)
+        return between(s, i, j, k);
+    if (b == 0)
+        return between(s, i, j, l);
+    if (c == 0)
+        return between(s, k, l, i);
+    if (d == 0)
+        return between(s, k, l, j);
+    return a != b && c != d;
+}
+
+typedef struct {
+    double len;
+    int32_t i, j;
+} rt_cand_edge;
+
+static int cmp_cand_edge(const void *x, const void *y)
+{
+    const rt_cand_edge *p = x, *q = y;
+    if (p->len != q->len)
+        return p->len < q->len ? -1 : 1;
+    if (p->i != q->i)
+        return p->i < q->i ? -1 : 1;
+    return p->j < q->j ? -1 : (p->j > q->j);
+}
+
+/* Adds edge ij to the planar graph (adj, list) unless it meets an edge already there or
+ * passes through an own vertex. 1 added, 0 not. */
+static int try_edge(rt *s, int64_t n, uint8_t *adj, int32_t *list, int64_t *nlist, int64_t i,
+                    int64_t j)
+{
+    if (adj[i * n + j])
+        return 1;
+    for (int64_t w = 0; w < n; w++)
+        if (w != i && w != j && o2(s, i, j, w) == 0 && between(s, i, j, w))
+            return 0;
+    for (int64_t e = 0; e < *nlist; e++)
+        if (conflict(s, i, j, list[2 * e], list[2 * e + 1]))
+            return 0;
+    adj[i * n + j] = adj[j * n + i] = 1;
+    list[2 * *nlist] = (int32_t)i;
+    list[2 * *nlist + 1] = (int32_t)j;
+    (*nlist)++;
+    return 1;
+}
+
+/* Chooses the subfaces of triangle t: a triangulation of its own vertices (projected on
+ * the dominant axis' plane) that keeps the boundary subsegments and every mesh edge
+ * between own vertices (so the subfaces already in the mesh are among them), completed
+ * by the shortest edges that fit (greedy). It must tile the triangle: as many triangles
+ * as a triangulation of a polygon with h boundary and n - h inner vertices has
+ * (2n - h - 2), all positive, every boundary subsegment used once and every other edge
+ * twice. Also collects the tets around the own vertices (the seeds of the search).
+ * 0, RT_REFUSE or RT_OOM. Runs before any tet mark is set (fm_vertex_star uses them). */
+static int choose_subfaces(rt *s)
+{
+    fm_recovery *r = s->r;
+    const fm_constraints *c = r->con;
+    int64_t t = s->t;
+    s->nown = s->nbseg = s->nsub = s->nseeds = 0;
+    for (int k = 0; k < 3; k++) {
+        int64_t n = fm_edge_chain(c, s->m, c->tri_edges[3 * t + k], &r->chain, &r->chain_cap);
+        if (n < 0)
+            return RT_OOM;
+        for (int64_t i = 0; i < n; i++) {
+            if (!GROW(s->own, s->nown, s->capown))
+                return RT_OOM;
+            s->own[s->nown++] = (rt_own){(int32_t)r->chain[i], 1 << k};
+        }
+        for (int64_t i = 0; i + 1 < n; i++) {
+            if (s->nbseg + 2 > s->capbseg && !grow((void **)&s->bseg, &s->capbseg, sizeof *s->bseg))
+                return RT_OOM;
+            s->bseg[s->nbseg++] = r->chain[i];
+            s->bseg[s->nbseg++] = r->chain[i + 1];
+        }
+    }
+    for (int64_t v = c->tri_first[t]; v >= 0; v = c->next_same_owner[v]) {
+        if (!GROW(s->own, s->nown, s->capown))
+            return RT_OOM;
+        s->own[s->nown++] = (rt_own){(int32_t)v, 0};
+    }
+    qsort(s->own, (size_t)s->nown, sizeof *s->own, cmp_own);
+    int64_t n = 0, h = 0;
+    for (int64_t i = 0; i < s->nown; i++) {
+        if (n > 0 && s->own[n - 1].v == s->own[i].v)
+            s->own[n - 1].edges |= s->own[i].edges;
+        else
+            s->own[n++] = s->own[i];
+    }
+    s->nown = n;
+    if (n > RT_MAX_OWN)
+        return RT_REFUSE;
+    for (int64_t b = 0; b < s->nbseg; b += 2)
+        if (!fm_mesh_has_edge(s->m, (int32_t)s->bseg[b], (int32_t)s->bseg[b + 1]))
+            return RT_REFUSE; /* the edge is not recovered yet */
+    for (int64_t i = 0; i < n; i++) {
+        int32_t v = s->own[i].v;
+        h += s->own[i].edges != 0;
+        r->side_stamp[v] = r->side_epoch;
+        r->side_sign[v] = 0;
+        r->side_where[v] = SIDE_OWN;
+    }
+    /* the planar graph: constraints first, refused when they meet */
+    int ret = RT_OOM;
+    uint8_t *adj = calloc((size_t)(n * n), 1);
+    uint8_t *use = calloc((size_t)(n * n), 1);
+    int32_t *list = malloc((size_t)(n * n + 2) * sizeof *list);
+    rt_cand_edge *cand = malloc((size_t)(n * n / 2 + 1) * sizeof *cand);
+    if (!adj || !use || !list || !cand)
+        goto out;
+    int64_t nlist = 0, ncand = 0;
+    ret = RT_REFUSE;
+    for (int64_t b = 0; b < s->nbseg; b += 2) {
+        int64_t i = own_index(s, (int32_t)s->bseg[b]), j = own_index(s, (int32_t)s->bseg[b + 1]);
+        if (!try_edge(s, n, adj, list, &nlist, i, j))
+            goto out;
+    }
+    for (int64_t i = 0; i < n; i++) {
+        int64_t ns = fm_vertex_star(s->m, s->own[i].v, &r->star, &r->star_cap);
+        if (ns < 0) {
+            ret = RT_OOM;
+            goto out;
+        }
+        for (int64_t k = 0; k < ns; k++) {
+            if (!GROW(s->seeds, s->nseeds, s->capseeds)) {
+                ret = RT_OOM;
+                goto out;
+            }
+            s->seeds[s->nseeds++] = r->star[k];
+            const int32_t *tv = s->m->tets[r->star[k]].v;
+            for (int q = 0; q < 4; q++) {
+                int64_t j = tv[q] > s->own[i].v ? own_index(s, tv[q]) : -1;
+                if (j < 0 || adj[i * n + j])
+                    continue;
+                if ((s->own[i].edges & s->own[j].edges) || !try_edge(s, n, adj, list, &nlist, i, j))
+                    goto out; /* along an edge but not a subsegment, or crossing */
+            }
+        }
+    }
+    /* the rest, shortest first, until the graph has a triangulation's 3n - h - 3 edges */
+    for (int64_t i = 0; i < n; i++)
+        for (int64_t j = i + 1; j < n; j++) {
+            if (adj[i * n + j] || (s->own[i].edges & s->own[j].edges))
+                continue;
+            const double *a = P(s, s->own[i].v), *b = P(s, s->own[j].v);
+            double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+            cand[ncand++] = (rt_cand_edge){d[0] * d[0] + d[1] * d[1] + d[2] * d[2], (int32_t)i,
+                                           (int32_t)j};
+        }
+    qsort(cand, (size_t)ncand, sizeof *cand, cmp_cand_edge);
+    for (int64_t e = 0; e < ncand && nlist < 3 * n - h - 3; e++)
+        try_edge(s, n, adj, list, &nlist, cand[e].i, cand[e].j);
+    if (nlist != 3 * n - h - 3)
+        goto out;
+    /* its triangles: the empty 3-cycles */
+    for (int64_t i = 0; i < n; i++)
+        for (int64_t j = i + 1; j < n; j++) {
+            if (!adj[i * n + j])
+                continue;
+            for (int64_t k = j + 1; k < n; k++) {
+                if (!adj[i * n + k] || !adj[j * n + k])
+                    continue;
+                int o = o2(s, i, j, k);
+                if (o == 0)
+                    continue;
+                int64_t p = i, q = o > 0 ? j : k, w = o > 0 ? k : j;
+                int empty = 1;
+                for (int64_t x = 0; x < n && empty; x++)
+                    if (x != p && x != q && x != w)
+                        empty = !(o2(s, p, q, x) >= 0 && o2(s, q, w, x) >= 0 &&
+                                  o2(s, w, p, x) >= 0);
+                if (!empty)
+                    continue;
+                if (!GROW(s->sub, s->nsub, s->capsub)) {
+                    ret = RT_OOM;
+                    goto out;
+                }
+                s->sub[s->nsub++] = (rt_sub){{s->own[p].v, s->own[q].v, s->own[w].v}, 0};
+                use[p * n + q]++;
+                use[q * n + w]++;
+                use[w * n + p]++;
+            }
+        }
+    if (s->nsub != 2 * n - h - 2)
+        goto out;
+    /* every edge once in each direction, a boundary subsegment once in abc's direction */
+    for (int64_t e = 0; e < nlist; e++) {
+        int64_t i = list[2 * e], j = list[2 * e + 1];
+        int boundary = (s->own[i].edges & s->own[j].edges) != 0;
+        if (boundary ? use[i * n + j] + use[j * n + i] != 1
+                     : use[i * n + j] != 1 || use[j * n + i] != 1)
+            goto out;
+    }
+    for (int64_t f = 0; f < s->nsub; f++) {
+        const int32_t *v = s->sub[f].v;
+        int64_t ns = fm_vertex_star(s->m, v[0], &r->star, &r->star_cap);
+        if (ns < 0) {
+            ret = RT_OOM;
+            goto out;
+        }
+        for (int64_t k = 0; k < ns && !s->sub[f].exists; k++) {
+            const int32_t *tv = s->m->tets[r->star[k]].v;
+            int hb = 0, hc = 0;
+            for (int q = 0; q < 4; q++) {
+                hb |= tv[q] == v[1];
+                hc |= tv[q] == v[2];
+            }
+            s->sub[f].exists = hb && hc;
+        }
+    }
+    ret = 0;
+out:
+    free(adj);
+    free(use);
+    free(list);
+    free(cand);
+    return ret;
+}
+
+/* For a triangle with Steiner points: some subface must be missing, and the missing ones
+ * must have their corners among the cavity's vertices (else the cavity does not reach
+ * all of them and the filling could not close). 0 or RT_REFUSE. */
+static int check_subfaces(rt *s)
+{
+    int missing = 0;
+    for (int64_t f = 0; f < s->nsub; f++) {
+        if (s->sub[f].exists)
+            continue;
+        missing = 1;
+        for (int q = 0; q < 3; q++) {
+            int found = 0;
+            for (int64_t i = 0; i < s->nverts && !found; i++)
+                found = s->verts[i].v == s->sub[f].v[q];
+            if (!found)
+                return RT_REFUSE;
+        }
+    }
+    return missing ? 0 : RT_REFUSE;
 }
 
 /* ---------------------------------------------------------------------------------- */
@@ -645,8 +1018,16 @@ static int fill_part(rt *s, int side)
     s->nfront = s->ncand = 0;
     if (!GROW(s->front, s->nfront, s->capfront))
         return RT_OOM;
-    s->front[s->nfront++] = side > 0 ? (rt_face){{s->abc[0], s->abc[1], s->abc[2]}, FM_NOREF, side}
-                                     : (rt_face){{s->abc[0], s->abc[2], s->abc[1]}, FM_NOREF, side};
+    s->nfront = 0;
+    for (int64_t f = 0; f < s->nsub; f++) {
+        const int32_t *v = s->sub[f].v;
+        if (s->sub[f].exists)
+            continue;
+        if (!GROW(s->front, s->nfront, s->capfront))
+            return RT_OOM;
+        s->front[s->nfront++] = side > 0 ? (rt_face){{v[0], v[1], v[2]}, FM_NOREF, side}
+                                         : (rt_face){{v[0], v[2], v[1]}, FM_NOREF, side};
+    }
     for (int64_t f = 0; f < s->nbfaces; f++) {
         if (s->bfaces[f].side != side)
             continue;
@@ -836,9 +1217,22 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
     s.tri_sign = s.axis >= 0 ? fm_orient2d_axis(s.pred, s.A, s.B, s.C, s.axis) : 0;
     if (s.tri_sign == 0) /* degenerate: refused by validation, never recovered here */
         return FM_OK;
-    int x = analyse(&s);
+    s.steiner = !fm_triangle_is_plain(r, t);
+    int x = 0;
+    if (s.steiner) {
+        x = choose_subfaces(&s);
+    } else {
+        if (!GROW(s.sub, s.nsub, s.capsub))
+            x = RT_OOM;
+        else
+            s.sub[s.nsub++] = (rt_sub){{s.abc[0], s.abc[1], s.abc[2]}, 0};
+    }
+    if (x == 0)
+        x = analyse(&s);
     for (int64_t i = 0; i < s.ntested; i++)
         s.m->tet_mark[s.tested[i]] = 0;
+    if (x == 0 && s.steiner)
+        x = check_subfaces(&s);
     if (x == 0)
         x = fill_part(&s, 1);
     if (x == 0)
@@ -857,6 +1251,8 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
             int kind = s.crossed_edges < FM_RETRI_OPERATORS ? s.crossed_edges - 1
                                                              : FM_RETRI_OPERATORS - 1;
             r->retri_stats[kind < 0 ? 0 : kind]++;
+            if (s.steiner)
+                r->retri_stats[FM_RETRI_STEINER]++;
         }
     }
     rt_free(&s);
@@ -882,6 +1278,17 @@ static int has_face(fm_recovery *r, int64_t t)
             return 1;
     }
     return 0;
+}
+
+/* Whether input triangle t (with Steiner points) is tiled by mesh triangles. */
+static int covered(fm_recovery *r, int64_t t, fm_status *st, fm_error *error)
+{
+    int64_t *cover = NULL, cap = 0;
+    int64_t n = fm_triangle_cover(r, t, &cover, &cap);
+    free(cover);
+    if (n == -2)
+        *st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    return n >= 0;
 }
 
 /* Whether every input edge is a chain of mesh edges and every input triangle is tiled.
@@ -932,8 +1339,10 @@ fm_status fm_recover_faces_local(fm_recovery *r, int *restart, fm_error *error)
     int64_t culprit = -1;
     for (int64_t i = 0; i < r->num_deferred && st == FM_OK && culprit < 0; i++) {
         int64_t t = r->deferred[i];
-        if (has_face(r, t)) /* made by an earlier re-triangulation */
-            continue;
+        if (fm_triangle_is_plain(r, t) ? has_face(r, t) : covered(r, t, &st, error))
+            continue; /* made by an earlier re-triangulation */
+        if (st != FM_OK)
+            break;
         int done;
         st = fm_retriangulate_face(r, t, 1, &done, error);
         if (st == FM_OK && !done)
@@ -984,6 +1393,8 @@ fm_status fm_recover_faces_local(fm_recovery *r, int *restart, fm_error *error)
 void fm_recovery_free_local(fm_recovery *r)
 {
     free(r->refine_mark);
+    free(r->steiner_tries);
+    r->steiner_tries = NULL;
     free(r->deferred);
     index_free(r->retri_index);
     free(r->side_stamp);

@@ -8,7 +8,10 @@
  * Delaunay choice among the valid apexes). One crossed edge is the 3-2 flip (tet-tet),
  * two the tet-pyramid, three the tet-prism, four the prism-prism case; more is a general
  * cavity. No Steiner point is added; when a part cannot be filled (Schonhardt's prism)
- * the triangle is left to the refinement of faces.c.
+ * the triangle is left to the refinement of faces.c. A triangle that already carries
+ * Steiner points is handled the same way with a triangulation of its own vertices (the
+ * subfaces) in place of abc: where two such triangles meet at a sharp dihedral angle,
+ * refinement alone does not converge.
  *
  * The result is not Delaunay, so the pipeline runs these re-triangulations only after
  * every Steiner point is in (Phase B of the recovery loop, fm_recover_faces_local).
@@ -18,13 +21,17 @@
 
 #include "recover/recover.h"
 
-/* Tries to make input triangle t (plain: no Steiner point on it or its edges; its three
- * edges are mesh edges) a mesh face. *done = 1 when it is possible (and, with apply, the
- * mesh was changed: the crossed tets are replaced, neighbours and vertex hints kept
- * valid, and the operator counter of r is increased), 0 when it is not possible (mesh
- * unchanged): a crossed tet is infinite, a mesh vertex lies on the open triangle, the
- * cavity holds a recovered constraint (a mesh triangle on another input triangle, a mesh
- * edge on an input edge) or a vertex of its own, or a part cannot be filled.
+/* Tries to make input triangle t a mesh face when it is plain (no Steiner point on it or
+ * its edges; its three edges are mesh edges), or, when it carries Steiner points (its
+ * edges are chains of mesh edges), to make a triangulation of its own vertices (corners,
+ * edge chains, points recorded inside it) into mesh faces. *done = 1 when it is possible
+ * (and, with apply, the mesh was changed: the crossed tets are replaced, neighbours and
+ * vertex hints kept valid, and the operator counter of r is increased, as well as
+ * FM_RETRI_STEINER for a triangle with Steiner points), 0 when it is not possible (mesh
+ * unchanged): an edge is not recovered, more than 64 own vertices, the subfaces cannot
+ * be chosen, a crossed tet is infinite, a foreign mesh vertex lies on the open triangle,
+ * the cavity holds a recovered constraint (a mesh triangle on another input triangle, a
+ * mesh edge on an input edge) or a vertex of its own, or a part cannot be filled.
  * Fails only on allocation failure. */
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error);

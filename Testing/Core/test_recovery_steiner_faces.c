@@ -1,0 +1,313 @@
+/*
+ * test_recovery_steiner_faces.c -- input triangles that carry Steiner points (on their
+ * edges from edge stitching, or inside from refinement) recovered by local
+ * re-triangulation.
+ *
+ * The models are fuzz finds (Testing/Fuzz/regressions/c_api, README there): valid models
+ * with small integer coordinates where two faces meet at a very sharp dihedral angle
+ * along an edge that has to be split, so that conforming refinement of the two faces
+ * never converged (FM_ERR_RECOVERY_FAILED after the bound on recovery rounds). Each one
+ * is decoded by the harness's own decoder (fuzz_c_api_decode.h) into the model and the
+ * options the fuzzer used; the test decodes the same bytes once more by the documented
+ * layout (below) into the arrays of the independent checker. For each model it asserts:
+ *   - the new path is used: the recovery stage run alone as the pipeline runs it (no
+ *     lattice), through the internal recovery API, ends with every input triangle tiled
+ *     and its internal counter (FM_RETRI_STEINER; fm_statistics has no field for it)
+ *     says that at least one triangle with Steiner points was re-triangulated;
+ *   - the model validates and meshes (fm_mesh_build), with the encoded options and again
+ *     without lattice and improvement (the run above), and the statistics count at least
+ *     one local recovery;
+ *   - the independent checker (support_mesh_check.h) passes on both meshes: exact
+ *     orientation, face sharing, every constrained triangle a tet face, conformity of
+ *     every input face (on its plane, inside it, areas), no mesh edge crossing an input
+ *     face, region volumes equal to the model's own (divergence theorem, computed by the
+ *     checker from the input faces). The one allowance: the area test on faces too thin
+ *     for it (sliver_faces below; one face of one model).
+ */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fuzz_c_api_decode.h"
+#include "kernel/delaunay.h"
+#include "model/model.h"
+#include "recover/recover.h"
+#include "recover/retri.h"
+#include "reference.h"
+#include "support_mesh_check.h"
+
+/* The recovery stage alone, as the pipeline runs it without lattice points (edge passes,
+ * a face pass, Phase B when nothing was inserted), on the Delaunay mesh of the model's
+ * vertices: returns how many input triangles with Steiner points local re-triangulation
+ * recovered (its internal counter), or -1 when recovery failed; *covered receives
+ * whether every input triangle ended tiled by mesh triangles. */
+static int64_t recover_only(const fm_model *model, const double *xyz, int64_t nv,
+                            uint64_t seed, int *covered)
+{
+    fm_error e;
+    fm_tetmesh mesh;
+    fm_tetmesh_init(&mesh);
+    fm_dt dt;
+    fm_dt_init(&dt, &mesh);
+    fm_model_triangles tris = {0};
+    fm_constraints con;
+    memset(&con, 0, sizeof con);
+    fm_recovery rec;
+    memset(&rec, 0, sizeof rec);
+    int32_t *dup = malloc((size_t)nv * sizeof *dup);
+    int64_t result = -1;
+    *covered = 0;
+    fm_status s = dup ? fm_model_triangulate(model, &mesh.pred, &tris, &e) : FM_ERR_MEMORY;
+    if (s == FM_OK)
+        s = fm_tetmesh_reserve(&mesh, 2 * nv + 64, 7 * nv + 64, &e);
+    if (s == FM_OK) {
+        memcpy(mesh.xyz, xyz, (size_t)nv * 3 * sizeof *xyz);
+        mesh.num_vertices = nv;
+        s = fm_dt_build(&dt, nv, seed, 0, NULL, NULL, dup, &e);
+    }
+    if (s == FM_OK)
+        s = fm_constraints_init(&con, tris.count, tris.vertices, tris.face, nv, &e);
+    if (s == FM_OK) {
+        rec.mesh = &mesh;
+        rec.dt = &dt;
+        rec.con = &con;
+        rec.max_steiner = 50 * (nv + tris.count) + 100000;
+        rec.last_refined = -1;
+        for (int round = 0; s == FM_OK && round < 512; round++) {
+            rec.local_steiner = round >= FM_LOCAL_STEINER_ROUND;
+            int64_t splits = 1, added = 0;
+            while (splits > 0 && s == FM_OK)
+                s = fm_recover_edges_pass(&rec, &splits, &e);
+            if (s == FM_OK)
+                s = fm_recover_faces_pass(&rec, &added, &e);
+            if (s == FM_OK && added == 0) {
+                int restart = 0;
+                s = fm_recover_faces_local(&rec, &restart, &e);
+                if (s == FM_OK && !restart) {
+                    result = rec.retri_stats[FM_RETRI_STEINER];
+                    break;
+                }
+            }
+        }
+    }
+    if (result >= 0) {
+        int64_t *cover = NULL, cap = 0;
+        *covered = 1;
+        for (int64_t t = 0; t < con.num_triangles && *covered; t++)
+            *covered = fm_triangle_cover(&rec, t, &cover, &cap) >= 1;
+        free(cover);
+    }
+    free(dup);
+    free(rec.chain);
+    free(rec.star);
+    fm_recovery_free_local(&rec);
+    fm_constraints_clear(&con);
+    fm_model_triangles_free(&tris);
+    fm_dt_clear(&dt);
+    fm_tetmesh_clear(&mesh);
+    return result;
+}
+
+static int read_file(const char *path, uint8_t *buf, size_t cap, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    *size = fread(buf, 1, cap, f);
+    fclose(f);
+    return 1;
+}
+
+/* The layout of fuzz_c_api_decode.h's header comment, decoded independently. */
+typedef struct decoded {
+    int64_t nv, nf;
+    double xyz[3 * FUZZ_MAX_VERTICES];
+    int64_t offs[FUZZ_MAX_FACES + 1], fv[5 * FUZZ_MAX_FACES];
+    int32_t frag[FUZZ_MAX_FACES], rp[FUZZ_MAX_FACES], rn[FUZZ_MAX_FACES];
+    int unlabelled;
+} decoded;
+
+static void decode_layout(const uint8_t *p, size_t n, decoded *d)
+{
+    static const int32_t region[8] = {FM_EXTERIOR, 0, 0, 1, FM_EXTERIOR, 2, FM_UNLABELLED, 7};
+    size_t at = 0;
+#define NEXT() (at < n ? (unsigned)p[at++] : 0u)
+    unsigned flags = NEXT(), shape = NEXT();
+    int g = 2 + (int)(shape % 5);
+    int box = (flags >> 2) & 1;
+    d->unlabelled = (flags >> 3) & 1;
+    d->nv = d->nf = 0;
+    d->offs[0] = 0;
+    if (box)
+        for (int i = 0; i < 8; i++, d->nv++) {
+            d->xyz[3 * d->nv] = (i & 1) ? g : 0;
+            d->xyz[3 * d->nv + 1] = (i & 2) ? g : 0;
+            d->xyz[3 * d->nv + 2] = (i & 4) ? g : 0;
+        }
+    unsigned extra = NEXT() % 24;
+    for (unsigned i = 0; i < extra && d->nv < FUZZ_MAX_VERTICES; i++, d->nv++)
+        for (int k = 0; k < 3; k++) {
+            unsigned b = NEXT();
+            /* the special bytes (NaN, 1e300, 1e-300, near a grid plane) are kept apart */
+            d->xyz[3 * d->nv + k] = b == 255 ? NAN : b == 254 ? 1e300 : b == 253 ? 1e-300
+                                  : b == 252 ? g / 2 + 1e-9 : (double)(b % (unsigned)(g + 1));
+        }
+    if (box) {
+        static const int64_t T[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},
+                                         {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},
+                                         {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+        for (int t = 0; t < 12; t++, d->nf++) {
+            memcpy(&d->fv[d->offs[d->nf]], T[t], sizeof T[t]);
+            d->offs[d->nf + 1] = d->offs[d->nf] + 3;
+            d->frag[d->nf] = t / 2;
+            d->rp[d->nf] = d->unlabelled ? FM_UNLABELLED : FM_EXTERIOR;
+            d->rn[d->nf] = d->unlabelled ? FM_UNLABELLED : 0;
+        }
+    }
+    while (at < n && d->nf < FUZZ_MAX_FACES) {
+        int count = 3 + (int)(NEXT() % 3);
+        for (int k = 0; k < count; k++)
+            d->fv[d->offs[d->nf] + k] = (int64_t)(NEXT() % (unsigned)(d->nv + 1));
+        d->offs[d->nf + 1] = d->offs[d->nf] + count;
+        d->frag[d->nf] = (int32_t)(NEXT() % 4) + 6;
+        d->rp[d->nf] = region[NEXT() % 8];
+        d->rn[d->nf] = region[NEXT() % 8];
+        if (d->unlabelled)
+            d->rp[d->nf] = d->rn[d->nf] = FM_UNLABELLED;
+        d->nf++;
+    }
+#undef NEXT
+}
+
+static void check_build(const char *name, const decoded *d, const fm_model *m,
+                        const fm_options *options);
+
+/* The input faces whose area is too small for the checker's relative area test: a
+ * Steiner point on a face's border is rounded off it by up to CHECK_PLANE_TOLERANCE_ULPS
+ * ulps of the coordinates' magnitude M, which changes the area of the triangles that tile
+ * the face by up to that distance times the border's length; a face thinner than that
+ * allows (bcc9ab90840b's face 3 is 1e-9 wide and 6 long: an area of 3e-9 against a
+ * rounding of ~1e-14) cannot meet CHECK_AREA_RELATIVE whatever the tiling. All its other
+ * properties (on the plane, inside, no crossing, volumes) are still checked. */
+static int64_t sliver_faces(const decoded *d)
+{
+    int64_t n = 0;
+    for (int64_t f = 0; f < d->nf; f++) {
+        int64_t o = d->offs[f], k = d->offs[f + 1] - o;
+        const double *a = &d->xyz[3 * d->fv[o]];
+        double area = 0, perimeter = 0, M = 0;
+        for (int64_t i = 0; i < k; i++) {
+            const double *p = &d->xyz[3 * d->fv[o + i]], *q = &d->xyz[3 * d->fv[o + (i + 1) % k]];
+            double e[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+            perimeter += sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+            for (int c = 0; c < 3; c++)
+                M = fabs(p[c]) > M ? fabs(p[c]) : M;
+            if (i >= 1 && i + 1 < k) {
+                double u[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+                double v[3] = {q[0] - a[0], q[1] - a[1], q[2] - a[2]};
+                double w[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                               u[0] * v[1] - u[1] * v[0]};
+                area += 0.5 * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            }
+        }
+        n += CHECK_AREA_RELATIVE * area < CHECK_PLANE_TOLERANCE_ULPS * DBL_EPSILON * M * perimeter;
+    }
+    return n;
+}
+
+static void check_model_file(const char *name)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/regressions/c_api/%s", FRAGMESH_FUZZ_DIR, name);
+    uint8_t buf[4096];
+    size_t size = 0;
+    int have = read_file(path, buf, sizeof buf, &size);
+    CHECK(have && size > 0);
+    if (!have)
+        return;
+    fuzz_model fm;
+    fm_model *m = NULL;
+    CHECK(fuzz_decode(buf, size, &fm, &m) == 0);
+    if (!m)
+        return;
+    decoded d;
+    decode_layout(buf, size, &d);
+    CHECK(d.nv == fm.num_vertices && d.nf == fm.num_faces);
+    CHECK(memcmp(d.xyz, fm.xyz, (size_t)d.nv * 3 * sizeof(double)) == 0);
+    CHECK(!d.unlabelled); /* the checker needs region labels */
+    fm_error e;
+    CHECK(fm_model_validate(m, &e) == FM_OK);
+    int covered = 0;
+    int64_t local_steiner = recover_only(m, fm.xyz, fm.num_vertices, fm.options.seed, &covered);
+    printf("%s: recovery alone: %lld triangle(s) with Steiner points recovered locally\n",
+           name, (long long)local_steiner);
+    CHECK(local_steiner >= 1);
+    CHECK(covered);
+    /* the options the fuzzer used, then the same without lattice or improvement (the
+     * recovery above) */
+    fm_options plain = fm.options;
+    plain.lattice = FM_LATTICE_NONE;
+    plain.improve = 0;
+    check_build(name, &d, m, &fm.options);
+    check_build(name, &d, m, &plain);
+    fm_model_free(m);
+}
+
+static void check_build(const char *name, const decoded *d, const fm_model *m,
+                        const fm_options *options)
+{
+    fm_error e;
+    fm_mesh *mesh = NULL;
+    fm_status st = fm_mesh_build(m, options, &mesh, &e);
+    printf("%s (lattice %d, improve %d): %s%s%s\n", name, (int)options->lattice,
+           options->improve, fm_status_name(st), st ? ": " : "", st ? e.message : "");
+    CHECK(st == FM_OK && mesh != NULL);
+    if (st != FM_OK || !mesh)
+        return;
+    check_model cm = {d->nv, d->xyz, d->nf, d->offs, d->fv, d->frag, d->rp, d->rn};
+    double volumes[16];
+    int nreg = check_model_region_volumes(&cm, volumes, 16);
+    CHECK(nreg >= 1 && nreg <= 16);
+    char report[4096];
+    int64_t counts[CHECK_PROPERTY_COUNT] = {0};
+    int nfail = nreg >= 1 && nreg <= 16
+                    ? check_constrained_mesh(&cm, mesh, volumes, nreg, counts, report, sizeof report)
+                    : -1;
+    if (nfail != 0)
+        printf("%s", report);
+    CHECK(nfail >= 0);
+    int64_t slivers = sliver_faces(d);
+    for (int p = 0; p < CHECK_PROPERTY_COUNT; p++)
+        if (p == CHECK_CONFORM_AREA)
+            CHECK(counts[p] <= slivers);
+        else
+            CHECK(counts[p] == 0);
+
+    fm_statistics stats;
+    fm_mesh_statistics(mesh, &stats);
+    int64_t local = 0;
+    for (int k = 0; k < 5; k++)
+        local += stats.local_recoveries[k];
+    printf("    %lld points (Steiner: %lld on edges, %lld on faces), %lld local recoveries\n",
+           (long long)fm_mesh_num_points(mesh), (long long)stats.steiner[FM_POINT_EDGE],
+           (long long)stats.steiner[FM_POINT_FACE], (long long)local);
+    CHECK(local >= 1);
+    fm_mesh_free(mesh);
+}
+
+int main(void)
+{
+    static const char *models[] = {
+        "c_api-faces-steiner-sharp-fold.bin",
+        "c_api-faces-steiner-fold-13690b76df30.bin",
+        "c_api-faces-steiner-fold-70aedbeb95e7.bin",
+        "c_api-faces-steiner-fold-bcc9ab90840b.bin",
+        "c_api-faces-steiner-fold-c660ea3e6f79.bin",
+        "c_api-faces-steiner-fold-d39512a47dca.bin",
+    };
+    for (size_t i = 0; i < sizeof models / sizeof *models; i++)
+        check_model_file(models[i]);
+    return ref_report("recovery_steiner_faces");
+}

@@ -336,6 +336,12 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
             int inside = 0;
             for (int j = 0; j < nold && r >= 0; j++)
                 inside |= (r >> 2) == old[j];
+            /* A constrained face between two old tets would vanish with them: possible
+             * where a wall has the same region on both sides (a dangling fault) and the
+             * cavity reaches around its free edge. Its edges are safe then too: an input
+             * edge inside the cavity has all its faces, walls among them, inside it. */
+            if (inside && fm_im_is_wall(m, old[i], f))
+                return 0;
             if (inside)
                 continue;
             fm_im_face_out(m, old[i], f, outer[nouter].v);

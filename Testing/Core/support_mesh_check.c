@@ -708,23 +708,39 @@ static int check_conformity(ctx *c)
         cross3(u, w, n);
         ksum_add(&area[f], 0.5 * norm3(n));
         const double *a = V(c, g->plane[0]), *b = V(c, g->plane[1]), *cc = V(c, g->plane[2]);
+        /* Lengths measured in units of 2^e ~ the face's scale (exact power-of-two
+         * scaling), so that neither the normal's norm nor the determinant underflows or
+         * overflows on models of size 1e-300 or 1e300 (0/0 made the test fail there). */
+        const int e = g->scale > 0 ? ilogb(g->scale) : 0;
         double pu[3], pw[3], pn[3];
         sub3(b, a, pu);
         sub3(cc, a, pw);
+        for (int j = 0; j < 3; j++) {
+            pu[j] = ldexp(pu[j], -e);
+            pw[j] = ldexp(pw[j], -e);
+        }
         cross3(pu, pw, pn);
-        const double pnorm = norm3(pn);
+        /* the norm without squaring underflow (a face 1e-300 thin has a tiny normal) */
+        const double pmax = max_abs3(pn);
+        const double pnorm = pmax > 0 ? pmax * hypot(hypot(pn[0] / pmax, pn[1] / pmax),
+                                                     pn[2] / pmax)
+                                      : 0.0;
         for (int i = 0; i < 3; i++) {
             const double *p = P(c, tv[i]);
             const double M = fmax(g->scale, max_abs3(p));
-            const double ulp = DBL_EPSILON * M;
+            const double ulp = DBL_EPSILON * M, ulp_scaled = ldexp(ulp, -e);
             /* distance to the plane = |det[b-a; c-a; p-a]| / |(b-a) x (c-a)| */
             det3_exact(&c->x, a, b, cc, p);
-            const double dist = fabs(mpq_get_d(c->x.acc)) / pnorm;
-            if (!(dist <= CHECK_PLANE_TOLERANCE_ULPS * ulp))
+            if (e > 0)
+                mpq_div_2exp(c->x.acc, c->x.acc, (mp_bitcnt_t)(3 * e));
+            else if (e < 0)
+                mpq_mul_2exp(c->x.acc, c->x.acc, (mp_bitcnt_t)(-3 * e));
+            const double dist = fabs(mpq_get_d(c->x.acc)) / pnorm; /* scaled by 2^-e */
+            if (!(dist <= CHECK_PLANE_TOLERANCE_ULPS * ulp_scaled))
                 fail(&c->t, CHECK_CONFORM_PLANE, "vertex %lld (%.17g, %.17g, %.17g) of constrained "
                      "triangle %lld is %.3g (%.1f ulps) off the plane of face %lld",
-                     (long long)tv[i], p[0], p[1], p[2], (long long)k, dist, dist / ulp,
-                     (long long)f);
+                     (long long)tv[i], p[0], p[1], p[2], (long long)k, ldexp(dist, e),
+                     dist / ulp_scaled, (long long)f);
             double bd;
             if (!inside_face(m, f, g, p, CHECK_INSIDE_TOLERANCE_ULPS * ulp, &bd))
                 fail(&c->t, CHECK_CONFORM_INSIDE, "vertex %lld (%.17g, %.17g, %.17g) of constrained "

@@ -39,9 +39,11 @@ while IFS= read -r f; do
   core_objs+=("$o")
 done < <(find "$src/Mesher/src" -name '*.c' | sort)
 
+# The C API harness also runs the core tests' independent mesh checker (its support files).
 clang -std=c11 $common -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  -I"$src/Mesher/include" -I"$here" "$here/fuzz_c_api.c" "${core_objs[@]}" -lgmp -lm \
-  -o "$out/fuzz_c_api"
+  -I"$src/Mesher/include" -I"$here" -I"$src/Testing/Core" "$here/fuzz_c_api.c" \
+  "$src/Testing/Core/support_mesh_check.c" "$src/Testing/Core/reference.c" "${core_objs[@]}" \
+  -lgmp -lm -o "$out/fuzz_c_api"
 echo "build_fuzz: $out/fuzz_c_api"
 # The replayer of C API inputs: with the sanitizers (the same core objects) and plain -O2
 # (a hang under -O2 shows as a hang, not as the memory error ASan stops at first).

@@ -11,6 +11,12 @@
  *   header says it validates the same way);
  * - on FM_OK: tet and triangle indices in range, finite points, the input vertices first and
  *   unchanged, every tet in a region >= 0, triangle faces in range, point kinds in range;
+ * - on FM_OK for a labelled model: the independent checker of the core tests
+ *   (Testing/Core/support_mesh_check.c, exact GMP predicates; the model decoded a second
+ *   time by fuzz_c_api_layout.h) -- exact orientation, face sharing, every constrained
+ *   triangle a tet face, conformity of every input face, no edge crossing an input face,
+ *   region volumes from the input surfaces. Without it a mesh that lost a constrained face
+ *   passed (regressions/README.md, c_api-improve-wall-in-cavity.bin);
  * - FM_ERR_RECOVERY_FAILED / FM_ERR_INTERNAL on a model that validates are bugs by the
  *   header's own words: abort when FRAGMESH_FUZZ_STRICT is set, else saved to
  *   $FRAGMESH_FUZZ_SAVE (when set) so they can be reported.
@@ -21,6 +27,7 @@
 #include <stdlib.h>
 
 #include "fuzz_c_api_decode.h"
+#include "fuzz_c_api_layout.h"
 
 static void broken(const char *what, const fm_error *e)
 {
@@ -85,6 +92,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const char *why = fuzz_check_mesh(&fm, mesh);
         if (why)
             broken(why, NULL);
+        static decoded d; /* large: not on libFuzzer's stack */
+        decode_layout(data, size, &d);
+        if (!d.unlabelled) {
+            static char report[8192];
+            if (layout_mesh_failures(&d, mesh, report, sizeof report) > 0) {
+                fprintf(stderr, "%s", report);
+                broken("the independent checker failed on the mesh", NULL);
+            }
+        }
         fm_mesh_free(mesh);
     }
     fm_model_free(m);

@@ -75,21 +75,14 @@ int main(void)
     for (int i = 0; i < n; i++) {
         char path[8192];
         snprintf(path, sizeof path, "%s/%s", dir, names[i]);
-        uint8_t buf[4096];
-        FILE *f = fopen(path, "rb");
-        CHECK(f != NULL);
-        size_t size = f ? fread(buf, 1, sizeof buf, f) : 0;
-        if (f)
-            fclose(f);
         fuzz_model fm;
-        fm_model *m = NULL;
-        if (fuzz_decode(buf, size, &fm, &m) != 0 || !m) {
+        static decoded d;
+        fm_model *m = layout_load(path, &fm, &d);
+        if (!m) {
             printf("%-48s not a model\n", names[i]);
             free(names[i]);
             continue;
         }
-        decoded d;
-        decode_layout(buf, size, &d);
         CHECK(d.nv == fm.num_vertices && d.nf == fm.num_faces);
         fm_error e;
         if (d.unlabelled || fm_model_validate(m, &e) != FM_OK) {

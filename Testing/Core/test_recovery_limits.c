@@ -22,17 +22,8 @@
 #include <time.h>
 
 #include "fuzz_c_api_decode.h"
+#include "fuzz_c_api_layout.h"
 #include "reference.h"
-
-static int read_file(const char *path, uint8_t *buf, size_t cap, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return 0;
-    *size = fread(buf, 1, cap, f);
-    fclose(f);
-    return 1;
-}
 
 /* by_face: the error names an input face (face refinement gave up); else an input vertex, the
  * end of the input edge that could not be split (edge stitching reached the split floor). */
@@ -40,15 +31,9 @@ static void check_refused(const char *name, int by_face)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/known/%s", FRAGMESH_FUZZ_DIR, name);
-    uint8_t buf[4096];
-    size_t size = 0;
-    int have = read_file(path, buf, sizeof buf, &size);
-    CHECK(have && size > 0);
-    if (!have)
-        return;
     fuzz_model fm;
-    fm_model *m = NULL;
-    CHECK(fuzz_decode(buf, size, &fm, &m) == 0);
+    fm_model *m = layout_load(path, &fm, NULL);
+    CHECK(m != NULL);
     if (!m)
         return;
     fm_error e;

@@ -111,16 +111,6 @@ static int64_t recover_only(const fm_model *model, const double *xyz, int64_t nv
     return result;
 }
 
-static int read_file(const char *path, uint8_t *buf, size_t cap, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return 0;
-    *size = fread(buf, 1, cap, f);
-    fclose(f);
-    return 1;
-}
-
 static void check_build(const char *name, const decoded *d, const fm_model *m,
                         const fm_options *options);
 
@@ -128,19 +118,12 @@ static void check_model_file(const char *name)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/regressions/c_api/%s", FRAGMESH_FUZZ_DIR, name);
-    uint8_t buf[4096];
-    size_t size = 0;
-    int have = read_file(path, buf, sizeof buf, &size);
-    CHECK(have && size > 0);
-    if (!have)
-        return;
     fuzz_model fm;
-    fm_model *m = NULL;
-    CHECK(fuzz_decode(buf, size, &fm, &m) == 0);
+    static decoded d;
+    fm_model *m = layout_load(path, &fm, &d);
+    CHECK(m != NULL);
     if (!m)
         return;
-    decoded d;
-    decode_layout(buf, size, &d);
     CHECK(d.nv == fm.num_vertices && d.nf == fm.num_faces);
     CHECK(memcmp(d.xyz, fm.xyz, (size_t)d.nv * 3 * sizeof(double)) == 0);
     CHECK(!d.unlabelled); /* the checker needs region labels */

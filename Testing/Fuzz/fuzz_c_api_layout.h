@@ -10,6 +10,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "fuzz_c_api_decode.h"
@@ -129,6 +130,25 @@ static inline int layout_mesh_failures(const decoded *d, const fm_mesh *mesh, ch
     for (int p = 0; p < CHECK_PROPERTY_COUNT; p++)
         failed += p == CHECK_CONFORM_AREA ? counts[p] > slivers : counts[p] != 0;
     return failed;
+}
+
+/* Reads the fuzz input at path and decodes it with the harness's decoder into *fm (the
+ * model is returned, NULL when the file is missing or does not decode) and, when d is not
+ * NULL, independently by the layout into *d. */
+static inline fm_model *layout_load(const char *path, fuzz_model *fm, decoded *d)
+{
+    static uint8_t buf[4096];
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t size = fread(buf, 1, sizeof buf, f);
+    fclose(f);
+    fm_model *m = NULL;
+    if (size == 0 || fuzz_decode(buf, size, fm, &m) != 0)
+        return NULL;
+    if (d)
+        decode_layout(buf, size, d);
+    return m;
 }
 
 #endif

@@ -510,6 +510,16 @@ static fm_status can_defer(fm_recovery *r, int64_t t, int *defer, fm_error *erro
     return fm_retriangulate_face(r, t, 0, defer, error);
 }
 
+/* Appends triangle t to the ones Phase B re-triangulates; 0 when out of memory. */
+static int push_deferred(fm_recovery *r, int64_t t)
+{
+    if (!reserve((void **)&r->deferred, &r->deferred_cap, r->num_deferred + 1,
+                 sizeof *r->deferred))
+        return 0;
+    r->deferred[r->num_deferred++] = t;
+    return 1;
+}
+
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error)
 {
     *insertions = 0;
@@ -533,12 +543,10 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
             if (st != FM_OK)
                 break;
             if (defer) {
-                if (!reserve((void **)&r->deferred, &r->deferred_cap, r->num_deferred + 1,
-                             sizeof *r->deferred)) {
+                if (!push_deferred(r, t)) {
                     st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
                     break;
                 }
-                r->deferred[r->num_deferred++] = t;
                 continue;
             }
         }
@@ -556,12 +564,10 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
                 break;
             r->steiner_tries[t]++;
             if (defer) {
-                if (!reserve((void **)&r->deferred, &r->deferred_cap, r->num_deferred + 1,
-                             sizeof *r->deferred)) {
+                if (!push_deferred(r, t)) {
                     st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
                     break;
                 }
-                r->deferred[r->num_deferred++] = t;
                 continue;
             }
         }

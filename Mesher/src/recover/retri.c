@@ -130,6 +130,7 @@ typedef struct {
     rt_slot *slots;
     int64_t nslots, capslots;
     int crossed_edges;
+    int64_t work;            /* predicate evaluations of the gift-wrapping (see RT_WORK_MAX) */
     int axis, tri_sign;      /* abc's dominant normal axis and its orientation there */
     /* A triangle with Steiner points (steiner = 1): its own vertices (corners, chains of
      * its edges, points recorded inside it, sorted by vertex), the subfaces chosen on
@@ -365,6 +366,16 @@ static int protected_edge(const rt *s, int32_t u, int32_t v)
 /* ---------------------------------------------------------------------------------- */
 
 enum { RT_OOM = -2, RT_REFUSE = -1 };
+
+/* The gift-wrapping tests each candidate tet against every cavity vertex and front face,
+ * so one attempt costs up to (front faces) x (vertices) x (vertices + 18 front faces)
+ * predicates; s->work adds (vertices + 18 front faces) per tested tet. Measured maxima:
+ * 796 over the shared models (lattice none, hexagonal, adaptive), 206,563 over the fuzz
+ * regressions (c660ea3e6f79); a fuzz model with a chain of Steiner points at 1e-13 spent
+ * 0.8 s per attempt in exact arithmetic (4e6 and more), 16 attempts before edge stitching
+ * refused it, beyond libFuzzer's 30 s under ASan. An attempt over this budget is refused
+ * (the triangle is refined instead, as for any refused attempt). */
+#define RT_WORK_MAX 1000000
 
 /* orient3d(a, b, c, v), computed once per vertex and triangle: a vertex is tested in
  * every tet around it, and a vertex exactly on the plane (common on planar horizons)
@@ -1069,6 +1080,9 @@ static int fill_part(rt *s, int side)
                     continue; /* x is outside best's sphere: best stays */
             }
             int32_t T[4] = {u, v, w, x};
+            s->work += s->ncand + 18 * s->nfront;
+            if (s->work > RT_WORK_MAX)
+                return RT_REFUSE;
             if (tet_valid(s, T, 0))
                 best = x;
         }

@@ -801,9 +801,13 @@ static int edge_crosses(ctx *c, const double *p, const double *q, int64_t f, int
         for (int i = 0; i < 3; i++)
             where[i] = p[i] + t * (q[i] - p[i]);
         double bd;
-        inside_face(m, f, g, where, 0.0, &bd);
+        const int in = inside_face(m, f, g, where, 0.0, &bd);
         const double M = fmax(g->scale, fmax(max_abs3(p), max_abs3(q)));
-        return bd <= CHECK_CROSSING_BORDER_TOLERANCE_ULPS * DBL_EPSILON * M ? 2 : 1;
+        if (bd <= CHECK_CROSSING_BORDER_TOLERANCE_ULPS * DBL_EPSILON * M)
+            return 2;
+        /* A fan triangle of a non-convex polygon covers points outside it (a dart's notch):
+         * a crossing there, clear of the border, is no crossing of the face. */
+        return in;
     }
     if (op == 0 && oq == 0) {
         /* in the face's plane: a proper crossing of one of its border edges */

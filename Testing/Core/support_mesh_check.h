@@ -18,8 +18,10 @@
 
 /* The input model as arrays (the caller keeps ownership). Face f uses the vertices
  * face_vertices[face_offsets[f] .. face_offsets[f+1]) in right-hand-rule order (its
- * normal points to region_positive[f]); -1 is the exterior. Planar polygons are allowed
- * (the checker fans them from their first vertex, so they must be convex). */
+ * normal points to region_positive[f]); -1 is the exterior. Planar simple polygons are
+ * allowed, convex or not: the checker fans them from their first vertex (signed areas and
+ * volumes stay exact for a non-convex polygon), and a crossing of a fan triangle counts
+ * only where the crossing point lies inside the polygon itself. */
 typedef struct check_model {
     int64_t n_vertices;
     const double *xyz;

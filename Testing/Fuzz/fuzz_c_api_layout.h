@@ -112,7 +112,11 @@ static inline int64_t sliver_faces(const decoded *d)
 
 /* Runs the independent checker on a mesh of the decoded model: returns how many
  * properties failed beyond the area allowance for the sliver faces, or -1 when the checker
- * could not run (no region, more than 16). The checker's report goes to report. */
+ * could not run (no region, more than 16). The checker's report goes to report.
+ * The checker sums areas and volumes in plain doubles: with a coordinate of magnitude
+ * LAYOUT_FLOAT_LIMIT or more (the decoder's 1e300) they overflow to inf, so for such models
+ * those two properties are not counted; every exact property still is. */
+#define LAYOUT_FLOAT_LIMIT 1e75
 static inline int layout_mesh_failures(const decoded *d, const fm_mesh *mesh, char *report,
                                        size_t len)
 {
@@ -126,9 +130,15 @@ static inline int layout_mesh_failures(const decoded *d, const fm_mesh *mesh, ch
     if (check_constrained_mesh(&cm, mesh, volumes, nreg, counts, report, len) < 0)
         return -1;
     const int64_t slivers = sliver_faces(d);
+    int huge = 0;
+    for (int64_t i = 0; i < 3 * d->nv; i++)
+        huge |= fabs(d->xyz[i]) >= LAYOUT_FLOAT_LIMIT;
     int failed = 0;
-    for (int p = 0; p < CHECK_PROPERTY_COUNT; p++)
+    for (int p = 0; p < CHECK_PROPERTY_COUNT; p++) {
+        if (huge && (p == CHECK_CONFORM_AREA || p == CHECK_VOLUME))
+            continue;
         failed += p == CHECK_CONFORM_AREA ? counts[p] > slivers : counts[p] != 0;
+    }
     return failed;
 }
 

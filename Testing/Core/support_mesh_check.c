@@ -322,11 +322,42 @@ static void face_geometry(const check_model *m, int64_t f, face_geom *g)
     }
     memcpy(g->normal, nw, sizeof nw);
     g->area = 0.5 * norm3(nw);
+    /* The dominant axis and its sign from the Newell components computed exactly
+     * (component a = sum of p_u q_v - q_u p_v, u = a+1, v = a+2): in doubles a face
+     * 1e-300 thin beside unit coordinates cancels to 0 and took the wrong sign. */
+    mpq_t A[3], t, x, y;
+    for (int a = 0; a < 3; a++)
+        mpq_init(A[a]);
+    mpq_init(t);
+    mpq_init(x);
+    mpq_init(y);
+    for (int64_t k = 0; k < n; k++) {
+        const double *p = m->xyz + 3 * fv[k], *q = m->xyz + 3 * fv[(k + 1) % n];
+        for (int a = 0; a < 3; a++) {
+            const int u = (a + 1) % 3, v = (a + 2) % 3;
+            mpq_set_d(x, p[u]);
+            mpq_set_d(y, q[v]);
+            mpq_mul(t, x, y);
+            mpq_add(A[a], A[a], t);
+            mpq_set_d(x, q[u]);
+            mpq_set_d(y, p[v]);
+            mpq_mul(t, x, y);
+            mpq_sub(A[a], A[a], t);
+        }
+    }
     g->axis = 0;
-    for (int a = 1; a < 3; a++)
-        if (fabs(nw[a]) > fabs(nw[g->axis]))
+    for (int a = 1; a < 3; a++) {
+        mpq_abs(x, A[a]);
+        mpq_abs(y, A[g->axis]);
+        if (mpq_cmp(x, y) > 0)
             g->axis = a;
-    g->sign = nw[g->axis] > 0 ? 1 : (nw[g->axis] < 0 ? -1 : 0);
+    }
+    g->sign = mpq_sgn(A[g->axis]);
+    for (int a = 0; a < 3; a++)
+        mpq_clear(A[a]);
+    mpq_clear(t);
+    mpq_clear(x);
+    mpq_clear(y);
 }
 
 /* Is p inside the (closed) polygon of face f in its dominant projection (crossing

@@ -49,7 +49,7 @@ for n in "${names[@]}"; do
   finds="$out/findings/$n"
   mkdir -p "$corpus" "$finds"
   [ -n "$(ls -A "$corpus")" ] || cp "$seeds/${seedset[$n]}/"* "$corpus/" 2>/dev/null || true
-  before=$(ls "$finds" | wc -l)
+  before=$(ls "$finds" | grep -vc '^slow-unit-' || true)
   sbefore=$(ls "$out/suspects/c_api" | wc -l)
   log="$out/logs/$n.log"
   stamp="$out/logs/$n.start"
@@ -70,12 +70,16 @@ for n in "${names[@]}"; do
   if [ -z "$runs" ]; then runs=$(grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#'); fi
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -1)
   corp=$(ls "$corpus" | wc -l)
-  found=$(( $(ls "$finds" | wc -l) - before ))
+  # slow-unit-* files (an input over libFuzzer's 10 s report threshold, below -timeout) are
+  # listed apart: not findings
+  found=$(( $(ls "$finds" | grep -vc '^slow-unit-' || true) - before ))
+  slow=$(find "$finds" -type f -newer "$stamp" -name 'slow-unit-*' | wc -l)
   susp=$(( $(ls "$out/suspects/c_api" | wc -l) - sbefore ))
   [ "$rc" -eq 0 ] || [ "$found" -gt 0 ] || found=1   # died without an artifact: still a finding
   [ "$found" -eq 0 ] || bad=1
   detail=""
-  [ "$found" -eq 0 ] || detail=" ($(grep -m1 -E 'ERROR: (AddressSanitizer|libFuzzer|LeakSanitizer)|runtime error|fuzz invariant' "$log" | cut -c1-120))"
+  [ "$found" -eq 0 ] || detail=" ($(grep -m1 -E 'ERROR: (AddressSanitizer|libFuzzer|LeakSanitizer)|runtime error|fuzz invariant' "$log" | cut -c1-120 || true))"
+  [ "$slow" -eq 0 ] || detail+="  slow units $slow (max $(grep -o 'slowest_unit_time_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?') s)"
   row=$(printf '%-14s runs %-9s %-22s corpus %-6s findings %s%s' "$n" "${runs:-?}" "${cov:-cov: ?}" "$corp" "$found" "$detail")
   if [ "$n" = c_api ]; then row+="  suspects $susp"; fi
   rows+=("$row")

@@ -95,18 +95,18 @@ Property FromCore(Core value, uint64_t unit)
 // order of magnitude, not a promise) make the overall fraction move forward only.
 struct StageShare
 {
-  const char* Key; // matched as a substring of the core's stage name
   double Start;
   double Width;
 };
-constexpr StageShare StageShares[] = {
-  { "valid", 0.00, 0.05 },
-  { "lattice", 0.05, 0.10 },
-  { "delaunay", 0.15, 0.25 },
-  { "edge", 0.40, 0.10 },
-  { "face", 0.50, 0.15 },
-  { "classif", 0.65, 0.05 },
-  { "improv", 0.70, 0.30 },
+constexpr StageShare StageShares[FM_STAGE_COUNT] = {
+  { 0.00, 0.05 }, // FM_STAGE_VALIDATE
+  { 0.05, 0.10 }, // FM_STAGE_LATTICE
+  { 0.15, 0.25 }, // FM_STAGE_DELAUNAY
+  { 0.40, 0.10 }, // FM_STAGE_EDGES
+  { 0.50, 0.15 }, // FM_STAGE_FACES
+  { 0.65, 0.05 }, // FM_STAGE_CLASSIFY
+  { 0.70, 0.30 }, // FM_STAGE_IMPROVE
+  { 1.00, 0.00 }, // FM_STAGE_DONE
 };
 
 struct ModelDeleter
@@ -401,7 +401,7 @@ void SidesFromTets(const fm_mesh* mesh, vtkPolyData* triangles)
 // Conversions between the VTK data sets and the core, each step one function.
 struct vtkFragmentMesher::Internals
 {
-  static int Progress(void* user, const char* stage, double fraction)
+  static int Progress(void* user, fm_stage stage, double fraction)
   {
     return static_cast<vtkFragmentMesher*>(user)->ReportProgress(stage, fraction);
   }
@@ -528,22 +528,16 @@ bool vtkFragmentMesher::ShouldAbort()
 #endif
 }
 
-int vtkFragmentMesher::ReportProgress(const char* stage, double fraction)
+int vtkFragmentMesher::ReportProgress(int stage, double fraction)
 {
-  const std::string name = stage ? stage : "";
+  const std::string name = fm_stage_name(static_cast<fm_stage>(stage));
   if (name != this->ProgressStage)
   {
     this->ProgressStage = name;
-    std::string lower = name;
-    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
-    for (const StageShare& share : StageShares)
+    if (stage >= 0 && stage < FM_STAGE_COUNT)
     {
-      if (lower.find(share.Key) != std::string::npos)
-      {
-        this->ProgressStart = share.Start;
-        this->ProgressWidth = share.Width;
-        break;
-      }
+      this->ProgressStart = StageShares[stage].Start;
+      this->ProgressWidth = StageShares[stage].Width;
     }
     this->SetProgressText(name.c_str());
   }

@@ -188,7 +188,7 @@ private:
   friend struct Internals;
   bool Fail(int status, const std::string& message);
   // Called by the core through fm_progress_fn; returns non-zero to abort.
-  int ReportProgress(const char* stage, double fraction);
+  int ReportProgress(int stage, double fraction);
   bool ShouldAbort();
   double ProgressStart;
   double ProgressWidth;

@@ -87,10 +87,29 @@ typedef struct fm_predicate_counts {
 /* ------------------------------------------------------------------------------------
  * Progress and abort
  * ---------------------------------------------------------------------------------- */
-/* Called between and inside stages with the stage's name and its progress in [0, 1].
+/* The stages of fm_mesh_build in the order they run (fm_delaunay_create reports
+ * FM_STAGE_DELAUNAY only). FM_STAGE_DONE is reported once, with fraction 1, when a build
+ * has succeeded. */
+typedef enum fm_stage {
+    FM_STAGE_VALIDATE = 0,   /* checking the model */
+    FM_STAGE_LATTICE = 1,    /* auxiliary lattice points */
+    FM_STAGE_DELAUNAY = 2,   /* Delaunay tetrahedralization of the points */
+    FM_STAGE_EDGES = 3,      /* recovering the input edges */
+    FM_STAGE_FACES = 4,      /* recovering the input faces */
+    FM_STAGE_CLASSIFY = 5,   /* carving and region classification */
+    FM_STAGE_IMPROVE = 6,    /* mesh improvement */
+    FM_STAGE_DONE = 7,
+    FM_STAGE_COUNT
+} fm_stage;
+
+/* A short, static, human-readable name of a stage ("Recovering faces"). */
+const char *fm_stage_name(fm_stage stage);
+
+/* Called between and inside stages with the stage and its progress in [0, 1] (a stage
+ * may be reported again after a later one: recovery alternates edges and faces).
  * Returning non-zero asks the core to stop: the running call then frees what it built
  * and returns FM_ERR_ABORTED. */
-typedef int (*fm_progress_fn)(void *user, const char *stage, double fraction);
+typedef int (*fm_progress_fn)(void *user, fm_stage stage, double fraction);
 
 /* ------------------------------------------------------------------------------------
  * Delaunay tetrahedralization of a point set

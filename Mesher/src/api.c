@@ -1,5 +1,5 @@
 /*
- * api.c -- status names, error reporting, timing, and the public Delaunay handle.
+ * api.c -- status and stage names, the default options, error reporting and timing.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -36,6 +36,40 @@ const char *fm_status_name(fm_status status)
     if ((int)status < 0 || status >= FM_STATUS_COUNT || !names[status])
         return "unknown status";
     return names[status];
+}
+
+const char *fm_stage_name(fm_stage stage)
+{
+    static const char *const names[FM_STAGE_COUNT] = {
+        [FM_STAGE_VALIDATE] = "Validating",
+        [FM_STAGE_LATTICE] = "Lattice",
+        [FM_STAGE_DELAUNAY] = "Delaunay",
+        [FM_STAGE_EDGES] = "Recovering edges",
+        [FM_STAGE_FACES] = "Recovering faces",
+        [FM_STAGE_CLASSIFY] = "Classifying regions",
+        [FM_STAGE_IMPROVE] = "Improving",
+        [FM_STAGE_DONE] = "Done",
+    };
+    if ((int)stage < 0 || stage >= FM_STAGE_COUNT)
+        return "unknown stage";
+    return names[stage];
+}
+
+void fm_options_default(fm_options *o)
+{
+    memset(o, 0, sizeof *o);
+    /* the body-centred (hexagonal) lattice at the median input edge length: near-regular
+     * tets inside, a small share of the meshing time */
+    o->lattice = FM_LATTICE_HEXAGONAL;
+    o->spacing = 0.0;
+    o->relative_spacing = 0.0;
+    o->improve = 1;
+    o->bad_min_dihedral = 10.0;
+    o->bad_max_dihedral = 165.0;
+    o->improve_seconds = 0.0;
+    o->improve_passes = 20;
+    o->memory_limit = 0;
+    o->seed = 1;
 }
 
 void fm_error_clear(fm_error *error)

@@ -22,6 +22,15 @@ fm_status fm_fail(fm_error *error, fm_status status, int64_t face, int64_t other
 /* Resets *error (when not NULL) to FM_OK with no entity. */
 void fm_error_clear(fm_error *error);
 
+/* Reports progress of a stage through the options' callback; non-zero when the caller
+ * asks to stop. Every stage reports this way. */
+static inline int fm_report(const fm_options *options, fm_stage stage, double fraction)
+{
+    return options && options->progress
+               ? options->progress(options->progress_user, stage, fraction)
+               : 0;
+}
+
 /* Monotonic wall-clock seconds. */
 double fm_seconds(void);
 /* CPU seconds of the calling thread. */

@@ -31,23 +31,6 @@ struct fm_mesh {
     fm_statistics stats;
 };
 
-void fm_options_default(fm_options *o)
-{
-    memset(o, 0, sizeof *o);
-    /* the hexagonal (bcc) lattice at the median input edge length: near-regular tets
-     * inside, within 10% of the meshing time (issue 5 figures) */
-    o->lattice = FM_LATTICE_HEXAGONAL;
-    o->spacing = 0.0;
-    o->relative_spacing = 0.0;
-    o->improve = 1;
-    o->bad_min_dihedral = 10.0;
-    o->bad_max_dihedral = 165.0;
-    o->improve_seconds = 0.0;
-    o->improve_passes = 20;
-    o->memory_limit = 0;
-    o->seed = 1;
-}
-
 void fm_mesh_free(fm_mesh *mesh)
 {
     if (!mesh)
@@ -108,21 +91,9 @@ static int64_t dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_h
     return bad;
 }
 
-typedef struct {
-    const fm_options *options;
-    const char *stage;
-} progress_ctx;
-
-static int stage_progress(void *user, const char *stage, double fraction)
+static int stage_progress(void *user, fm_stage stage, double fraction)
 {
-    const progress_ctx *p = user;
-    return p->options->progress ? p->options->progress(p->options->progress_user, stage, fraction)
-                                : 0;
-}
-
-static int report(const fm_options *o, const char *stage, double fraction)
-{
-    return o->progress ? o->progress(o->progress_user, stage, fraction) : 0;
+    return fm_report(user, stage, fraction);
 }
 
 /* Copies the classified mesh into the result arrays. */
@@ -394,7 +365,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     st.input_vertices = model->num_vertices;
     st.input_faces = model->num_faces;
 
-    if (report(options, "Validating", 0))
+    if (fm_report(options, FM_STAGE_VALIDATE, 0))
         return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
     fm_status s = fm_model_validate(model, error);
     if (s != FM_OK)
@@ -418,7 +389,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     fm_mesh *result = NULL;
     fm_recovery rec;
     memset(&rec, 0, sizeof rec);
-    progress_ctx pc = {options, NULL};
 
     s = fm_model_triangulate(model, &mesh.pred, &tris, error);
     if (s != FM_OK)
@@ -458,7 +428,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
-    s = fm_dt_build(&dt, np, options->seed, 0, stage_progress, &pc, dup_of, error);
+    s = fm_dt_build(&dt, np, options->seed, 0, stage_progress, (void *)options, dup_of, error);
     if (s != FM_OK)
         goto done;
     for (int64_t i = 0; i < np; i++)
@@ -489,7 +459,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     rec.max_steiner = 50 * (nv + tris.count) + 100000;
     rec.last_refined = -1;
     rec.progress = stage_progress;
-    rec.progress_user = &pc;
+    rec.progress_user = (void *)options;
     double t_edges_total = 0, t_faces_total = 0;
     for (int round = 0;; round++) {
         double t0 = fm_seconds();
@@ -536,7 +506,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
                         x ? x[0] : 0.0, x ? x[1] : 0.0, x ? x[2] : 0.0);
             goto done;
         }
-        if (report(options, "Recovering faces", 0.5)) {
+        if (fm_report(options, FM_STAGE_FACES, 0.5)) {
             s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
             goto done;
         }
@@ -545,7 +515,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     st.seconds_faces = t_faces_total;
 
     double t_classify = fm_seconds();
-    if (report(options, "Classifying regions", 0)) {
+    if (fm_report(options, FM_STAGE_CLASSIFY, 0)) {
         s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
         goto done;
     }
@@ -610,7 +580,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
         memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
     } else {
-        if (report(options, "Improving", 0)) {
+        if (fm_report(options, FM_STAGE_IMPROVE, 0)) {
             s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
             goto done;
         }
@@ -633,7 +603,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         st.steiner[result->kinds[v] < FM_POINT_KIND_COUNT ? result->kinds[v] : FM_POINT_VOLUME]++;
     st.seconds_total = fm_seconds() - t_start;
     result->stats = st;
-    report(options, "Done", 1);
+    fm_report(options, FM_STAGE_DONE, 1);
 done:
     if (s != FM_OK) {
         fm_mesh_free(result);

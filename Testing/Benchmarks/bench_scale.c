@@ -67,12 +67,12 @@ typedef struct progress_log {
 /* One record per stage name (edge and face recovery alternate: their calls are merged),
  * in the order of first appearance; the time is the span of the stage's calls summed
  * over its stretches. */
-static int on_progress(void *user, const char *stage, double fraction)
+static int on_progress(void *user, fm_stage stage, double fraction)
 {
     (void)fraction;
     progress_log *log = user;
     double t = now(CLOCK_MONOTONIC);
-    const char *name = stage ? stage : "?";
+    const char *name = fm_stage_name(stage);
     if (log->current >= 0 && strcmp(log->s[log->current].name, name) == 0) {
         stage_record *r = &log->s[log->current];
         r->seconds += t - r->last;

@@ -285,10 +285,10 @@ static void check_all_kinds(const char *name, const test_model *t)
     }
 }
 
-static int stop_at_once(void *user, const char *stage, double fraction)
+static int stop_at_once(void *user, fm_stage stage, double fraction)
 {
     (void)fraction;
-    CHECK(strcmp(stage, "Lattice") == 0);
+    CHECK(stage == FM_STAGE_LATTICE);
     ++*(int *)user;
     return 1;
 }

@@ -54,12 +54,12 @@ static void *run_job(void *arg)
     return NULL;
 }
 
-static int stop_at_recovery(void *user, const char *stage, double fraction)
+static int stop_at_recovery(void *user, fm_stage stage, double fraction)
 {
     (void)fraction;
     int *calls = user;
     (*calls)++;
-    return strstr(stage, "Recovering") != NULL || strstr(stage, "Classifying") != NULL;
+    return stage == FM_STAGE_EDGES || stage == FM_STAGE_FACES || stage == FM_STAGE_CLASSIFY;
 }
 
 static fm_model *load(const char *name)

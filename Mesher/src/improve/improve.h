@@ -50,7 +50,7 @@ typedef struct fm_improve_input {
                                     17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
-    fm_progress_fn progress;     /* stage "Improving"; may be NULL */
+    fm_progress_fn progress;     /* stage FM_STAGE_IMPROVE; may be NULL */
     void *progress_user;
     /* Called (if not NULL) once the stage has its own copy of the mesh: from then on it
      * reads none of the input arrays, so the caller may free them (peak memory). */

@@ -934,7 +934,7 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
 {
     const fm_status oom = FM_ERR_MEMORY;
     const int passes = in->max_passes > 0 ? in->max_passes : 1;
-    if (in->progress && in->progress(in->progress_user, "Improving", 0))
+    if (in->progress && in->progress(in->progress_user, FM_STAGE_IMPROVE, 0))
         return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
     /* the first round smooths every movable vertex of a tet worse than smooth_worth */
     uint8_t *worth = in->smooth ? calloc((size_t)(m->nv ? m->nv : 1), 1) : NULL;
@@ -1018,7 +1018,7 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
                 if (out_of_time(rs))
                     break;
                 if (in->progress &&
-                    in->progress(in->progress_user, "Improving",
+                    in->progress(in->progress_user, FM_STAGE_IMPROVE,
                                  (pass + (double)k / (double)n) / passes)) {
                     st = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
                     goto done;
@@ -1126,6 +1126,6 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
     }
     out->stats = stats;
     if (in->progress)
-        in->progress(in->progress_user, "Improving", 1);
+        in->progress(in->progress_user, FM_STAGE_IMPROVE, 1);
     return FM_OK;
 }

@@ -845,7 +845,7 @@ static fm_status insert_all(fm_dt *dt, int64_t n, const int32_t *order, fm_progr
                 dup_of[v] = dup;
         }
         if (progress && (i & 0xFFFF) == 0 &&
-            progress(progress_user, "Delaunay", (double)i / (double)n))
+            progress(progress_user, FM_STAGE_DELAUNAY, (double)i / (double)n))
             return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
                            "aborted after inserting %lld of %lld points", (long long)i,
                            (long long)n);

@@ -162,7 +162,7 @@ static void world(const lattice_ctx *c, const int32_t ijk[3], double p[3])
 
 static int progress(const lattice_ctx *c, double fraction)
 {
-    return c->par->progress ? c->par->progress(c->par->progress_user, "Lattice", fraction) : 0;
+    return c->par->progress ? c->par->progress(c->par->progress_user, FM_STAGE_LATTICE, fraction) : 0;
 }
 
 static fm_status aborted(fm_error *e)

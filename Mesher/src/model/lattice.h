@@ -105,7 +105,7 @@ typedef struct fm_lattice_params {
     double guard_factor;     /* threshold = guard_factor x local spacing; <= 0: default */
     int keep_cells;          /* adaptive: return the octree leaves (tests, debugging) */
     int points_only;         /* only the coordinates: spacing and region stay NULL */
-    fm_progress_fn progress; /* may be NULL; stage "Lattice" */
+    fm_progress_fn progress; /* may be NULL; stage FM_STAGE_LATTICE */
     void *progress_user;
     uint64_t memory_limit;   /* bytes, 0: none */
 } fm_lattice_params;

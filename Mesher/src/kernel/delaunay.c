@@ -127,26 +127,8 @@ static inline int finite_conflict(fm_tetmesh *m, const int32_t *v, const double 
 {
     const double *a = fm_vertex(m, v[0]), *b = fm_vertex(m, v[1]), *c = fm_vertex(m, v[2]),
                  *d = fm_vertex(m, v[3]);
-    const double aex = a[0] - p[0], aey = a[1] - p[1], aez = a[2] - p[2];
-    const double bex = b[0] - p[0], bey = b[1] - p[1], bez = b[2] - p[2];
-    const double cex = c[0] - p[0], cey = c[1] - p[1], cez = c[2] - p[2];
-    const double dex = d[0] - p[0], dey = d[1] - p[1], dez = d[2] - p[2];
-    const double ab = aex * bey - bex * aey;
-    const double bc = bex * cey - cex * bey;
-    const double cd = cex * dey - dex * cey;
-    const double da = dex * aey - aex * dey;
-    const double ac = aex * cey - cex * aey;
-    const double bd = bex * dey - dex * bey;
-    const double abc = aez * bc - bez * ac + cez * ab;
-    const double bcd = bez * cd - cez * bd + dez * bc;
-    const double cda = cez * da + dez * ac + aez * cd;
-    const double dab = dez * ab + aez * bd + bez * da;
-    const double alift = aex * aex + aey * aey + aez * aez;
-    const double blift = bex * bex + bey * bey + bez * bez;
-    const double clift = cex * cex + cey * cey + cez * cez;
-    const double dlift = dex * dex + dey * dey + dez * dez;
-    const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
-    const double lift = fm_max_(fm_max_(alift, blift), fm_max_(clift, dlift));
+    double lift;
+    const double det = fm_insphere_det(a, b, c, d, p, &lift);
 #endif
     const double l2 = lift * lift;
     if (__builtin_expect(lift >= 0x1p-150 && lift <= 0x1p150 &&

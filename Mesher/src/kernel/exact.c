@@ -456,22 +456,8 @@ static int small_integer_frame(const double *const pts[4], const double *e)
 static int insphere_small_integer(const double *a, const double *b, const double *c,
                                   const double *d, const double *e)
 {
-    const double aex = a[0] - e[0], aey = a[1] - e[1], aez = a[2] - e[2];
-    const double bex = b[0] - e[0], bey = b[1] - e[1], bez = b[2] - e[2];
-    const double cex = c[0] - e[0], cey = c[1] - e[1], cez = c[2] - e[2];
-    const double dex = d[0] - e[0], dey = d[1] - e[1], dez = d[2] - e[2];
-    const double ab = aex * bey - bex * aey, bc = bex * cey - cex * bey;
-    const double cd = cex * dey - dex * cey, da = dex * aey - aex * dey;
-    const double ac = aex * cey - cex * aey, bd = bex * dey - dex * bey;
-    const double abc = aez * bc - bez * ac + cez * ab;
-    const double bcd = bez * cd - cez * bd + dez * bc;
-    const double cda = cez * da + dez * ac + aez * cd;
-    const double dab = dez * ab + aez * bd + bez * da;
-    const double alift = aex * aex + aey * aey + aez * aez;
-    const double blift = bex * bex + bey * bey + bez * bez;
-    const double clift = cex * cex + cey * cey + cez * cez;
-    const double dlift = dex * dex + dey * dey + dez * dez;
-    const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
+    double lift;
+    const double det = fm_insphere_det(a, b, c, d, e, &lift);
     return (det > 0) - (det < 0);
 }
 

@@ -103,26 +103,23 @@ static inline int fm_orient3d(fm_predicates *p, const double *a, const double *b
     return fm_orient3d_exact(p, a, b, c, d);
 }
 
-static inline int fm_insphere(fm_predicates *p, const double *a, const double *b,
-                              const double *c, const double *d, const double *e)
+/* The insphere determinant of a, b, c, d, e in doubles (the sign convention of fm_insphere)
+ * and, through *lift, the largest squared distance of a, b, c, d from e. Every filter of the
+ * insphere sign evaluates it with these operations in this order, so that their error
+ * bounds hold alike and their decisions agree. */
+static inline double fm_insphere_det(const double *a, const double *b, const double *c,
+                                     const double *d, const double *e, double *lift)
 {
-    p->counts.insphere_calls++;
     const double aex = a[0] - e[0], aey = a[1] - e[1], aez = a[2] - e[2];
     const double bex = b[0] - e[0], bey = b[1] - e[1], bez = b[2] - e[2];
     const double cex = c[0] - e[0], cey = c[1] - e[1], cez = c[2] - e[2];
     const double dex = d[0] - e[0], dey = d[1] - e[1], dez = d[2] - e[2];
-    const double aexbey = aex * bey, bexaey = bex * aey;
-    const double ab = aexbey - bexaey;
-    const double bexcey = bex * cey, cexbey = cex * bey;
-    const double bc = bexcey - cexbey;
-    const double cexdey = cex * dey, dexcey = dex * cey;
-    const double cd = cexdey - dexcey;
-    const double dexaey = dex * aey, aexdey = aex * dey;
-    const double da = dexaey - aexdey;
-    const double aexcey = aex * cey, cexaey = cex * aey;
-    const double ac = aexcey - cexaey;
-    const double bexdey = bex * dey, dexbey = dex * bey;
-    const double bd = bexdey - dexbey;
+    const double ab = aex * bey - bex * aey;
+    const double bc = bex * cey - cex * bey;
+    const double cd = cex * dey - dex * cey;
+    const double da = dex * aey - aex * dey;
+    const double ac = aex * cey - cex * aey;
+    const double bd = bex * dey - dex * bey;
     const double abc = aez * bc - bez * ac + cez * ab;
     const double bcd = bez * cd - cez * bd + dez * bc;
     const double cda = cez * da + dez * ac + aez * cd;
@@ -131,8 +128,17 @@ static inline int fm_insphere(fm_predicates *p, const double *a, const double *b
     const double blift = bex * bex + bey * bey + bez * bez;
     const double clift = cex * cex + cey * cey + cez * cez;
     const double dlift = dex * dex + dey * dey + dez * dez;
+    *lift = fm_max_(fm_max_(alift, blift), fm_max_(clift, dlift));
     /* Shewchuk's sign convention is the opposite of ours (his orient3d is -ours). */
-    const double det = -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
+    return -((dlift * abc - clift * dab) + (blift * cda - alift * bcd));
+}
+
+static inline int fm_insphere(fm_predicates *p, const double *a, const double *b,
+                              const double *c, const double *d, const double *e)
+{
+    p->counts.insphere_calls++;
+    double lift;
+    const double det = fm_insphere_det(a, b, c, d, e, &lift);
     /* Shewchuk's permanent is a sum over the 4 lifts of 6 products |x||y||z| each, so it is
      * at most 24 * L * mx * my * mz with L the largest lift and mx, my, mz the largest
      * |coordinate differences|. Each of mx, my, mz is at most sqrt(L) (up to the rounding
@@ -143,7 +149,6 @@ static inline int fm_insphere(fm_predicates *p, const double *a, const double *b
      * underflow term's M^3 is at most L * sqrt(L) (same margin, absorbed by its 2^5
      * generous factor). When L itself underflows (differences below 2^-511) the first
      * term is below 2^-2500 and the underflow term's "+ 1" covers it. */
-    const double lift = fm_max_(fm_max_(alift, blift), fm_max_(clift, dlift));
     const double root = sqrt(lift);
     const double bound = FM_ISP_SQRT * ((lift * lift) * root) +
                          FM_ISP_UNDERFLOW * (lift * root + 1.0);

@@ -11,6 +11,7 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/hilbert.c
   src/kernel/delaunay.c
   src/model/model.c
+  src/model/prepare.c
   src/model/validate.c
   src/model/octree.c
   src/model/lattice.c
@@ -27,6 +28,8 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/schedule.c
   src/improve/stats.c
   src/pipeline.c
+  src/result/locate.c
+  src/result/seeds.c
 )
 
 add_library(fragmesh_core STATIC ${FRAGMESH_CORE_SOURCES})

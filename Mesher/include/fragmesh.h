@@ -273,6 +273,89 @@ const int32_t *fm_mesh_triangle_region_positive(const fm_mesh *mesh);
 const int32_t *fm_mesh_triangle_region_negative(const fm_mesh *mesh);
 void fm_mesh_statistics(const fm_mesh *mesh, fm_statistics *stats);
 
+/* ------------------------------------------------------------------------------------
+ * Preparing a model: merged vertices and patch fragments
+ * ---------------------------------------------------------------------------------- */
+/* Merges the vertices of m whose coordinates are exactly equal (-0.0 equals 0.0; a vertex
+ * with a NaN coordinate is never merged, so that fm_model_validate still names it), so
+ * that faces given in separate pieces (several files, a triangle soup) meet conformingly.
+ * The merged vertices are numbered in the order of their first occurrence and keep its
+ * coordinates; every face index is rewritten to them (an index out of range is left for
+ * fm_model_validate to report). vertex_map, when not NULL, has one entry per vertex of m
+ * before the call and receives its merged index; vertex i is the first occurrence of its
+ * merged vertex exactly when vertex_map[i] is larger than every vertex_map[j], j < i.
+ * FM_ERR_MEMORY when an allocation fails (m is then unchanged). */
+fm_status fm_model_merge_coincident_vertices(fm_model *m, int64_t *vertex_map, fm_error *error);
+
+/* Gives every face the fragment of its connected patch, for a model whose faces carry no
+ * fragment of their own (add them with fragment 0): two faces are in one patch when an
+ * edge is used by exactly these two faces and they have the same region pair; an edge
+ * used by three or more faces is where fragments meet, so it separates patches. Patches
+ * are numbered 0, 1, ... in the order of their first face. Patches follow vertex indices,
+ * so merge coincident vertices first. FM_ERR_INDEX_RANGE names a face that uses a vertex
+ * that does not exist. */
+fm_status fm_model_assign_patch_fragments(fm_model *m, fm_error *error);
+
+/* ------------------------------------------------------------------------------------
+ * Finishing the result: point location, region seeds and holes, tet quality
+ * ---------------------------------------------------------------------------------- */
+/* Locates the n points xyz[3*i..3*i+2] in the mesh exactly (orient3d on the doubles, no
+ * tolerance): tet[i] receives the lowest-index tet whose closed volume contains point i
+ * (a point on a face, edge or vertex is in every tet around it), or -1 when no tet
+ * contains it (outside every region, or a NaN coordinate). One pass over the tets. */
+fm_status fm_mesh_locate_points(const fm_mesh *mesh, const double *xyz, int64_t n, int64_t *tet,
+                                fm_error *error);
+
+/* What a region seed did (fm_mesh_apply_region_seeds). */
+typedef enum fm_seed_outcome {
+    FM_SEED_APPLIED = 0,      /* the first seed in its region: the region is the seed's */
+    FM_SEED_OTHER_REGION = 1, /* as APPLIED, but the regions keep their ids (no rename) and
+                                 the seed's id is not the id of the region it lies in */
+    FM_SEED_HOLE = 2,         /* a negative id: its region became exterior */
+    FM_SEED_IN_HOLE = 3,      /* the first seed of a region that other_seed made a hole */
+    FM_SEED_REPEATED = 4,     /* other_seed, an earlier seed, lies in the same region */
+    FM_SEED_SHARED_ID = 5,    /* renamed to the id other_seed gives another region: the two
+                                 regions are one now, and other_seed is its seed */
+    FM_SEED_ON_INTERFACE = 6, /* on a face between found_region and other_region: ignored */
+    FM_SEED_OUTSIDE = 7,      /* in no region: ignored */
+    FM_SEED_OUTCOME_COUNT
+} fm_seed_outcome;
+
+typedef struct fm_seed_result {
+    fm_seed_outcome outcome;
+    int32_t found_region; /* the region it lies in, numbered as before the call; FM_EXTERIOR
+                             when OUTSIDE */
+    int32_t other_region; /* ON_INTERFACE: the region on the other side; else FM_EXTERIOR */
+    int32_t region;       /* the id of found_region after the call (FM_EXTERIOR for a hole),
+                             FM_EXTERIOR when OUTSIDE or ON_INTERFACE */
+    int64_t other_seed;   /* IN_HOLE, REPEATED, SHARED_ID: the seed named there; else -1 */
+} fm_seed_result;
+
+/* Applies the n region seeds xyz[3*i..3*i+2] with ids region_ids[i] (NULL: every id 0)
+ * to a built mesh, as TetGen's region attributes and holes do. Each seed is located with
+ * fm_mesh_locate_points; a seed whose containing tets have two regions is ON_INTERFACE.
+ * A seed with a negative id makes its region exterior: its tets are removed, the sides
+ * of triangles that face it become FM_EXTERIOR, and triangles exterior on both sides are
+ * removed (tets and triangles keep their order; the points all stay, so point indices do
+ * not change). Otherwise the lowest-index seed in a region is the region's seed.
+ * rename != 0 (with region_ids): every seeded region takes its seed's id, and the regions
+ * without a seed are numbered after the largest seed id in the order the tets (then the
+ * triangles' positive sides, then their negative sides) meet them: meant for a model
+ * built with FM_UNLABELLED, whose regions the flood fill numbered. rename == 0: the
+ * regions keep their ids (a seed then only says which region it lies in).
+ * results[i] (n entries) receives what seed i did; for each region exactly one seed is
+ * APPLIED or OTHER_REGION, the one whose attributes the region takes. The statistics'
+ * tets, constrained_triangles and regions describe the mesh afterwards; the quality
+ * figures still describe the mesh as built. FM_ERR_REGION_LABEL when the regions without
+ * a seed cannot be numbered below 2^31. */
+fm_status fm_mesh_apply_region_seeds(fm_mesh *mesh, const double *xyz, const int32_t *region_ids,
+                                     int64_t n, int rename, fm_seed_result *results,
+                                     fm_error *error);
+
+/* Per tet its smallest and largest dihedral angle in degrees, the measure of the
+ * statistics' histograms (fm_mesh_num_tets entries each; either may be NULL). */
+void fm_mesh_tet_dihedral_range(const fm_mesh *mesh, double *min_degrees, double *max_degrees);
+
 #ifdef __cplusplus
 }
 #endif

@@ -651,3 +651,22 @@ void fm_mesh_statistics(const fm_mesh *m, fm_statistics *stats)
     if (m && stats)
         *stats = m->stats;
 }
+
+/* ---- The result operations' view (result/result.h): the arrays and counts by address.
+ * Kept next to the struct so that result/ never depends on its layout. ---- */
+#include "result/result.h"
+
+void fm_mesh_arrays_of(fm_mesh *m, fm_mesh_arrays *a)
+{
+    a->num_tets = &m->num_tets;
+    a->tets = m->tets;
+    a->tet_regions = m->tet_regions;
+    a->tet_forced = m->tet_forced;
+    a->num_triangles = &m->num_triangles;
+    a->triangles = m->triangles;
+    a->triangle_faces = m->triangle_faces;
+    a->triangle_fragments = m->triangle_fragments;
+    a->triangle_positive = m->triangle_positive;
+    a->triangle_negative = m->triangle_negative;
+    a->stats = &m->stats;
+}

@@ -8,12 +8,9 @@
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
-#include "vtkGenericCell.h"
-#include "vtkIdList.h"
 #include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIntArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -22,8 +19,6 @@
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
-#include "vtkStaticCellLocator.h"
-#include "vtkStringArray.h"
 #include "vtkTypeInt32Array.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
@@ -33,15 +28,9 @@
 #include "fragmesh.h"
 
 #include <algorithm>
-#include <array>
-#include <cctype>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <memory>
-#include <numeric>
-#include <set>
-#include <sstream>
 #include <unordered_map>
 #include <vector>
 
@@ -118,31 +107,6 @@ struct MeshDeleter
   void operator()(fm_mesh* m) const { fm_mesh_free(m); }
 };
 
-// A vertex key that merges exactly coincident points (with -0.0 == 0.0).
-struct PointKey
-{
-  double X[3];
-  bool operator==(const PointKey& o) const
-  {
-    return this->X[0] == o.X[0] && this->X[1] == o.X[1] && this->X[2] == o.X[2];
-  }
-};
-struct PointKeyHash
-{
-  size_t operator()(const PointKey& k) const
-  {
-    size_t h = 1469598103934665603ull;
-    for (double v : k.X)
-    {
-      v = (v == 0.0) ? 0.0 : v;
-      uint64_t bits;
-      std::memcpy(&bits, &v, sizeof bits);
-      h = (h ^ bits) * 1099511628211ull;
-    }
-    return h;
-  }
-};
-
 // The model as handed to the core, and how to go back to the input's numbering.
 struct ConvertedModel
 {
@@ -150,12 +114,6 @@ struct ConvertedModel
   std::vector<vtkIdType> VertexToInput; // merged vertex -> first input point (all connections)
   std::vector<vtkIdType> FaceToInput;   // model face -> input cell (all connections)
   bool Labelled = false;
-};
-
-struct InputFace
-{
-  std::vector<int64_t> Vertices;
-  int32_t Fragment, Positive, Negative;
 };
 
 std::string Where(int connection, int numberOfConnections)
@@ -177,86 +135,6 @@ bool ReadLabel(vtkDataArray* array, vtkIdType cell, int32_t& out)
   }
   out = static_cast<int32_t>(v);
   return true;
-}
-
-// Numbers the connected patches of faces: faces sharing an edge used by exactly two faces
-// (a manifold edge) with the same region pair belong to one patch. Non-manifold edges are
-// where fragments meet, so they separate patches.
-void AssignPatchFragments(std::vector<InputFace>& faces)
-{
-  std::vector<size_t> parent(faces.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](size_t a) {
-    while (parent[a] != a)
-    {
-      a = parent[a] = parent[parent[a]];
-    }
-    return a;
-  };
-  std::map<std::pair<int64_t, int64_t>, std::vector<size_t>> edgeFaces;
-  for (size_t f = 0; f < faces.size(); ++f)
-  {
-    const auto& v = faces[f].Vertices;
-    for (size_t i = 0; i < v.size(); ++i)
-    {
-      int64_t a = v[i], b = v[(i + 1) % v.size()];
-      edgeFaces[{ std::min(a, b), std::max(a, b) }].push_back(f);
-    }
-  }
-  for (const auto& entry : edgeFaces)
-  {
-    const auto& fs = entry.second;
-    if (fs.size() == 2 && faces[fs[0]].Positive == faces[fs[1]].Positive &&
-      faces[fs[0]].Negative == faces[fs[1]].Negative)
-    {
-      parent[find(fs[0])] = find(fs[1]);
-    }
-  }
-  std::unordered_map<size_t, int32_t> ids;
-  for (size_t f = 0; f < faces.size(); ++f)
-  {
-    auto it = ids.emplace(find(f), static_cast<int32_t>(ids.size())).first;
-    faces[f].Fragment = it->second;
-  }
-}
-
-double MinDihedralDegrees(const double* p[4])
-{
-  // Outward area vector of the face opposite each vertex.
-  static const int faceOf[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
-  double n[4][3];
-  for (int i = 0; i < 4; ++i)
-  {
-    const double* a = p[faceOf[i][0]];
-    const double* b = p[faceOf[i][1]];
-    const double* c = p[faceOf[i][2]];
-    double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
-    double w[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-    vtkMath::Cross(u, w, n[i]);
-    double toVertex[3] = { p[i][0] - a[0], p[i][1] - a[1], p[i][2] - a[2] };
-    if (vtkMath::Dot(n[i], toVertex) > 0.0) // keep it pointing away from vertex i
-    {
-      n[i][0] = -n[i][0];
-      n[i][1] = -n[i][1];
-      n[i][2] = -n[i][2];
-    }
-  }
-  double best = 180.0;
-  for (int i = 0; i < 4; ++i)
-  {
-    for (int j = i + 1; j < 4; ++j)
-    {
-      const double ni = vtkMath::Norm(n[i]), nj = vtkMath::Norm(n[j]);
-      if (ni == 0.0 || nj == 0.0)
-      {
-        return 0.0;
-      }
-      double c = -vtkMath::Dot(n[i], n[j]) / (ni * nj);
-      c = std::max(-1.0, std::min(1.0, c));
-      best = std::min(best, vtkMath::DegreesFromRadians(std::acos(c)));
-    }
-  }
-  return best;
 }
 
 template <typename ArrayT, typename T>
@@ -286,116 +164,6 @@ vtkSmartPointer<vtkCellArray> MakeCells(const int64_t* connectivity, vtkIdType n
   cells->SetData(offsets, conn);
   return cells;
 }
-
-// Keeps the cells `keep` of a data set's cell data (the cells themselves are the caller's).
-void KeepCellData(vtkCellData* cd, vtkIdList* keep)
-{
-  for (int a = 0; a < cd->GetNumberOfArrays(); ++a)
-  {
-    vtkAbstractArray* old = cd->GetAbstractArray(a);
-    auto kept = vtk::TakeSmartPointer(old->NewInstance());
-    kept->SetName(old->GetName());
-    kept->SetNumberOfComponents(old->GetNumberOfComponents());
-    kept->SetNumberOfTuples(keep->GetNumberOfIds());
-    old->GetTuples(keep, kept);
-    cd->AddArray(kept); // replaces the array of the same name
-  }
-}
-
-// Drops the tets whose region became exterior (holes) and the triangles that now have the
-// exterior on both sides.
-void RemoveHoles(vtkUnstructuredGrid* tets, vtkPolyData* triangles)
-{
-  vtkNew<vtkIdList> keep;
-  std::vector<int64_t> connectivity;
-  vtkDataArray* region = tets->GetCellData()->GetArray(fragmesh::RegionIdName);
-  for (vtkIdType c = 0; c < tets->GetNumberOfCells(); ++c)
-  {
-    if (region->GetComponent(c, 0) >= 0)
-    {
-      keep->InsertNextId(c);
-      vtkIdType n;
-      const vtkIdType* ids;
-      tets->GetCellPoints(c, n, ids);
-      connectivity.insert(connectivity.end(), ids, ids + n);
-    }
-  }
-  KeepCellData(tets->GetCellData(), keep);
-  tets->SetCells(VTK_TETRA, MakeCells(connectivity.data(), keep->GetNumberOfIds(), 4));
-
-  vtkNew<vtkIdList> keepTriangles;
-  connectivity.clear();
-  vtkDataArray* pos = triangles->GetCellData()->GetArray(fragmesh::RegionPositiveName);
-  vtkDataArray* neg = triangles->GetCellData()->GetArray(fragmesh::RegionNegativeName);
-  for (vtkIdType c = 0; c < triangles->GetNumberOfCells(); ++c)
-  {
-    if (pos->GetComponent(c, 0) >= 0 || neg->GetComponent(c, 0) >= 0)
-    {
-      keepTriangles->InsertNextId(c);
-      vtkIdType n;
-      const vtkIdType* ids;
-      triangles->GetCellPoints(c, n, ids);
-      connectivity.insert(connectivity.end(), ids, ids + n);
-    }
-  }
-  KeepCellData(triangles->GetCellData(), keepTriangles);
-  triangles->SetPolys(MakeCells(connectivity.data(), keepTriangles->GetNumberOfIds(), 3));
-}
-
-// For an unlabelled model the core leaves FM_UNLABELLED on the triangles' sides; the regions
-// on either side are those of the two tets that share the triangle. Decided combinatorially
-// from the tets' positive orientation: a triangle whose vertex order is a rotation of a tet's
-// outward face has that tet behind it (negative side).
-void SidesFromTets(const fm_mesh* mesh, vtkPolyData* triangles)
-{
-  auto* pos = vtkTypeInt32Array::SafeDownCast(
-    triangles->GetCellData()->GetArray(fragmesh::RegionPositiveName));
-  auto* neg = vtkTypeInt32Array::SafeDownCast(
-    triangles->GetCellData()->GetArray(fragmesh::RegionNegativeName));
-  const vtkIdType n = pos->GetNumberOfValues();
-  bool unlabelled = false;
-  for (vtkIdType t = 0; t < n && !unlabelled; ++t)
-  {
-    unlabelled = pos->GetValue(t) == FM_UNLABELLED || neg->GetValue(t) == FM_UNLABELLED;
-  }
-  if (!unlabelled)
-  {
-    return;
-  }
-  using Key = std::array<int64_t, 3>;
-  auto key = [](int64_t a, int64_t b, int64_t c) {
-    Key k = { a, b, c };
-    std::sort(k.begin(), k.end());
-    return k;
-  };
-  const int64_t* tri = fm_mesh_triangles(mesh);
-  std::map<Key, vtkIdType> triangleOf;
-  for (vtkIdType t = 0; t < n; ++t)
-  {
-    triangleOf[key(tri[3 * t], tri[3 * t + 1], tri[3 * t + 2])] = t;
-    pos->SetValue(t, FM_EXTERIOR);
-    neg->SetValue(t, FM_EXTERIOR);
-  }
-  static const int outward[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
-  const int64_t* tets = fm_mesh_tets(mesh);
-  const int32_t* regions = fm_mesh_tet_regions(mesh);
-  for (int64_t t = 0; t < fm_mesh_num_tets(mesh); ++t)
-  {
-    for (const auto& f : outward)
-    {
-      const int64_t x = tets[4 * t + f[0]], y = tets[4 * t + f[1]], z = tets[4 * t + f[2]];
-      auto it = triangleOf.find(key(x, y, z));
-      if (it == triangleOf.end())
-      {
-        continue;
-      }
-      const int64_t* v = tri + 3 * it->second;
-      const bool same = (v[0] == x && v[1] == y) || (v[0] == y && v[1] == z) ||
-        (v[0] == z && v[1] == x);
-      (same ? neg : pos)->SetValue(it->second, regions[t]);
-    }
-  }
-}
 } // namespace
 
 // Conversions between the VTK data sets and the core, each step one function.
@@ -412,9 +180,12 @@ struct vtkFragmentMesher::Internals
     const fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* output);
   static void ConvertTriangles(const fm_mesh* mesh, const ConvertedModel& model,
     vtkUnstructuredGrid* tets, vtkPolyData* output);
-  static void ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds, bool labelled,
-    vtkUnstructuredGrid* tets, vtkPolyData* triangles);
-  static void AddStatistics(const fm_mesh* mesh, vtkUnstructuredGrid* tets, vtkPolyData* triangles);
+  static bool ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds, bool labelled,
+    fm_mesh* mesh, std::vector<vtkIdType>& seedOfRegion, std::vector<int32_t>& regionOfSeed);
+  static void CopySeedAttributes(vtkFragmentMesher* self, vtkPointSet* seeds,
+    const std::vector<vtkIdType>& seedOfRegion, const std::vector<int32_t>& regionOfSeed,
+    vtkUnstructuredGrid* tets);
+  static void AddStatistics(const fm_mesh* mesh, vtkUnstructuredGrid* tets);
   static void MakeEmpty(vtkUnstructuredGrid* tets, vtkPolyData* triangles);
 };
 
@@ -502,10 +273,16 @@ int vtkFragmentMesher::RequestData(
       std::string("fragmesh core: ") + fm_status_name(status) + ": " + message);
     return 1;
   }
+  std::vector<vtkIdType> seedOfRegion; // the seed whose attributes a region takes
+  std::vector<int32_t> regionOfSeed;
+  if (!Internals::ApplySeeds(this, seeds, model.Labelled, mesh.get(), seedOfRegion, regionOfSeed))
+  {
+    return 1;
+  }
   Internals::ConvertTets(mesh.get(), model, tets);
   Internals::ConvertTriangles(mesh.get(), model, tets, triangles);
-  Internals::ApplySeeds(this, seeds, model.Labelled, tets, triangles);
-  Internals::AddStatistics(mesh.get(), tets, triangles);
+  Internals::CopySeedAttributes(this, seeds, seedOfRegion, regionOfSeed, tets);
+  Internals::AddStatistics(mesh.get(), tets);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -570,11 +347,17 @@ bool vtkFragmentMesher::Internals::ConvertInput(
   vtkFragmentMesher* self, vtkInformationVector* inputs, ConvertedModel& out)
 {
   const int connections = inputs->GetNumberOfInformationObjects();
-  std::vector<double> xyz;
-  std::vector<InputFace> faces;
-  std::unordered_map<PointKey, int64_t, PointKeyHash> merged;
+  fm_model* model = nullptr;
+  fm_status status = fm_model_create(&model);
+  out.Model.reset(model);
+  if (status != FM_OK)
+  {
+    return self->Fail(status, "fragmesh core: " + std::string(fm_status_name(status)));
+  }
   vtkIdType pointOffset = 0, cellOffset = 0;
   int withFragments = 0, withRegions = 0;
+  std::vector<double> xyz;
+  std::vector<int64_t> vertices;
 
   for (int c = 0; c < connections; ++c)
   {
@@ -610,59 +393,65 @@ bool vtkFragmentMesher::Internals::ConvertInput(
         where + " has triangle strips; triangulate them first (vtkTriangleFilter)");
     }
 
-    // Points, merged across connections when exactly coincident.
-    std::vector<int64_t> localToVertex(input->GetNumberOfPoints());
+    // Every point of every connection, numbered across the connections; the core merges.
+    xyz.resize(3 * static_cast<size_t>(input->GetNumberOfPoints()));
     for (vtkIdType i = 0; i < input->GetNumberOfPoints(); ++i)
     {
-      PointKey key;
-      input->GetPoint(i, key.X);
-      auto it = merged.emplace(key, static_cast<int64_t>(out.VertexToInput.size()));
-      if (it.second)
-      {
-        out.VertexToInput.push_back(pointOffset + i);
-        xyz.insert(xyz.end(), key.X, key.X + 3);
-      }
-      localToVertex[i] = it.first->second;
+      input->GetPoint(i, &xyz[3 * i]);
     }
+    status = fm_model_add_vertices(model, xyz.data(), input->GetNumberOfPoints());
 
     // Polygons with their labels; cell ids of polygons follow the verts and lines.
     const vtkIdType firstPoly = input->GetNumberOfVerts() + input->GetNumberOfLines();
     auto polys = vtk::TakeSmartPointer(input->GetPolys()->NewIterator());
     vtkIdType k = 0;
-    for (polys->GoToFirstCell(); !polys->IsDoneWithTraversal(); polys->GoToNextCell(), ++k)
+    for (polys->GoToFirstCell(); status == FM_OK && !polys->IsDoneWithTraversal();
+         polys->GoToNextCell(), ++k)
     {
       vtkIdType n;
       const vtkIdType* ids;
       polys->GetCurrentCell(n, ids);
       const vtkIdType cell = firstPoly + k;
-      InputFace face;
-      face.Fragment = 0;
-      face.Positive = face.Negative = FM_UNLABELLED;
+      int32_t label[3] = { 0, FM_UNLABELLED, FM_UNLABELLED }; // fragment, positive, negative
       if (n < 3)
       {
         return self->Fail(FM_ERR_ARGUMENT,
           "cell " + std::to_string(cell) + " of " + where + " is a polygon with " +
             std::to_string(n) + " points");
       }
-      for (vtkIdType j = 0; j < n; ++j)
+      vertices.assign(ids, ids + n);
+      for (int64_t& v : vertices)
       {
-        face.Vertices.push_back(localToVertex[ids[j]]);
+        v += pointOffset;
       }
-      if ((fragment && !ReadLabel(fragment, cell, face.Fragment)) ||
-        (positive && !ReadLabel(positive, cell, face.Positive)) ||
-        (negative && !ReadLabel(negative, cell, face.Negative)))
+      if ((fragment && !ReadLabel(fragment, cell, label[0])) ||
+        (positive && !ReadLabel(positive, cell, label[1])) ||
+        (negative && !ReadLabel(negative, cell, label[2])))
       {
         return self->Fail(FM_ERR_ARGUMENT,
           "cell " + std::to_string(cell) + " of " + where +
             " has a FragmentId/RegionPositive/RegionNegative value that is not an integer");
       }
-      faces.push_back(std::move(face));
+      status = fm_model_add_face(
+        model, vertices.data(), static_cast<int>(n), label[0], label[1], label[2]);
+      if (status != FM_OK)
+      {
+        return self->Fail(status,
+          "fragmesh core: " + std::string(fm_status_name(status)) + ": rejected face " +
+            std::to_string(out.FaceToInput.size()) + " (input cell " +
+            std::to_string(cellOffset + cell) + ", fragment " + std::to_string(label[0]) + ")");
+      }
       out.FaceToInput.push_back(cellOffset + cell);
+    }
+    if (status != FM_OK)
+    {
+      return self->Fail(status,
+        "fragmesh core: " + std::string(fm_status_name(status)) + ": could not build the model");
     }
     pointOffset += input->GetNumberOfPoints();
     cellOffset += input->GetNumberOfCells();
   }
-  if (faces.empty())
+  if (out.FaceToInput.empty())
   {
     return self->Fail(FM_ERR_EMPTY_MODEL, "the input has no polygons");
   }
@@ -673,35 +462,26 @@ bool vtkFragmentMesher::Internals::ConvertInput(
       "some input connections carry FragmentId/RegionPositive/RegionNegative and others do not");
   }
   out.Labelled = withRegions > 0;
-  if (withFragments == 0)
-  {
-    AssignPatchFragments(faces);
-  }
 
-  fm_model* model = nullptr;
-  fm_status status = fm_model_create(&model);
-  out.Model.reset(model);
-  if (status == FM_OK)
+  // Coincident points become one vertex; the output names each by its first input point.
+  std::vector<int64_t> vertexOf(static_cast<size_t>(pointOffset));
+  fm_error error;
+  status = fm_model_merge_coincident_vertices(model, vertexOf.data(), &error);
+  if (status == FM_OK && withFragments == 0)
   {
-    status = fm_model_add_vertices(model, xyz.data(), static_cast<int64_t>(xyz.size() / 3));
-  }
-  for (size_t f = 0; status == FM_OK && f < faces.size(); ++f)
-  {
-    const InputFace& face = faces[f];
-    status = fm_model_add_face(model, face.Vertices.data(), static_cast<int>(face.Vertices.size()),
-      face.Fragment, face.Positive, face.Negative);
-    if (status != FM_OK)
-    {
-      return self->Fail(status,
-        "fragmesh core: " + std::string(fm_status_name(status)) + ": rejected face " +
-          std::to_string(f) + " (input cell " + std::to_string(out.FaceToInput[f]) +
-          ", fragment " + std::to_string(face.Fragment) + ")");
-    }
+    status = fm_model_assign_patch_fragments(model, &error);
   }
   if (status != FM_OK)
   {
-    return self->Fail(status,
-      "fragmesh core: " + std::string(fm_status_name(status)) + ": could not build the model");
+    return self->Fail(
+      status, "fragmesh core: " + std::string(fm_status_name(status)) + ": " + error.message);
+  }
+  for (vtkIdType i = 0; i < pointOffset; ++i)
+  {
+    if (vertexOf[i] == static_cast<int64_t>(out.VertexToInput.size()))
+    {
+      out.VertexToInput.push_back(i);
+    }
   }
   return true;
 }
@@ -742,15 +522,7 @@ void vtkFragmentMesher::Internals::ConvertTets(
   vtkNew<vtkDoubleArray> angle;
   angle->SetName(fragmesh::MinDihedralAngleName);
   angle->SetNumberOfValues(nt);
-  for (vtkIdType t = 0; t < nt; ++t)
-  {
-    const double* p[4];
-    for (int i = 0; i < 4; ++i)
-    {
-      p[i] = xyz + 3 * tets[4 * t + i];
-    }
-    angle->SetValue(t, MinDihedralDegrees(p));
-  }
+  fm_mesh_tet_dihedral_range(mesh, angle->GetPointer(0), nullptr);
   output->GetCellData()->AddArray(angle);
 }
 
@@ -779,122 +551,107 @@ void vtkFragmentMesher::Internals::ConvertTriangles(const fm_mesh* mesh,
       t, (f >= 0 && f < static_cast<int64_t>(model.FaceToInput.size())) ? model.FaceToInput[f] : -1);
   }
   cd->AddArray(inputFace);
-  SidesFromTets(mesh, output);
 }
 
 //------------------------------------------------------------------------------
-void vtkFragmentMesher::Internals::ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds,
-  bool labelled, vtkUnstructuredGrid* tets, vtkPolyData* triangles)
+bool vtkFragmentMesher::Internals::ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds,
+  bool labelled, fm_mesh* mesh, std::vector<vtkIdType>& seedOfRegion,
+  std::vector<int32_t>& regionOfSeed)
 {
-  if (!seeds || seeds->GetNumberOfPoints() == 0 || tets->GetNumberOfCells() == 0)
+  const vtkIdType n = seeds ? seeds->GetNumberOfPoints() : 0;
+  if (n == 0)
+  {
+    return true;
+  }
+  vtkDataArray* seedRegion = seeds->GetPointData()->GetArray(fragmesh::RegionIdName);
+  std::vector<double> xyz(3 * static_cast<size_t>(n));
+  std::vector<int32_t> ids(static_cast<size_t>(n));
+  for (vtkIdType s = 0; s < n; ++s)
+  {
+    seeds->GetPoint(s, &xyz[3 * s]);
+    const double id = seedRegion ? seedRegion->GetComponent(s, 0) : 0.0;
+    ids[s] = id < 0.0 ? -1 : static_cast<int32_t>(std::min(id, 2147483647.0));
+  }
+  std::vector<fm_seed_result> results(static_cast<size_t>(n));
+  fm_error error;
+  const fm_status status = fm_mesh_apply_region_seeds(mesh, xyz.data(),
+    seedRegion ? ids.data() : nullptr, n, labelled ? 0 : 1, results.data(), &error);
+  if (status != FM_OK)
+  {
+    return self->Fail(
+      status, "fragmesh core: " + std::string(fm_status_name(status)) + ": " + error.message);
+  }
+
+  // The warnings name the seeds by their index and the regions as the core found them.
+  for (vtkIdType s = 0; s < n; ++s)
+  {
+    const fm_seed_result& r = results[s];
+    const double* x = &xyz[3 * s];
+    switch (r.outcome)
+    {
+      case FM_SEED_APPLIED:
+      case FM_SEED_HOLE:
+        break;
+      case FM_SEED_OTHER_REGION:
+        vtkWarningWithObjectMacro(self,
+          << "seed point " << s << " says RegionId " << seedRegion->GetComponent(s, 0)
+          << " but lies in region " << r.found_region
+          << " of the labelled input; its attributes go to region " << r.found_region);
+        break;
+      case FM_SEED_IN_HOLE:
+        vtkWarningWithObjectMacro(self,
+          << "seed point " << s << " lies in region " << r.found_region << ", which seed point "
+          << r.other_seed << " makes a hole; seed point " << s << " is ignored");
+        break;
+      case FM_SEED_REPEATED:
+        vtkWarningWithObjectMacro(self,
+          << "seed points " << r.other_seed << " and " << s << " lie in the same region "
+          << r.found_region << "; seed point " << s << " is ignored");
+        break;
+      case FM_SEED_SHARED_ID:
+        vtkWarningWithObjectMacro(self,
+          << "seed points " << s << " and " << r.other_seed << " give regions the same RegionId "
+          << r.region << "; the merged region takes the attributes of seed point "
+          << r.other_seed);
+        break;
+      case FM_SEED_ON_INTERFACE:
+        vtkWarningWithObjectMacro(self,
+          << "seed point " << s << " at (" << x[0] << ", " << x[1] << ", " << x[2]
+          << ") lies on the interface between regions " << r.found_region << " and "
+          << r.other_region << "; ignored");
+        break;
+      default:
+        vtkWarningWithObjectMacro(self,
+          << "seed point " << s << " at (" << x[0] << ", " << x[1] << ", " << x[2]
+          << ") lies outside every region; ignored");
+        break;
+    }
+    if (r.outcome == FM_SEED_APPLIED || r.outcome == FM_SEED_OTHER_REGION)
+    {
+      seedOfRegion.push_back(s);
+      regionOfSeed.push_back(r.region);
+    }
+  }
+  return true;
+}
+
+// Copies every further seed array to the tets of the region the seed names.
+void vtkFragmentMesher::Internals::CopySeedAttributes(vtkFragmentMesher* self,
+  vtkPointSet* seeds, const std::vector<vtkIdType>& seedOfRegion,
+  const std::vector<int32_t>& regionOfSeed, vtkUnstructuredGrid* tets)
+{
+  if (seedOfRegion.empty())
   {
     return;
   }
+  std::unordered_map<int32_t, vtkIdType> seedOf;
+  for (size_t k = 0; k < seedOfRegion.size(); ++k)
+  {
+    seedOf.emplace(regionOfSeed[k], seedOfRegion[k]);
+  }
   vtkPointData* pd = seeds->GetPointData();
-  vtkDataArray* seedRegion = pd->GetArray(fragmesh::RegionIdName);
-  auto* region = vtkTypeInt32Array::SafeDownCast(
-    tets->GetCellData()->GetArray(fragmesh::RegionIdName));
-
-  // The core region each seed lies in: the first seed of each region gives its attributes;
-  // a seed with a negative RegionId (a TetGen volume hole) makes its region exterior.
-  vtkNew<vtkStaticCellLocator> locator;
-  locator->SetDataSet(tets);
-  locator->BuildLocator();
-  std::map<int32_t, vtkIdType> seedOf;
-  std::set<int32_t> holes;
-  for (vtkIdType s = 0; s < seeds->GetNumberOfPoints(); ++s)
-  {
-    double x[3], pcoords[3], weights[4];
-    seeds->GetPoint(s, x);
-    vtkNew<vtkGenericCell> cell;
-    const vtkIdType t = locator->FindCell(x, 0.0, cell, pcoords, weights);
-    if (t < 0)
-    {
-      vtkWarningWithObjectMacro(self,
-        << "seed point " << s << " at (" << x[0] << ", " << x[1] << ", " << x[2]
-        << ") lies outside every region; ignored");
-      continue;
-    }
-    const int32_t r = region->GetValue(t);
-    const double wanted = seedRegion ? seedRegion->GetComponent(s, 0) : 0.0;
-    if (wanted < 0.0)
-    {
-      holes.insert(r);
-      continue;
-    }
-    auto it = seedOf.emplace(r, s);
-    if (!it.second)
-    {
-      vtkWarningWithObjectMacro(self,
-        << "seed points " << it.first->second << " and " << s << " lie in the same region " << r
-        << "; seed point " << s << " is ignored");
-    }
-    else if (labelled && seedRegion && wanted != r)
-    {
-      vtkWarningWithObjectMacro(self,
-        << "seed point " << s << " says RegionId " << wanted << " but lies in region " << r
-        << " of the labelled input; its attributes go to region " << r);
-    }
-  }
-
-  // The final id of each core region: holes become exterior; for a model whose regions the
-  // core found by flood fill the seeds name the regions, and regions without a seed are
-  // numbered after the largest seed id, in the core's order.
-  std::map<int32_t, int32_t> relabel;
-  for (int32_t r : holes)
-  {
-    relabel[r] = FM_EXTERIOR;
-  }
-  int32_t next = 0;
-  if (!labelled && seedRegion)
-  {
-    for (const auto& entry : seedOf)
-    {
-      const int32_t id = static_cast<int32_t>(seedRegion->GetComponent(entry.second, 0));
-      relabel.emplace(entry.first, id);
-      next = std::max(next, id + 1);
-    }
-  }
-  const bool renumber = !labelled && seedRegion;
-  auto finalId = [&](int32_t r) {
-    if (r < 0)
-    {
-      return r;
-    }
-    auto it = relabel.emplace(r, renumber ? next : r);
-    next += (it.second && renumber) ? 1 : 0;
-    return it.first->second;
-  };
-  std::map<int32_t, vtkIdType> seedOfFinal;
-  for (const auto& entry : seedOf)
-  {
-    if (!holes.count(entry.first))
-    {
-      seedOfFinal[finalId(entry.first)] = entry.second;
-    }
-  }
-  for (vtkIdType t = 0; t < region->GetNumberOfValues(); ++t)
-  {
-    region->SetValue(t, finalId(region->GetValue(t)));
-  }
-  for (const char* name : { fragmesh::RegionPositiveName, fragmesh::RegionNegativeName })
-  {
-    auto* side = vtkTypeInt32Array::SafeDownCast(triangles->GetCellData()->GetArray(name));
-    for (vtkIdType t = 0; side && t < side->GetNumberOfValues(); ++t)
-    {
-      side->SetValue(t, finalId(side->GetValue(t)));
-    }
-  }
-  seedOf.swap(seedOfFinal);
-  if (!holes.empty())
-  {
-    RemoveHoles(tets, triangles);
-    region = vtkTypeInt32Array::SafeDownCast(
-      tets->GetCellData()->GetArray(fragmesh::RegionIdName)); // replaced by RemoveHoles
-  }
-
-  // Copy every further seed array to the tets of the seed's region.
   vtkCellData* cd = tets->GetCellData();
+  auto* region = vtkTypeInt32Array::SafeDownCast(cd->GetArray(fragmesh::RegionIdName));
   for (int a = 0; a < pd->GetNumberOfArrays(); ++a)
   {
     vtkAbstractArray* source = pd->GetAbstractArray(a);
@@ -947,8 +704,7 @@ void vtkFragmentMesher::Internals::MakeEmpty(vtkUnstructuredGrid* tets, vtkPolyD
 }
 
 //------------------------------------------------------------------------------
-void vtkFragmentMesher::Internals::AddStatistics(
-  const fm_mesh* mesh, vtkUnstructuredGrid* tets, vtkPolyData* triangles)
+void vtkFragmentMesher::Internals::AddStatistics(const fm_mesh* mesh, vtkUnstructuredGrid* tets)
 {
   vtkFieldData* field = tets->GetFieldData();
   fm_statistics s;
@@ -965,10 +721,6 @@ void vtkFragmentMesher::Internals::AddStatistics(
   }
   FRAGMESH_STATISTICS(FRAGMESH_STAT)
 #undef FRAGMESH_STAT
-  // Holes (seed points) remove tets after the core: the counts describe the output.
-  field->GetArray("Tets")->SetTuple1(0, static_cast<double>(tets->GetNumberOfCells()));
-  field->GetArray("ConstrainedTriangles")
-    ->SetTuple1(0, static_cast<double>(triangles->GetNumberOfCells()));
   const std::pair<const char*, const int64_t*> histograms[] = {
     { fragmesh::MinDihedralBeforeName, s.min_dihedral_before },
     { fragmesh::MinDihedralAfterName, s.min_dihedral_after },

@@ -11,8 +11,11 @@
  * where the region pair changes) is one fragment; without the region arrays the core finds
  * the regions by flood fill (FM_UNLABELLED).
  * Input port 1 (optional): seed points (any vtkPointSet) with point data RegionId and any
- * further arrays, which are copied to every tet of the region the point lies in. For an
- * unlabelled model a seed's RegionId also names the region it lies in.
+ * further arrays, which are copied to every tet of the region the point lies in (located
+ * exactly by the core: fm_mesh_apply_region_seeds). For an unlabelled model a seed's RegionId
+ * also names the region it lies in; a negative RegionId makes its region a hole. A seed on
+ * the interface of two regions, outside every region or after another seed of its region
+ * is ignored with a warning.
  *
  * Output port 0: vtkUnstructuredGrid of VTK_TETRA with cell data RegionId (Int32), the seed
  * attributes, MinDihedralAngle (degrees); point data InputVertexId (-1 for Steiner points)

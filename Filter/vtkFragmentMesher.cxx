@@ -164,6 +164,7 @@ vtkSmartPointer<vtkCellArray> MakeCells(const int64_t* connectivity, vtkIdType n
   cells->SetData(offsets, conn);
   return cells;
 }
+
 } // namespace
 
 // Conversions between the VTK data sets and the core, each step one function.

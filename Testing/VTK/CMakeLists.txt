@@ -15,7 +15,7 @@ target_link_libraries(TestFragmentMesher PRIVATE fragmesh::fragmeshFilter fragme
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML)
 vtk_module_autoinit(TARGETS TestFragmentMesher MODULES fragmesh::fragmeshFilter)
 foreach(case IN ITEMS one_region several_regions dangling_face seeds_labelled seeds_unlabelled
-    seed_hole unlabelled unlabelled_interface several_connections bad_input progress_abort
+    seed_hole seed_warnings unlabelled unlabelled_interface several_connections bad_input progress_abort
     properties)
   add_test(NAME vtk_filter_${case} COMMAND TestFragmentMesher ${case})
   set_tests_properties(vtk_filter_${case} PROPERTIES LABELS vtk)

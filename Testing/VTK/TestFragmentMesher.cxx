@@ -656,6 +656,72 @@ void SeedHole()
   }
 }
 
+void SeedWarnings()
+{
+  // Seeds the core ignores are named in warnings: one on the interface of the two boxes
+  // (z = 1, exactly), one outside, one after another seed of its region.
+  ModelBuilder b = TwoBoxes();
+  auto model = b.Build();
+  auto seeds = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> p;
+  for (const Vec& x : { Vec{ 0.5, 0.5, 1.0 }, Vec{ 0.5, 0.5, 0.5 }, Vec{ 5, 5, 5 }, Vec{ 0.4, 0.5, 0.5 } })
+  {
+    p->InsertNextPoint(x.data());
+  }
+  seeds->SetPoints(p);
+  vtkNew<vtkIntArray> id;
+  id->SetName(fragmesh::RegionIdName);
+  vtkNew<vtkDoubleArray> porosity;
+  porosity->SetName("Porosity");
+  for (int s = 0; s < 4; ++s)
+  {
+    id->InsertNextValue(0);
+    porosity->InsertNextValue(0.1 * (s + 1));
+  }
+  seeds->GetPointData()->AddArray(id);
+  seeds->GetPointData()->AddArray(porosity);
+  Run run;
+  std::vector<std::string> warnings;
+  vtkNew<vtkCallbackCommand> observer;
+  observer->SetCallback([](vtkObject*, unsigned long, void* list, void* text) {
+    static_cast<std::vector<std::string>*>(list)->push_back(static_cast<const char*>(text));
+  });
+  observer->SetClientData(&warnings);
+  run.Mesher->AddObserver(vtkCommand::WarningEvent, observer);
+  CHECK(run.Execute(model, seeds), "meshing with seeds failed");
+  const char* expected[] = { "seed point 0 at (0.5, 0.5, 1) lies on the interface between regions",
+    "seed point 2 at (5, 5, 5) lies outside every region; ignored",
+    "seed points 1 and 3 lie in the same region 0; seed point 3 is ignored" };
+  CHECK(warnings.size() == 3, "%zu warnings, expected 3", warnings.size());
+  for (const char* e : expected)
+  {
+    bool found = false;
+    for (const auto& w : warnings)
+    {
+      found = found || w.find(e) != std::string::npos;
+    }
+    CHECK(found, "no warning '%s'", e);
+  }
+  // Only seed 1 gives attributes: the lower box has its Porosity, the upper none (NaN).
+  auto* mesh = run.Mesh();
+  auto* got = mesh->GetCellData()->GetArray("Porosity");
+  CHECK(got != nullptr, "Porosity not copied");
+  for (vtkIdType c = 0; got && c < mesh->GetNumberOfCells(); ++c)
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    mesh->GetCellPoints(c, n, ids);
+    double z = 0;
+    for (int i = 0; i < 4; ++i)
+    {
+      z += PointOf(mesh, ids[i])[2] / 4;
+    }
+    const double v = got->GetTuple1(c);
+    CHECK(z < 1.0 ? v == 0.2 : std::isnan(v), "tet %lld (centroid z %g): Porosity %g",
+      static_cast<long long>(c), z, v);
+  }
+}
+
 void Unlabelled()
 {
   // No region arrays and no FragmentId: regions by flood fill, fragments by patches.
@@ -885,6 +951,7 @@ const std::map<std::string, std::function<void()>> Cases = {
   { "seeds_labelled", SeedsLabelled },
   { "seeds_unlabelled", SeedsUnlabelled },
   { "seed_hole", SeedHole },
+  { "seed_warnings", SeedWarnings },
   { "unlabelled", Unlabelled },
   { "unlabelled_interface", UnlabelledInterface },
   { "several_connections", SeveralConnections },

@@ -116,6 +116,9 @@ struct ConvertedModel
   bool Labelled = false;
 };
 
+// The final region id -> the seed point whose attributes the region's tets take.
+using RegionSeeds = std::unordered_map<int32_t, vtkIdType>;
+
 std::string Where(int connection, int numberOfConnections)
 {
   if (numberOfConnections <= 1)
@@ -182,10 +185,9 @@ struct vtkFragmentMesher::Internals
   static void ConvertTriangles(const fm_mesh* mesh, const ConvertedModel& model,
     vtkUnstructuredGrid* tets, vtkPolyData* output);
   static bool ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds, bool labelled,
-    fm_mesh* mesh, std::vector<vtkIdType>& seedOfRegion, std::vector<int32_t>& regionOfSeed);
+    fm_mesh* mesh, RegionSeeds& seedOf);
   static void CopySeedAttributes(vtkFragmentMesher* self, vtkPointSet* seeds,
-    const std::vector<vtkIdType>& seedOfRegion, const std::vector<int32_t>& regionOfSeed,
-    vtkUnstructuredGrid* tets);
+    const RegionSeeds& seedOf, vtkUnstructuredGrid* tets);
   static void AddStatistics(const fm_mesh* mesh, vtkUnstructuredGrid* tets);
   static void MakeEmpty(vtkUnstructuredGrid* tets, vtkPolyData* triangles);
 };
@@ -274,15 +276,14 @@ int vtkFragmentMesher::RequestData(
       std::string("fragmesh core: ") + fm_status_name(status) + ": " + message);
     return 1;
   }
-  std::vector<vtkIdType> seedOfRegion; // the seed whose attributes a region takes
-  std::vector<int32_t> regionOfSeed;
-  if (!Internals::ApplySeeds(this, seeds, model.Labelled, mesh.get(), seedOfRegion, regionOfSeed))
+  RegionSeeds seedOf;
+  if (!Internals::ApplySeeds(this, seeds, model.Labelled, mesh.get(), seedOf))
   {
     return 1;
   }
   Internals::ConvertTets(mesh.get(), model, tets);
   Internals::ConvertTriangles(mesh.get(), model, tets, triangles);
-  Internals::CopySeedAttributes(this, seeds, seedOfRegion, regionOfSeed, tets);
+  Internals::CopySeedAttributes(this, seeds, seedOf, tets);
   Internals::AddStatistics(mesh.get(), tets);
   this->UpdateProgress(1.0);
   return 1;
@@ -555,9 +556,8 @@ void vtkFragmentMesher::Internals::ConvertTriangles(const fm_mesh* mesh,
 }
 
 //------------------------------------------------------------------------------
-bool vtkFragmentMesher::Internals::ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds,
-  bool labelled, fm_mesh* mesh, std::vector<vtkIdType>& seedOfRegion,
-  std::vector<int32_t>& regionOfSeed)
+bool vtkFragmentMesher::Internals::ApplySeeds(
+  vtkFragmentMesher* self, vtkPointSet* seeds, bool labelled, fm_mesh* mesh, RegionSeeds& seedOf)
 {
   const vtkIdType n = seeds ? seeds->GetNumberOfPoints() : 0;
   if (n == 0)
@@ -629,26 +629,19 @@ bool vtkFragmentMesher::Internals::ApplySeeds(vtkFragmentMesher* self, vtkPointS
     }
     if (r.outcome == FM_SEED_APPLIED || r.outcome == FM_SEED_OTHER_REGION)
     {
-      seedOfRegion.push_back(s);
-      regionOfSeed.push_back(r.region);
+      seedOf.emplace(r.region, s); // one seed per region (the core's contract)
     }
   }
   return true;
 }
 
 // Copies every further seed array to the tets of the region the seed names.
-void vtkFragmentMesher::Internals::CopySeedAttributes(vtkFragmentMesher* self,
-  vtkPointSet* seeds, const std::vector<vtkIdType>& seedOfRegion,
-  const std::vector<int32_t>& regionOfSeed, vtkUnstructuredGrid* tets)
+void vtkFragmentMesher::Internals::CopySeedAttributes(
+  vtkFragmentMesher* self, vtkPointSet* seeds, const RegionSeeds& seedOf, vtkUnstructuredGrid* tets)
 {
-  if (seedOfRegion.empty())
+  if (seedOf.empty())
   {
     return;
-  }
-  std::unordered_map<int32_t, vtkIdType> seedOf;
-  for (size_t k = 0; k < seedOfRegion.size(); ++k)
-  {
-    seedOf.emplace(regionOfSeed[k], seedOfRegion[k]);
   }
   vtkPointData* pd = seeds->GetPointData();
   vtkCellData* cd = tets->GetCellData();

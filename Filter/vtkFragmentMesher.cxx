@@ -621,6 +621,7 @@ bool vtkFragmentMesher::Internals::ApplySeeds(
           << ") lies on the interface between regions " << r.found_region << " and "
           << r.other_region << "; ignored");
         break;
+      case FM_SEED_OUTSIDE:
       default:
         vtkWarningWithObjectMacro(self,
           << "seed point " << s << " at (" << x[0] << ", " << x[1] << ", " << x[2]

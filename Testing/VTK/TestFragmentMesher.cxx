@@ -648,6 +648,12 @@ void SeedHole()
   }
   vtkDataArray* tets = run.Mesh()->GetFieldData()->GetArray("Tets");
   CHECK(tets && tets->GetTuple1(0) == run.Mesh()->GetNumberOfCells(), "field data Tets after holes");
+  vtkDataArray* triangles = run.Mesh()->GetFieldData()->GetArray("ConstrainedTriangles");
+  CHECK(triangles && triangles->GetTuple1(0) == tri->GetNumberOfCells(),
+    "field data ConstrainedTriangles after holes");
+  vtkDataArray* regions = run.Mesh()->GetFieldData()->GetArray("Regions");
+  CHECK(regions && regions->GetTuple1(0) == 1, "field data Regions after the hole: %g",
+    regions ? regions->GetTuple1(0) : -1.0);
   auto* porosity = run.Mesh()->GetCellData()->GetArray("Porosity");
   for (vtkIdType c = 0; porosity && c < porosity->GetNumberOfTuples(); ++c)
   {

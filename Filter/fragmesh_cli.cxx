@@ -47,6 +47,7 @@
 #include "vtkXMLPolyDataReader.h"
 #include "vtkXMLPolyDataWriter.h"
 #include "vtkXMLUnstructuredGridWriter.h"
+#include "vtkXMLWriter.h"
 #ifdef FRAGMESH_HAVE_EXODUS
 #include "vtkExodusIIWriter.h"
 #endif
@@ -270,6 +271,7 @@ struct Arguments
   std::string Format;
   std::string StatsJson;
   std::string Seeds;
+  std::string Compress = "lz4";
   bool Quiet = false;
 };
 
@@ -301,6 +303,8 @@ void PrintHelp(const std::vector<Flag>& flags, vtkFragmentMesher* defaults)
     "mesh format: VTK XML, Gmsh 4.1 ASCII, Exodus II (default: from -o, else vtu)");
   std::printf("  %-40s %s\n", "--seeds FILE.vtp",
     "region seed points (point data RegionId and per-region attributes)");
+  std::printf("  %-40s %s\n", "--compress lz4|zlib|none",
+    "compression of the .vtu/.vtp arrays, appended raw binary (default: lz4)");
   std::printf("  %-40s %s\n", "--stats-json FILE", "write the run statistics as JSON");
   std::printf("  %-40s %s\n", "-q, --quiet", "no progress, no table");
   std::printf("  %-40s %s\n", "-h, --help", "this text");
@@ -355,6 +359,14 @@ Arguments ParseArguments(int argc, char** argv, vtkFragmentMesher* mesher)
       if (args.Format != "vtu" && args.Format != "msh" && args.Format != "exo")
       {
         Fail(ExitUsage, "--format must be vtu, msh or exo, not '" + args.Format + "'");
+      }
+    }
+    else if (arg == "--compress")
+    {
+      args.Compress = next(arg);
+      if (args.Compress != "lz4" && args.Compress != "zlib" && args.Compress != "none")
+      {
+        Fail(ExitUsage, "--compress must be lz4, zlib or none, not '" + args.Compress + "'");
       }
     }
     else if (arg == "--stats-json")
@@ -638,15 +650,62 @@ OutputPaths ChooseOutputs(const Arguments& args, const std::string& input)
   return out;
 }
 
-void WriteOutputs(const OutputPaths& out, vtkFragmentMesher* mesher, CliOutputWindow* window)
+// VTK XML files as appended raw binary (no base64 pass) with the chosen compressor: the
+// fastest layout VTK writes, and the one ParaView reads fastest.
+void ConfigureXMLWriter(vtkXMLWriter* w, const std::string& compress)
 {
-  auto* mesh = vtkUnstructuredGrid::SafeDownCast(mesher->GetOutputDataObject(0));
-  auto* boundary = vtkPolyData::SafeDownCast(mesher->GetOutputDataObject(1));
+  w->SetDataModeToAppended();
+  w->EncodeAppendedDataOff();
+  if (compress == "lz4")
+  {
+    w->SetCompressorTypeToLZ4();
+  }
+  else if (compress == "zlib")
+  {
+    w->SetCompressorTypeToZLib();
+  }
+  else
+  {
+    w->SetCompressorTypeToNone();
+  }
+}
+
+// The files hold the mesh and its counts, never the run's timings: the same input and
+// options then give the same bytes run after run (the timings go to the table and JSON).
+template <typename T>
+vtkSmartPointer<T> WithoutTimings(T* data)
+{
+  auto copy = vtkSmartPointer<T>::New();
+  copy->ShallowCopy(data);
+  vtkNew<vtkFieldData> fields;
+  vtkFieldData* in = data->GetFieldData();
+  for (int i = 0; i < in->GetNumberOfArrays(); ++i)
+  {
+    vtkAbstractArray* a = in->GetAbstractArray(i);
+    if (!a->GetName() || std::string(a->GetName()).rfind("Seconds", 0) != 0)
+    {
+      fields->AddArray(a);
+    }
+  }
+  copy->SetFieldData(fields);
+  return copy;
+}
+
+void WriteOutputs(const OutputPaths& out, vtkFragmentMesher* mesher, CliOutputWindow* window,
+  const std::string& compress)
+{
+  const vtkSmartPointer<vtkUnstructuredGrid> meshCopy =
+    WithoutTimings(vtkUnstructuredGrid::SafeDownCast(mesher->GetOutputDataObject(0)));
+  const vtkSmartPointer<vtkPolyData> boundaryCopy =
+    WithoutTimings(vtkPolyData::SafeDownCast(mesher->GetOutputDataObject(1)));
+  vtkUnstructuredGrid* mesh = meshCopy;
+  vtkPolyData* boundary = boundaryCopy;
   const int before = window->Errors;
   int ok = 0;
   if (out.Format == "vtu")
   {
     vtkNew<vtkXMLUnstructuredGridWriter> w;
+    ConfigureXMLWriter(w, compress);
     w->SetFileName(out.Mesh.c_str());
     w->SetInputData(mesh);
     ok = w->Write();
@@ -689,6 +748,7 @@ void WriteOutputs(const OutputPaths& out, vtkFragmentMesher* mesher, CliOutputWi
     Fail(ExitUsage, "cannot write " + out.Mesh);
   }
   vtkNew<vtkXMLPolyDataWriter> w;
+  ConfigureXMLWriter(w, compress);
   w->SetFileName(out.Boundary.c_str());
   w->SetInputData(boundary);
   if (!w->Write() || window->Errors != before)
@@ -699,6 +759,11 @@ void WriteOutputs(const OutputPaths& out, vtkFragmentMesher* mesher, CliOutputWi
 
 // ---------------------------------------------------------------------------------------
 // Report.
+double Since(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 struct Report
 {
   std::vector<std::pair<std::string, double>> Statistics; // field data, in table order
@@ -896,11 +961,13 @@ int main(int argc, char** argv)
   }
 #endif
 
+  const auto readStart = std::chrono::steady_clock::now();
   ConnectInput(input, mesher, window);
   if (!args.Seeds.empty())
   {
     ConnectSeeds(args.Seeds, mesher, window);
   }
+  const double secondsRead = Since(readStart);
 
   Progress progress;
   progress.Tty = isatty(fileno(stderr)) != 0;
@@ -923,8 +990,12 @@ int main(int argc, char** argv)
       fm_status_name(static_cast<fm_status>(mesher->GetLastStatus())));
     return ExitMeshing;
   }
-  WriteOutputs(out, mesher, window);
-  const Report report = Summarise(mesher);
+  const auto writeStart = std::chrono::steady_clock::now();
+  WriteOutputs(out, mesher, window, args.Compress);
+  Report report = Summarise(mesher);
+  // the whole process's input and output, beside the core's own stage timings
+  report.Statistics.emplace_back("SecondsRead", secondsRead);
+  report.Statistics.emplace_back("SecondsWrite", Since(writeStart));
   if (!args.Quiet)
   {
     PrintReport(report);

@@ -108,7 +108,7 @@ p = run(["--help"], code=0)
 for flag in ("--lattice", "--spacing", "--relative-spacing", "--no-improve", "--bad-min-dihedral",
              "--bad-max-dihedral", "--stats-json", "--seed", "--memory-limit",
              "--improve-seconds", "--improve-passes", "--lattice-coarse", "--lattice-guard",
-             "--format", "-o"):
+             "--format", "-o", "--compress"):
     check(flag in p.stdout, "--help does not mention %s" % flag)
 for a, what in ((["--no-such-flag"], "unknown option"), (["--lattice", "square"], "bad value"),
                 (["--bad-min-dihedral", "abc"], "bad value"), (["--spacing"], "needs a value"),
@@ -331,6 +331,58 @@ if args.exodus:
 else:
     run([cube, "--format", "exo"], code=2, what="exo without IOExodus")
 run([cube, "-o", os.path.join(S, "no_such_dir", "x.vtu"), "-q"], code=2, what="unwritable -o")
+
+# --- the written files: same bytes run after run, any compressor, no timings in them -----
+def read_any(path):
+    if path.endswith(".vtu"):
+        return read_vtu(path)
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    r = vtkXMLPolyDataReader()
+    r.SetFileName(path)
+    r.Update()
+    return r.GetOutput()
+
+
+def file_arrays(path):
+    """Points, cells and every point/cell/field array of a VTK XML file, as numpy arrays."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    d = read_any(path)
+    out = {"points": vtk_to_numpy(d.GetPoints().GetData()).copy()}
+    cells = d.GetCells() if path.endswith(".vtu") else d.GetPolys()
+    out["cells"] = vtk_to_numpy(cells.GetConnectivityArray()).copy()
+    for kind, fd in (("point", d.GetPointData()), ("cell", d.GetCellData()),
+                     ("field", d.GetFieldData())):
+        for i in range(fd.GetNumberOfArrays()):
+            a = fd.GetArray(i)
+            if a is not None:
+                out[kind + ":" + a.GetName()] = vtk_to_numpy(a).copy()
+    return out
+
+
+det = {}
+for tag, extra in (("lz4a", []), ("lz4b", ["--compress", "lz4"]), ("zlib", ["--compress", "zlib"]),
+                   ("none", ["--compress", "none"])):
+    base = os.path.join(S, "det_" + tag)
+    js = check_run("det_" + tag, [cube, "-o", base + ".vtu", "-q"] + extra, {0: 1.0})
+    check(js is not None and "SecondsRead" in js["statistics"] and "SecondsWrite" in js["statistics"],
+          "det_%s: the JSON lacks the input/output timings" % tag)
+    det[tag] = base
+for ext in (".vtu", ".boundary.vtp"):
+    a, b = det["lz4a"] + ext, det["lz4b"] + ext
+    check(open(a, "rb").read() == open(b, "rb").read(), "two runs wrote different bytes: %s %s" % (a, b))
+    ref = file_arrays(a)
+    check(not any(k.startswith("field:Seconds") for k in ref),
+          "%s holds timings: %s" % (a, sorted(k for k in ref if k.startswith("field:Seconds"))))
+    with open(a, "rb") as f:
+        raw = f.read()
+    check(b'format="appended"' in raw[:4096] and b'compressor="vtkLZ4DataCompressor"' in raw[:4096]
+          and b'<AppendedData encoding="raw">' in raw, "%s is not appended raw LZ4" % a)
+    for tag in ("zlib", "none"):
+        other = file_arrays(det[tag] + ext)
+        check(sorted(other) == sorted(ref), "%s%s arrays %s vs %s" % (tag, ext, sorted(other), sorted(ref)))
+        for k in ref:
+            check(k in other and np.array_equal(ref[k], other[k]), "%s%s: %s differs from lz4" % (tag, ext, k))
+run([cube, "--compress", "bzip"], code=2, what="bad --compress")
 
 # --- progress bar on a terminal ---------------------------------------------------------
 master, slave = pty.openpty()

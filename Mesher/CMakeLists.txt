@@ -8,6 +8,7 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/predicates.c
   src/kernel/exact.c
   src/kernel/mesh.c
+  src/kernel/topology.c
   src/kernel/hilbert.c
   src/kernel/delaunay.c
   src/model/model.c
@@ -16,6 +17,7 @@ set(FRAGMESH_CORE_SOURCES
   src/model/lattice.c
   src/recover/constraints.c
   src/recover/edges.c
+  src/recover/cover.c
   src/recover/faces.c
   src/recover/retri.c
   src/recover/classify.c

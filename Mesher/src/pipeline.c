@@ -288,7 +288,7 @@ static fm_status unlabelled_sides(fm_recovery *rec, const fm_constrained *con,
                     f = j;
             }
             if (hits == 3 && f >= 0) {
-                int sgn = fm_side_of_triangle(rec, t, f, con->triangle[i]);
+                int sgn = fm_side_of_triangle(m, rec->con, t, f, con->triangle[i]);
                 side[sgn > 0] = fm_tet_is_infinite(m, t) ? FM_EXTERIOR : region[t];
             }
         }

@@ -34,7 +34,7 @@
 #include "fuzz_c_api_layout.h"
 #include "kernel/delaunay.h"
 #include "model/model.h"
-#include "recover/recover.h"
+#include "recover/cover.h"
 #include "recover/retri.h"
 #include "reference.h"
 #include "support_mesh_check.h"

@@ -6,6 +6,7 @@
 
 #include "common.h"
 #include "recover/classify.h"
+#include "recover/cover.h"
 
 static uint64_t triple_hash(int64_t a, int64_t b, int64_t c)
 {
@@ -126,24 +127,6 @@ oom:
                    "out of memory collecting the constrained triangles");
 }
 
-int fm_side_of_triangle(fm_recovery *r, uint32_t t, int f, int64_t tri)
-{
-    fm_tetmesh *m = r->mesh;
-    const int32_t *tv = m->tets[t].v;
-    const int64_t *iv = &r->con->tri_vertices[3 * tri];
-    const double *A = fm_vertex(m, (int32_t)iv[0]), *B = fm_vertex(m, (int32_t)iv[1]),
-                 *C = fm_vertex(m, (int32_t)iv[2]);
-    int axis = fm_dominant_axis(&m->pred, A, B, C);
-    int ref = fm_orient2d_axis(&m->pred, A, B, C, axis);
-    /* The face in the order whose normal points into the tet: the tet is on the side of
-     * the input triangle that this normal points to. */
-    const double *p = fm_vertex(m, tv[fm_inward_face[f][0]]),
-                 *q = fm_vertex(m, tv[fm_inward_face[f][1]]),
-                 *s = fm_vertex(m, tv[fm_inward_face[f][2]]);
-    int o = fm_orient2d_axis(&m->pred, p, q, s, axis);
-    return o * ref > 0 ? 1 : -1;
-}
-
 typedef struct {
     int32_t label;       /* region, FM_EXTERIOR, or FM_UNLABELLED while unknown */
     int infinite;        /* contains infinite tets */
@@ -202,7 +185,7 @@ fm_status fm_classify(fm_recovery *r, const fm_constrained *con, const fm_face_l
                     continue;
                 int64_t tri = con->triangle[k];
                 int64_t face = r->con->tri_face[tri];
-                int side = fm_side_of_triangle(r, t, f, tri);
+                int side = fm_side_of_triangle(m, r->con, t, f, tri);
                 int32_t lab = side > 0 ? labels->region_positive[face]
                                        : labels->region_negative[face];
                 if (c->label == FM_UNLABELLED) {

@@ -37,8 +37,4 @@ typedef struct fm_face_labels {
 fm_status fm_classify(fm_recovery *r, const fm_constrained *con, const fm_face_labels *labels,
                       int32_t *region, int32_t *num_regions, fm_error *error);
 
-/* +1 when tet t lies on the positive side of input triangle tri through its face f
- * (a constrained face tiling tri), -1 on the negative side. */
-int fm_side_of_triangle(fm_recovery *r, uint32_t t, int f, int64_t tri);
-
 #endif

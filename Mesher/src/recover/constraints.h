@@ -1,6 +1,6 @@
 /*
  * constraints.h -- the constraint record: which mesh vertices lie on which input edge or
- * input triangle, and the queries on the mesh that recovery and classification share.
+ * input triangle.
  *
  * Membership is combinatorial: a Steiner point created on an input edge or triangle is
  * recorded as lying on it when it is created, and never re-decided from its (rounded)
@@ -53,15 +53,10 @@ fm_status fm_constraints_add_vertex(fm_constraints *c, int64_t v, fm_point_kind 
 int64_t fm_edge_chain(const fm_constraints *c, const fm_tetmesh *m, int64_t e,
                       int64_t **chain, int64_t *capacity);
 
-/* Whether the mesh has an edge between vertices a and b (searched in a's star). */
-int fm_mesh_has_edge(fm_tetmesh *m, int32_t a, int32_t b);
-
-/* Collects the tets incident to vertex v into *star (grown as needed); returns how many
- * there are, or -1 on allocation failure. Uses and clears the tets' marks. */
-int64_t fm_vertex_star(fm_tetmesh *m, int32_t v, uint32_t **star, int64_t *capacity);
-
-/* The faces of a tet, ordered so that each face's right-hand normal points into the
- * tet: face i (opposite vertex i) is (v[F[i][0]], v[F[i][1]], v[F[i][2]]). */
-extern const int fm_inward_face[4][3];
+/* +1 when tet t of mesh m lies on the positive side of input triangle tri through its
+ * face f (a mesh face on tri), -1 on the negative side. Exact: the face and the input
+ * triangle are projected on tri's dominant axis. */
+int fm_side_of_triangle(fm_tetmesh *m, const fm_constraints *c, uint32_t t, int f,
+                        int64_t tri);
 
 #endif

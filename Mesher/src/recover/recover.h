@@ -17,6 +17,7 @@
 #ifndef FM_RECOVER_H
 #define FM_RECOVER_H
 
+#include "kernel/topology.h"
 #include "recover/constraints.h"
 
 /* Counters of the local re-triangulation (retri.c), per result: faces recovered with
@@ -110,12 +111,5 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
  * chains of mesh edges.
  * *insertions receives how many points were added. */
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error);
-
-/* Whether input triangle t is plain: no Steiner point recorded on it or on its edges. */
-int fm_triangle_is_plain(const fm_recovery *r, int64_t t);
-
-/* The mesh triangles covering input triangle t (sorted vertex triples, 3 per triangle,
- * written to *out), or -1 when t is not covered; -2 on allocation failure. */
-int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *capacity);
 
 #endif

@@ -53,6 +53,7 @@
 #include <string.h>
 
 #include "common.h"
+#include "recover/cover.h"
 #include "recover/retri.h"
 
 /* Cavities larger than this are left to refinement: the gift-wrapping is quadratic in
@@ -1280,18 +1281,8 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
 static int has_face(fm_recovery *r, int64_t t)
 {
     const int64_t *v = &r->con->tri_vertices[3 * t];
-    int64_t n = fm_vertex_star(r->mesh, (int32_t)v[0], &r->star, &r->star_cap);
-    for (int64_t k = 0; k < n; k++) {
-        const int32_t *tv = r->mesh->tets[r->star[k]].v;
-        int hb = 0, hc = 0;
-        for (int q = 0; q < 4; q++) {
-            hb |= tv[q] == v[1];
-            hc |= tv[q] == v[2];
-        }
-        if (hb && hc)
-            return 1;
-    }
-    return 0;
+    return fm_mesh_has_face(r->mesh, (int32_t)v[0], (int32_t)v[1], (int32_t)v[2], &r->star,
+                            &r->star_cap);
 }
 
 /* Whether input triangle t (with Steiner points) is tiled by mesh triangles. */

@@ -20,6 +20,7 @@ set(FRAGMESH_CORE_SOURCES
   src/recover/cover.c
   src/recover/faces.c
   src/recover/retri.c
+  src/recover/recover.c
   src/recover/classify.c
   src/improve/quality.c
   src/improve/smooth.c

@@ -14,9 +14,6 @@
 #include "recover/classify.h"
 #include "recover/retri.h"
 
-/* The bound on recovery rounds (edge passes then one face pass; see the loop). */
-#define FM_MAX_RECOVERY_ROUNDS 512
-
 struct fm_mesh {
     int64_t num_points;
     double *points;
@@ -453,66 +450,10 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         goto done;
     for (int64_t i = nv; i < np; i++)
         con.kind[i] = FM_POINT_LATTICE;
-    rec.mesh = &mesh;
-    rec.dt = &dt;
-    rec.con = &con;
-    rec.max_steiner = 50 * (nv + tris.count) + 100000;
-    rec.last_refined = -1;
-    rec.progress = stage_progress;
-    rec.progress_user = (void *)options;
-    double t_edges_total = 0, t_faces_total = 0;
-    for (int round = 0;; round++) {
-        double t0 = fm_seconds();
-        rec.local_steiner = round >= FM_LOCAL_STEINER_ROUND;
-        int64_t splits = 1;
-        while (splits > 0 && s == FM_OK)
-            s = fm_recover_edges_pass(&rec, &splits, error);
-        double t1 = fm_seconds();
-        t_edges_total += t1 - t0;
-        if (s != FM_OK)
-            goto done;
-        int64_t added = 0;
-        s = fm_recover_faces_pass(&rec, &added, error);
-        if (s == FM_OK && added == 0) {
-            /* Phase B: nothing more to insert, so the mesh may stop being Delaunay. The
-             * deferred triangles (plain ones, and from round FM_LOCAL_STEINER_ROUND on
-             * also those with Steiner points) are re-triangulated; when that fails, the
-             * mesh is back to what it was, one more triangle is marked for refinement and
-             * Phase A resumes (bounded: each restart marks a new triangle). */
-            rec.retri_stats[FM_RETRI_DEFERRED] += rec.num_deferred;
-            int restart = 0;
-            s = fm_recover_faces_local(&rec, &restart, error);
-            added = restart;
-        }
-        t_faces_total += fm_seconds() - t1;
-        if (s != FM_OK)
-            goto done;
-        if (added == 0)
-            break;
-        /* Every shared model needs at most 5 rounds (each refines every missing triangle
-         * once), the slowest valid model the fuzzer made 382; rounds beyond this bound mean
-         * refinement that does not converge (two faces at a sharp fold or pinch ping-pong
-         * their points towards a common vertex), which would otherwise run up to the
-         * Steiner-point bound, a full pass per round. */
-        if (round + 1 >= FM_MAX_RECOVERY_ROUNDS) {
-            int64_t t = rec.last_refined;
-            const double *x = t >= 0 ? fm_vertex(&mesh, (int32_t)tris.vertices[3 * t]) : NULL;
-            s = fm_fail(error, FM_ERR_RECOVERY_FAILED, t >= 0 ? tris.face[t] : -1, -1,
-                        t >= 0 ? tris.vertices[3 * t] : -1, -1, -1,
-                        "face recovery did not converge in %d rounds of refinement: face "
-                        "%lld (near (%.17g, %.17g, %.17g)) was still missing; faces probably "
-                        "meet at a very sharp angle there",
-                        FM_MAX_RECOVERY_ROUNDS, (long long)(t >= 0 ? tris.face[t] : -1),
-                        x ? x[0] : 0.0, x ? x[1] : 0.0, x ? x[2] : 0.0);
-            goto done;
-        }
-        if (fm_report(options, FM_STAGE_FACES, 0.5)) {
-            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
-            goto done;
-        }
-    }
-    st.seconds_edges = t_edges_total;
-    st.seconds_faces = t_faces_total;
+    fm_recovery_init(&rec, &mesh, &dt, &con);
+    s = fm_recover(&rec, options, &st, error);
+    if (s != FM_OK)
+        goto done;
 
     double t_classify = fm_seconds();
     if (fm_report(options, FM_STAGE_CLASSIFY, 0)) {
@@ -554,9 +495,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     }
     st.seconds_classify = fm_seconds() - t_classify;
     st.predicates = mesh.pred.counts;
-    for (int k = 0; k < FM_RETRI_OPERATORS; k++)
-        st.local_recoveries[k] = rec.retri_stats[k];
-    st.local_restarts = rec.retri_stats[FM_RETRI_RESTARTS];
     /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
      * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
      * peak). Only the constraint records (con) are still needed. */
@@ -569,10 +507,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     dup_of = NULL;
     free(lattice_xyz);
     lattice_xyz = NULL;
-    free(rec.chain);
-    rec.chain = NULL;
-    free(rec.star);
-    rec.star = NULL;
+    fm_recovery_free(&rec);
     if (!options->improve) { /* the improvement measures before and after itself */
         st.bad_before = st.bad_after = dihedral_histograms(
             result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
@@ -612,9 +547,7 @@ done:
     free(region);
     free(dup_of);
     free(lattice_xyz);
-    free(rec.chain);
-    free(rec.star);
-    fm_recovery_free_local(&rec);
+    fm_recovery_free(&rec);
     fm_constrained_free(&cons);
     fm_constraints_clear(&con);
     fm_model_triangles_free(&tris);

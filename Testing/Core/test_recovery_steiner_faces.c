@@ -35,15 +35,14 @@
 #include "kernel/delaunay.h"
 #include "model/model.h"
 #include "recover/cover.h"
-#include "recover/retri.h"
 #include "reference.h"
 #include "support_mesh_check.h"
 
-/* The recovery stage alone, as the pipeline runs it without lattice points (edge passes,
- * a face pass, Phase B when nothing was inserted), on the Delaunay mesh of the model's
- * vertices: returns how many input triangles with Steiner points local re-triangulation
- * recovered (its internal counter), or -1 when recovery failed; *covered receives
- * whether every input triangle ended tiled by mesh triangles. */
+/* The recovery stage alone (fm_recover, the entry point the pipeline calls) without
+ * lattice points, on the Delaunay mesh of the model's vertices: returns how many input
+ * triangles with Steiner points local re-triangulation recovered (its internal counter),
+ * or -1 when recovery failed; *covered receives whether every input triangle ended tiled
+ * by mesh triangles. */
 static int64_t recover_only(const fm_model *model, const double *xyz, int64_t nv,
                             uint64_t seed, int *covered)
 {
@@ -71,27 +70,9 @@ static int64_t recover_only(const fm_model *model, const double *xyz, int64_t nv
     if (s == FM_OK)
         s = fm_constraints_init(&con, tris.count, tris.vertices, tris.face, nv, &e);
     if (s == FM_OK) {
-        rec.mesh = &mesh;
-        rec.dt = &dt;
-        rec.con = &con;
-        rec.max_steiner = 50 * (nv + tris.count) + 100000;
-        rec.last_refined = -1;
-        for (int round = 0; s == FM_OK && round < 512; round++) {
-            rec.local_steiner = round >= FM_LOCAL_STEINER_ROUND;
-            int64_t splits = 1, added = 0;
-            while (splits > 0 && s == FM_OK)
-                s = fm_recover_edges_pass(&rec, &splits, &e);
-            if (s == FM_OK)
-                s = fm_recover_faces_pass(&rec, &added, &e);
-            if (s == FM_OK && added == 0) {
-                int restart = 0;
-                s = fm_recover_faces_local(&rec, &restart, &e);
-                if (s == FM_OK && !restart) {
-                    result = rec.retri_stats[FM_RETRI_STEINER];
-                    break;
-                }
-            }
-        }
+        fm_recovery_init(&rec, &mesh, &dt, &con);
+        if (fm_recover(&rec, NULL, NULL, &e) == FM_OK)
+            result = rec.retri_stats[FM_RETRI_STEINER];
     }
     if (result >= 0) {
         int64_t *cover = NULL, cap = 0;
@@ -101,9 +82,7 @@ static int64_t recover_only(const fm_model *model, const double *xyz, int64_t nv
         free(cover);
     }
     free(dup);
-    free(rec.chain);
-    free(rec.star);
-    fm_recovery_free_local(&rec);
+    fm_recovery_free(&rec);
     fm_constraints_clear(&con);
     fm_model_triangles_free(&tris);
     fm_dt_clear(&dt);

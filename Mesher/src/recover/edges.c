@@ -221,9 +221,8 @@ fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error
             }
             (*splits)++;
         }
-        if (r->progress && (e & 0x3FFF) == 0 &&
-            r->progress(r->progress_user, FM_STAGE_EDGES,
-                        (double)e / (double)(r->con->num_edges + 1)))
+        if ((e & 0x3FFF) == 0 &&
+            fm_report(r->options, FM_STAGE_EDGES, (double)e / (double)(r->con->num_edges + 1)))
             return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
                            "aborted during edge recovery");
     }

@@ -294,9 +294,9 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
         r->last_refined = t;
         st = refine_triangle(r, &s, t, error);
         *insertions += r->mesh->num_vertices - before;
-        if (st == FM_OK && r->progress && (t & 0xFFF) == 0 &&
-            r->progress(r->progress_user, FM_STAGE_FACES,
-                        (double)t / (double)(r->con->num_triangles + 1)))
+        if (st == FM_OK && (t & 0xFFF) == 0 &&
+            fm_report(r->options, FM_STAGE_FACES,
+                      (double)t / (double)(r->con->num_triangles + 1)))
             st = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1,
                          "aborted during face recovery");
     }

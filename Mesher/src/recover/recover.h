@@ -46,9 +46,6 @@ struct fm_retri_index;
  * far-away vertex) are not affected elsewhere. */
 #define FM_MIN_SPLIT_RELATIVE 0x1p-44
 
-/* From this recovery round on (fm_recovery.local_steiner), triangles that carry Steiner
- * points may be recovered by local re-triangulation instead of more refinement. */
-#define FM_LOCAL_STEINER_ROUND 0
 /* A triangle with Steiner points is dry-run at most this many times (once per face pass
  * in which it is missing), then left to refinement: each dry run costs a cavity analysis
  * and a filling (cubic in the cavity, in exact arithmetic), and a triangle deferred while
@@ -63,8 +60,7 @@ typedef struct fm_recovery {
     int64_t max_steiner;     /* refuse to insert more Steiner points than this */
     int64_t last_refined;    /* the last input triangle the face pass refined, -1: none */
     int64_t steiner[FM_POINT_KIND_COUNT];
-    fm_progress_fn progress;
-    void *progress_user;
+    const fm_options *options; /* progress and abort (fm_report); set by fm_recover */
     /* scratch */
     int64_t *chain;
     int64_t chain_cap;
@@ -84,11 +80,29 @@ typedef struct fm_recovery {
     int8_t *side_where;       /* for a vertex on the plane: where on it (retri.c) */
     int64_t side_cap;
     uint32_t side_epoch;
-    /* nonzero: the face pass may also defer to Phase B a missing triangle that carries
-     * Steiner points (on its edges or inside), when its edges are recovered and a dry run
-     * of the local re-triangulation succeeds (set by the pipeline, see its recovery loop) */
+    /* nonzero (fm_recovery_init's choice): the face pass may also defer to Phase B a
+     * missing triangle that carries Steiner points (on its edges or inside), when its
+     * edges are recovered and a dry run of the local re-triangulation succeeds; zero
+     * leaves such triangles to refinement */
     int local_steiner;
 } fm_recovery;
+
+/* Prepares the recovery of the constraints con on the Delaunay mesh of dt (both borrowed:
+ * recovery inserts into them). Local re-triangulation of triangles with Steiner points
+ * is on. */
+void fm_recovery_init(fm_recovery *r, fm_tetmesh *mesh, fm_dt *dt, fm_constraints *con);
+/* Releases the recovery's own scratch and re-triangulation state (not mesh, dt, con). */
+void fm_recovery_free(fm_recovery *r);
+
+/* The recovery stage: makes every input edge a chain of mesh edges and every input
+ * triangle a union of mesh triangles, inserting Steiner points (recorded in r->con) and,
+ * once none is needed, re-triangulating locally. FM_ERR_RECOVERY_FAILED names the place
+ * when the Steiner-point bound (50 per input vertex and triangle, plus 100000) or the
+ * bound on rounds is reached; FM_ERR_ABORTED when the options' progress callback asks to
+ * stop (options may be NULL: no progress). Fills the recovery's fields of stats (the
+ * seconds of edges and faces, the local recoveries) when stats is not NULL. */
+fm_status fm_recover(fm_recovery *r, const fm_options *options, fm_statistics *stats,
+                     fm_error *error);
 
 /* Inserts point xyz as a Steiner point of the given kind and owner (edge or triangle).
  * *inserted is 0 when the point coincides with an existing vertex (nothing changes). */

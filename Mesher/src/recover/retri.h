@@ -1,5 +1,5 @@
 /*
- * retri.h -- face recovery by local re-triangulation (issue 3).
+ * retri.h -- face recovery by local re-triangulation.
  *
  * An input triangle abc whose three edges are mesh edges but which is not a mesh face is
  * crossed by some mesh edges. The tets whose interior meets the open triangle form a
@@ -13,8 +13,8 @@
  * subfaces) in place of abc: where two such triangles meet at a sharp dihedral angle,
  * refinement alone does not converge.
  *
- * The result is not Delaunay, so the pipeline runs these re-triangulations only after
- * every Steiner point is in (Phase B of the recovery loop, fm_recover_faces_local).
+ * The result is not Delaunay, so the recovery loop runs these re-triangulations only after
+ * every Steiner point is in (Phase B of the recovery loop, recover.c).
  */
 #ifndef FM_RETRI_H
 #define FM_RETRI_H
@@ -35,13 +35,6 @@
  * Fails only on allocation failure. */
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error);
-
-/* Phase B: applies the re-triangulations of the triangles deferred by the last face pass
- * (r->deferred). When one fails, or when afterwards an input triangle or edge is no
- * longer recovered, the mesh is restored as it was, the culprit (when unknown, every
- * deferred triangle) is marked for refinement and *restart = 1: the caller goes back to
- * Phase A. FM_ERR_RECOVERY_FAILED when restarts exceed the number of triangles. */
-fm_status fm_recover_faces_local(fm_recovery *r, int *restart, fm_error *error);
 
 /* Releases the re-triangulation state of r (marks, deferred list, index). */
 void fm_recovery_free_local(fm_recovery *r);

@@ -262,37 +262,12 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     return FM_OK;
 }
 
-/* For an unlabelled model: the region on each side of every constrained triangle, read
- * from the two tets that share it. */
-static fm_status unlabelled_sides(fm_recovery *rec, const fm_constrained *con,
-                                  const int32_t *region, fm_mesh *r, fm_error *error)
+/* The region on each side of every constrained triangle, as classification found them. */
+static void copy_sides(const fm_classification *cls, fm_mesh *r)
 {
-    fm_tetmesh *m = rec->mesh;
-    for (int64_t i = 0; i < con->count; i++) {
-        const int64_t *v = &con->vertices[3 * i];
-        int32_t side[2] = {FM_EXTERIOR, FM_EXTERIOR}; /* negative, positive */
-        int64_t n = fm_vertex_star(m, (int32_t)v[0], &rec->star, &rec->star_cap);
-        if (n < 0)
-            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        for (int64_t k = 0; k < n; k++) {
-            uint32_t t = rec->star[k];
-            const int32_t *tv = m->tets[t].v;
-            int f = -1, hits = 0;
-            for (int j = 0; j < 4; j++) {
-                if (tv[j] == v[0] || tv[j] == v[1] || tv[j] == v[2])
-                    hits++;
-                else
-                    f = j;
-            }
-            if (hits == 3 && f >= 0) {
-                int sgn = fm_side_of_triangle(m, rec->con, t, f, con->triangle[i]);
-                side[sgn > 0] = fm_tet_is_infinite(m, t) ? FM_EXTERIOR : region[t];
-            }
-        }
-        r->triangle_negative[i] = side[0];
-        r->triangle_positive[i] = side[1];
-    }
-    return FM_OK;
+    size_t n = (size_t)cls->triangles.count;
+    memcpy(r->triangle_negative, cls->side_negative, n * sizeof *r->triangle_negative);
+    memcpy(r->triangle_positive, cls->side_positive, n * sizeof *r->triangle_positive);
 }
 
 static int cmp_xyz(const void *a, const void *b)
@@ -378,9 +353,9 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     fm_model_triangles tris = {0};
     fm_constraints con;
     memset(&con, 0, sizeof con);
-    fm_constrained cons;
-    memset(&cons, 0, sizeof cons);
-    int32_t *dup_of = NULL, *region = NULL;
+    fm_classification cls;
+    memset(&cls, 0, sizeof cls);
+    int32_t *dup_of = NULL;
     double *lattice_xyz = NULL;
     int64_t nl = 0;
     fm_mesh *result = NULL;
@@ -460,18 +435,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
         goto done;
     }
-    s = fm_collect_constrained(&rec, &cons, error);
-    if (s != FM_OK)
-        goto done;
-    region = malloc((size_t)(mesh.num_slots ? mesh.num_slots : 1) * sizeof *region);
-    if (!region) {
-        s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        goto done;
-    }
-    int labelled = model->num_faces > 0 && model->region_positive[0] != FM_UNLABELLED;
-    fm_face_labels labels = {model->region_positive, model->region_negative, labelled};
-    int32_t num_regions = 0;
-    s = fm_classify(&rec, &cons, &labels, region, &num_regions, error);
+    s = fm_classify(&rec, model, options, &cls, &st, error);
     if (s != FM_OK)
         goto done;
     result = calloc(1, sizeof *result);
@@ -479,20 +443,10 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
-    s = make_result(&rec, &cons, model, region, result, error);
+    s = make_result(&rec, &cls.triangles, model, cls.region, result, error);
     if (s != FM_OK)
         goto done;
-    if (!labelled) { /* the triangles' sides are the regions found by flood fill */
-        s = unlabelled_sides(&rec, &cons, region, result, error);
-        if (s != FM_OK)
-            goto done;
-    }
-    if (num_regions == 0) {
-        s = fm_fail(error, FM_ERR_OPEN_REGION, -1, -1, -1, -1, -1,
-                    "the faces enclose no region: every tet is outside (is the surface "
-                    "closed? are the region labels on the right sides?)");
-        goto done;
-    }
+    copy_sides(&cls, result);
     st.seconds_classify = fm_seconds() - t_classify;
     st.predicates = mesh.pred.counts;
     /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
@@ -500,9 +454,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
      * peak). Only the constraint records (con) are still needed. */
     fm_dt_clear(&dt);
     fm_tetmesh_clear(&mesh);
-    fm_constrained_free(&cons);
-    free(region);
-    region = NULL;
+    fm_classification_free(&cls);
     free(dup_of);
     dup_of = NULL;
     free(lattice_xyz);
@@ -528,7 +480,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         if (model->fragment[f] > max_fragment)
             max_fragment = model->fragment[f];
     st.fragments = max_fragment + 1;
-    st.regions = num_regions;
     st.points = result->num_points;
     st.tets = result->num_tets;
     st.constrained_triangles = result->num_triangles;
@@ -544,11 +495,10 @@ done:
         fm_mesh_free(result);
         result = NULL;
     }
-    free(region);
     free(dup_of);
     free(lattice_xyz);
     fm_recovery_free(&rec);
-    fm_constrained_free(&cons);
+    fm_classification_free(&cls);
     fm_constraints_clear(&con);
     fm_model_triangles_free(&tris);
     fm_dt_clear(&dt);

@@ -1,11 +1,14 @@
 /*
- * classify.c -- the constrained faces, and region classification by flood fill.
+ * classify.c -- the classification stage (classify.h): the constrained faces, the regions
+ * by flood fill between them (the exterior carved away), and the region on each side of
+ * every constrained triangle.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "common.h"
 #include "recover/classify.h"
+#include "model/model.h"
 #include "recover/cover.h"
 
 static uint64_t triple_hash(int64_t a, int64_t b, int64_t c)
@@ -23,7 +26,8 @@ static void sort3(int64_t *v)
     if (v[0] > v[1]) { int64_t t = v[0]; v[0] = v[1]; v[1] = t; }
 }
 
-int64_t fm_constrained_find(const fm_constrained *c, int64_t a, int64_t b, int64_t d)
+/* The index of the constrained triangle with these vertices (any order), or -1. */
+static int64_t constrained_find(const fm_constrained *c, int64_t a, int64_t b, int64_t d)
 {
     if (!c->slot_count)
         return -1;
@@ -40,7 +44,7 @@ int64_t fm_constrained_find(const fm_constrained *c, int64_t a, int64_t b, int64
     }
 }
 
-void fm_constrained_free(fm_constrained *c)
+static void constrained_free(fm_constrained *c)
 {
     free(c->vertices);
     free(c->triangle);
@@ -48,7 +52,9 @@ void fm_constrained_free(fm_constrained *c)
     memset(c, 0, sizeof *c);
 }
 
-fm_status fm_collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *error)
+/* Collects the mesh triangles covering every input triangle. FM_ERR_RECOVERY_FAILED
+ * when one is not covered (recovery must have finished). */
+static fm_status collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *error)
 {
     memset(out, 0, sizeof *out);
     int64_t *cover = NULL, cap = 0;
@@ -60,7 +66,7 @@ fm_status fm_collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *
             free(cover);
             int64_t face = r->con->tri_face[t];
             const int64_t *tv = &r->con->tri_vertices[3 * t];
-            fm_constrained_free(out);
+            constrained_free(out);
             return fm_fail(error, FM_ERR_RECOVERY_FAILED, face, -1, tv[0], -1, -1,
                            "face %lld (triangle %lld-%lld-%lld) is not covered by mesh "
                            "triangles after recovery",
@@ -107,10 +113,10 @@ fm_status fm_collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *
             h = (h + 1) & mask;
         }
         if (dup) {
-            int64_t other = fm_constrained_find(out, v[0], v[1], v[2]);
+            int64_t other = constrained_find(out, v[0], v[1], v[2]);
             int64_t fa = r->con->tri_face[out->triangle[other]];
             int64_t fb = r->con->tri_face[out->triangle[i]];
-            fm_constrained_free(out);
+            constrained_free(out);
             return fm_fail(error, FM_ERR_INTERSECTING_FACES, fa, fb, v[0], -1, -1,
                            "faces %lld and %lld overlap: both contain mesh triangle "
                            "%lld-%lld-%lld",
@@ -122,7 +128,7 @@ fm_status fm_collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *
     return FM_OK;
 oom:
     free(cover);
-    fm_constrained_free(out);
+    constrained_free(out);
     return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                    "out of memory collecting the constrained triangles");
 }
@@ -133,8 +139,18 @@ typedef struct {
     int64_t face;        /* an input face that gave the label, -1 */
 } component;
 
-fm_status fm_classify(fm_recovery *r, const fm_constrained *con, const fm_face_labels *labels,
-                      int32_t *region, int32_t *num_regions, fm_error *error)
+/* Per input face: its labels (FM_EXTERIOR, region ids, or FM_UNLABELLED). */
+typedef struct {
+    const int32_t *region_positive, *region_negative;
+    int labelled;            /* 0: regions are the components found by flood fill */
+} face_labels;
+
+/* Flood-fills the tets between constrained faces and labels each component: from the
+ * labels of the constrained faces that bound it (checked to agree), or, unlabelled,
+ * by discovery order. The component of the infinite tets is the exterior.
+ * region[t] receives the region of slot t (-1 exterior or dead); *num_regions the count. */
+static fm_status flood_fill(fm_recovery *r, const fm_constrained *con, const face_labels *labels,
+                            int32_t *region, int32_t *num_regions, fm_error *error)
 {
     fm_tetmesh *m = r->mesh;
     uint32_t n = m->num_slots;
@@ -172,7 +188,7 @@ fm_status fm_classify(fm_recovery *r, const fm_constrained *con, const fm_face_l
                 int64_t k = -1;
                 int32_t a = tv[(f + 1) & 3], b = tv[(f + 2) & 3], d = tv[(f + 3) & 3];
                 if (a >= 0 && b >= 0 && d >= 0) /* faces through the infinite vertex are free */
-                    k = fm_constrained_find(con, a, b, d);
+                    k = constrained_find(con, a, b, d);
                 if (k < 0) {
                     uint32_t nb = fm_ref_tet(m->tets[t].n[f]);
                     if (comp[nb] < 0) {
@@ -234,4 +250,92 @@ done:
     free(stack);
     free(cs);
     return st;
+}
+
+/* For an unlabelled model: the region on each side of every constrained triangle, read
+ * from the two tets that share it. */
+static fm_status sides_from_regions(fm_recovery *rec, fm_classification *c, fm_error *error)
+{
+    fm_tetmesh *m = rec->mesh;
+    const fm_constrained *con = &c->triangles;
+    for (int64_t i = 0; i < con->count; i++) {
+        const int64_t *v = &con->vertices[3 * i];
+        int32_t side[2] = {FM_EXTERIOR, FM_EXTERIOR}; /* negative, positive */
+        int64_t n = fm_vertex_star(m, (int32_t)v[0], &rec->star, &rec->star_cap);
+        if (n < 0)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        for (int64_t k = 0; k < n; k++) {
+            uint32_t t = rec->star[k];
+            const int32_t *tv = m->tets[t].v;
+            int f = -1, hits = 0;
+            for (int j = 0; j < 4; j++) {
+                if (tv[j] == v[0] || tv[j] == v[1] || tv[j] == v[2])
+                    hits++;
+                else
+                    f = j;
+            }
+            if (hits == 3 && f >= 0) {
+                int sgn = fm_side_of_triangle(m, rec->con, t, f, con->triangle[i]);
+                side[sgn > 0] = fm_tet_is_infinite(m, t) ? FM_EXTERIOR : c->region[t];
+            }
+        }
+        c->side_negative[i] = side[0];
+        c->side_positive[i] = side[1];
+    }
+    return FM_OK;
+}
+
+void fm_classification_free(fm_classification *c)
+{
+    constrained_free(&c->triangles);
+    free(c->region);
+    free(c->side_negative);
+    free(c->side_positive);
+    memset(c, 0, sizeof *c);
+}
+
+fm_status fm_classify(fm_recovery *r, const fm_model *model, const fm_options *options,
+                      fm_classification *out, fm_statistics *stats, fm_error *error)
+{
+    memset(out, 0, sizeof *out);
+    fm_status s = collect_constrained(r, &out->triangles, error);
+    if (s != FM_OK)
+        return s;
+    if (fm_report(options, FM_STAGE_CLASSIFY, 0.5)) {
+        fm_classification_free(out);
+        return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+    }
+    const fm_tetmesh *m = r->mesh;
+    const int64_t nc = out->triangles.count;
+    out->region = malloc((size_t)(m->num_slots ? m->num_slots : 1) * sizeof *out->region);
+    out->side_negative = malloc((size_t)(nc ? nc : 1) * sizeof *out->side_negative);
+    out->side_positive = malloc((size_t)(nc ? nc : 1) * sizeof *out->side_positive);
+    if (!out->region || !out->side_negative || !out->side_positive) {
+        fm_classification_free(out);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory classifying regions");
+    }
+    int labelled = model->num_faces > 0 && model->region_positive[0] != FM_UNLABELLED;
+    face_labels labels = {model->region_positive, model->region_negative, labelled};
+    s = flood_fill(r, &out->triangles, &labels, out->region, &out->num_regions, error);
+    if (s == FM_OK && labelled) {
+        for (int64_t i = 0; i < nc; i++) {
+            int64_t face = r->con->tri_face[out->triangles.triangle[i]];
+            out->side_negative[i] = model->region_negative[face];
+            out->side_positive[i] = model->region_positive[face];
+        }
+    } else if (s == FM_OK) { /* the triangles' sides are the regions found by flood fill */
+        s = sides_from_regions(r, out, error);
+    }
+    if (s == FM_OK && out->num_regions == 0)
+        s = fm_fail(error, FM_ERR_OPEN_REGION, -1, -1, -1, -1, -1,
+                    "the faces enclose no region: every tet is outside (is the surface "
+                    "closed? are the region labels on the right sides?)");
+    if (s != FM_OK) {
+        fm_classification_free(out);
+        return s;
+    }
+    if (stats)
+        stats->regions = out->num_regions;
+    return FM_OK;
 }

@@ -1,5 +1,5 @@
 /*
- * classify.h -- constrained faces, carving and region classification.
+ * classify.h -- the classification stage: constrained faces, carving and regions.
  */
 #ifndef FM_CLASSIFY_H
 #define FM_CLASSIFY_H
@@ -17,24 +17,27 @@ typedef struct fm_constrained {
     int64_t slot_count;
 } fm_constrained;
 
-/* Collects the mesh triangles covering every input triangle. FM_ERR_RECOVERY_FAILED
- * when one is not covered (recovery must have finished). */
-fm_status fm_collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *error);
-void fm_constrained_free(fm_constrained *c);
-/* The index of the constrained triangle with these vertices (any order), or -1. */
-int64_t fm_constrained_find(const fm_constrained *c, int64_t a, int64_t b, int64_t d);
+/* What classification gives the result. */
+typedef struct fm_classification {
+    fm_constrained triangles;   /* the constrained mesh triangles */
+    int32_t *region;            /* per tet slot: its region; FM_EXTERIOR outside, dead, or
+                                   infinite */
+    int32_t num_regions;
+    /* per constrained triangle: the region on each side (the input face's labels, or for
+     * an unlabelled model the regions of the two tets that share it) */
+    int32_t *side_negative, *side_positive;
+} fm_classification;
 
-/* Per input face: its labels (FM_EXTERIOR, region ids, or FM_UNLABELLED). */
-typedef struct fm_face_labels {
-    const int32_t *region_positive, *region_negative;
-    int labelled;            /* 0: regions are the components found by flood fill */
-} fm_face_labels;
-
-/* Flood-fills the tets between constrained faces and labels each component: from the
- * labels of the constrained faces that bound it (checked to agree), or, unlabelled,
- * by discovery order. The component of the infinite tets is the exterior.
- * region[t] receives the region of slot t (-1 exterior or dead); *num_regions the count. */
-fm_status fm_classify(fm_recovery *r, const fm_constrained *con, const fm_face_labels *labels,
-                      int32_t *region, int32_t *num_regions, fm_error *error);
+/* The classification stage, once recovery has finished: collects the constrained mesh
+ * triangles (FM_ERR_RECOVERY_FAILED when an input triangle is not covered,
+ * FM_ERR_INTERSECTING_FACES when two share one), flood-fills the tets between them and
+ * labels each component, from the labels of the model's faces that bound it (checked to
+ * agree: FM_ERR_CONTRADICTING_LABELS; a labelled region reaching the outside:
+ * FM_ERR_OPEN_REGION) or, for an unlabelled model, by discovery order; the component of
+ * the infinite tets is the exterior (carved away). FM_ERR_OPEN_REGION when no region is
+ * left. Fills stats->regions (stats may be NULL). On failure *out is empty. */
+fm_status fm_classify(fm_recovery *r, const fm_model *model, const fm_options *options,
+                      fm_classification *out, fm_statistics *stats, fm_error *error);
+void fm_classification_free(fm_classification *c);
 
 #endif

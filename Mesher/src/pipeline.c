@@ -1,8 +1,10 @@
 /*
- * pipeline.c -- fm_mesh_build: the stages in order (validate, Delaunay, recover edges and
- * faces, classify), the progress/abort plumbing, and the result arrays.
+ * pipeline.c -- fm_mesh_build: the stages in order (validate, points, Delaunay, recovery,
+ * classification, improvement; each one entry point in its folder), the timing, progress
+ * and abort plumbing between them, and the result arrays.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -317,6 +319,195 @@ static fm_status drop_lattice_on_unused(const fm_model *model, const fm_model_tr
     return FM_OK;
 }
 
+/* The state of one build, handed from stage to stage. The mesh, the Delaunay kernel and
+ * the recovery keep pointers into it: it does not move during the build. */
+typedef struct build {
+    const fm_model *model;
+    const fm_options *options;
+    fm_statistics st;
+    fm_model_triangles tris;   /* the model's faces cut into triangles */
+    double *lattice_xyz;
+    int64_t num_lattice;
+    fm_tetmesh mesh;           /* model vertices, then lattice points, then Steiner points */
+    fm_dt dt;
+    fm_constraints con;        /* borrows tris; kept to the end for the improvement */
+    fm_recovery rec;
+    fm_classification cls;
+    fm_mesh *result;
+} build;
+
+static fm_status stage_validate(build *b, fm_error *error)
+{
+    return fm_model_validate(b->model, error);
+}
+
+/* The point set: the model's faces cut into triangles (the lattice guard and recovery
+ * use them) and the lattice points. */
+static fm_status stage_points(build *b, fm_error *error)
+{
+    const fm_model *model = b->model;
+    const fm_options *options = b->options;
+    fm_status s = fm_model_triangulate(model, &b->mesh.pred, &b->tris, error);
+    if (s != FM_OK || options->lattice == FM_LATTICE_NONE)
+        return s;
+    fm_lattice_stats ls;
+    memset(&ls, 0, sizeof ls);
+    s = fm_lattice_generate(model, &b->tris, options, &b->mesh.pred, &b->lattice_xyz,
+                            &b->num_lattice, &ls, error);
+    if (s != FM_OK)
+        return s;
+    s = drop_lattice_on_unused(model, &b->tris, b->lattice_xyz, &b->num_lattice, error);
+    if (s != FM_OK)
+        return s;
+    b->st.lattice_proposed = ls.proposed;
+    b->st.lattice_rejected = ls.proposed - b->num_lattice;
+    b->st.lattice_inserted = b->num_lattice;
+    return FM_OK;
+}
+
+/* The Delaunay tetrahedralization of the model vertices and the lattice points; two
+ * model vertices with the same coordinates are refused. */
+static fm_status stage_delaunay(build *b, fm_error *error)
+{
+    const fm_model *model = b->model;
+    const int64_t nv = model->num_vertices, nl = b->num_lattice;
+    if (nv + nl > INT32_MAX / 2)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "the model has %lld vertices; at most %d are supported", (long long)nv,
+                       INT32_MAX / 2);
+    const int64_t np = nv + nl; /* model vertices, then lattice points */
+    fm_tetmesh *mesh = &b->mesh;
+    fm_status s = fm_tetmesh_reserve(mesh, np + np / 2 + 64, 7 * np + 64, error);
+    if (s != FM_OK)
+        return s;
+    memcpy(mesh->xyz, model->xyz, (size_t)nv * 3 * sizeof(double));
+    if (nl)
+        memcpy(mesh->xyz + 3 * nv, b->lattice_xyz, (size_t)nl * 3 * sizeof(double));
+    mesh->num_vertices = np;
+    int32_t *dup_of = malloc((size_t)(np ? np : 1) * sizeof *dup_of);
+    if (!dup_of)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    s = fm_dt_build(&b->dt, np, b->options->seed, 0, stage_progress, (void *)b->options, dup_of,
+                    error);
+    for (int64_t i = 0; i < np && s == FM_OK; i++) {
+        if (dup_of[i] == i)
+            continue;
+        if (i >= nv || dup_of[i] >= nv) {
+            s = fm_fail(error, FM_ERR_INTERNAL, -1, -1, i, -1, -1,
+                        "lattice point %lld coincides with point %d", (long long)i, dup_of[i]);
+        } else {
+            const double *x = &model->xyz[3 * i];
+            s = fm_fail(error, FM_ERR_COINCIDENT_VERTICES, -1, -1, i, -1, -1,
+                        "vertices %lld and %d have the same coordinates (%.17g, %.17g, %.17g)",
+                        (long long)i, dup_of[i], x[0], x[1], x[2]);
+        }
+    }
+    free(dup_of);
+    return s;
+}
+
+/* The constraint record of the model's triangles on the Delaunay mesh, then recovery. */
+static fm_status stage_recover(build *b, fm_error *error)
+{
+    const int64_t nv = b->model->num_vertices, np = b->mesh.num_vertices;
+    fm_status s = fm_constraints_init(&b->con, b->tris.count, b->tris.vertices, b->tris.face,
+                                      np, error);
+    if (s != FM_OK)
+        return s;
+    for (int64_t i = nv; i < np; i++)
+        b->con.kind[i] = FM_POINT_LATTICE;
+    fm_recovery_init(&b->rec, &b->mesh, &b->dt, &b->con);
+    return fm_recover(&b->rec, b->options, &b->st, error);
+}
+
+/* What the Delaunay, recovery and classification stages built and the result no longer
+ * needs: the constraint record (con) and the model's triangles it borrows stay. */
+static void release_recovery(build *b)
+{
+    fm_dt_clear(&b->dt);
+    fm_tetmesh_clear(&b->mesh);
+    fm_classification_free(&b->cls);
+    free(b->lattice_xyz);
+    b->lattice_xyz = NULL;
+    fm_recovery_free(&b->rec);
+}
+
+/* Classification, and the result arrays made from the classified mesh. */
+static fm_status stage_classify(build *b, fm_error *error)
+{
+    fm_status s = fm_classify(&b->rec, b->model, b->options, &b->cls, &b->st, error);
+    if (s != FM_OK)
+        return s;
+    b->result = calloc(1, sizeof *b->result);
+    if (!b->result)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    s = make_result(&b->rec, &b->cls.triangles, b->model, b->cls.region, b->result, error);
+    if (s != FM_OK)
+        return s;
+    copy_sides(&b->cls, b->result);
+    b->st.predicates = b->mesh.pred.counts;
+    /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
+     * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
+     * peak). */
+    release_recovery(b);
+    return FM_OK;
+}
+
+static fm_status stage_improve(build *b, fm_error *error)
+{
+    return improve_result(b->result, &b->con, b->options, &b->st, error);
+}
+
+static int improves(const fm_options *options) { return options->improve; }
+
+/* The statistics counted on the result (the improvement adds and removes points); without
+ * the improvement, which measures before and after itself, the quality is measured here. */
+static void finish_statistics(build *b)
+{
+    const fm_options *options = b->options;
+    const fm_mesh *result = b->result;
+    fm_statistics *st = &b->st;
+    if (!options->improve) {
+        st->bad_before = st->bad_after = dihedral_histograms(
+            b->result, st->min_dihedral_before, st->max_dihedral_before,
+            options->bad_min_dihedral, options->bad_max_dihedral);
+        memcpy(st->min_dihedral_after, st->min_dihedral_before, sizeof st->min_dihedral_after);
+        memcpy(st->max_dihedral_after, st->max_dihedral_before, sizeof st->max_dihedral_after);
+    }
+    int32_t max_fragment = -1;
+    for (int64_t f = 0; f < b->model->num_faces; f++)
+        if (b->model->fragment[f] > max_fragment)
+            max_fragment = b->model->fragment[f];
+    st->fragments = max_fragment + 1;
+    st->points = result->num_points;
+    st->tets = result->num_tets;
+    st->constrained_triangles = result->num_triangles;
+    memset(st->steiner, 0, sizeof st->steiner);
+    for (int64_t v = 0; v < result->num_points; v++)
+        st->steiner[result->kinds[v] < FM_POINT_KIND_COUNT ? result->kinds[v]
+                                                           : FM_POINT_VOLUME]++;
+}
+
+/* A stage timed by recovery or the improvement itself (they split or measure their own
+ * time). */
+#define SELF_TIMED ((size_t)-1)
+
+/* The stages in the order they run. Each reports its start (an abort asked for there
+ * stops the build before the stage), and its time goes to its field of fm_statistics. */
+static const struct {
+    fm_stage stage;
+    fm_status (*run)(build *b, fm_error *error);
+    int (*runs)(const fm_options *options);  /* NULL: always */
+    size_t seconds;                          /* offsetof(fm_statistics, seconds_x) */
+} STAGES[] = {
+    {FM_STAGE_VALIDATE, stage_validate, NULL, offsetof(fm_statistics, seconds_validate)},
+    {FM_STAGE_LATTICE, stage_points, NULL, offsetof(fm_statistics, seconds_lattice)},
+    {FM_STAGE_DELAUNAY, stage_delaunay, NULL, offsetof(fm_statistics, seconds_delaunay)},
+    {FM_STAGE_EDGES, stage_recover, NULL, SELF_TIMED},
+    {FM_STAGE_CLASSIFY, stage_classify, NULL, offsetof(fm_statistics, seconds_classify)},
+    {FM_STAGE_IMPROVE, stage_improve, improves, SELF_TIMED},
+};
+
 fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
                         fm_error *error)
 {
@@ -332,178 +523,42 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         options = &defaults;
     }
     double t_start = fm_seconds();
-    fm_statistics st;
-    memset(&st, 0, sizeof st);
-    st.input_vertices = model->num_vertices;
-    st.input_faces = model->num_faces;
+    build b;
+    memset(&b, 0, sizeof b);
+    b.model = model;
+    b.options = options;
+    b.st.input_vertices = model->num_vertices;
+    b.st.input_faces = model->num_faces;
+    fm_tetmesh_init(&b.mesh);
+    b.mesh.memory_limit = options->memory_limit;
+    fm_dt_init(&b.dt, &b.mesh);
 
-    if (fm_report(options, FM_STAGE_VALIDATE, 0))
-        return fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
-    fm_status s = fm_model_validate(model, error);
-    if (s != FM_OK)
-        return s;
-    double t_valid = fm_seconds();
-    st.seconds_validate = t_valid - t_start;
-
-    fm_tetmesh mesh;
-    fm_tetmesh_init(&mesh);
-    mesh.memory_limit = options->memory_limit;
-    fm_dt dt;
-    fm_dt_init(&dt, &mesh);
-    fm_model_triangles tris = {0};
-    fm_constraints con;
-    memset(&con, 0, sizeof con);
-    fm_classification cls;
-    memset(&cls, 0, sizeof cls);
-    int32_t *dup_of = NULL;
-    double *lattice_xyz = NULL;
-    int64_t nl = 0;
-    fm_mesh *result = NULL;
-    fm_recovery rec;
-    memset(&rec, 0, sizeof rec);
-
-    s = fm_model_triangulate(model, &mesh.pred, &tris, error);
-    if (s != FM_OK)
-        goto done;
-    int64_t nv = model->num_vertices;
-    double t_lattice = fm_seconds();
-    if (options->lattice != FM_LATTICE_NONE) {
-        fm_lattice_stats ls;
-        memset(&ls, 0, sizeof ls);
-        s = fm_lattice_generate(model, &tris, options, &mesh.pred, &lattice_xyz, &nl, &ls, error);
-        if (s != FM_OK)
-            goto done;
-        s = drop_lattice_on_unused(model, &tris, lattice_xyz, &nl, error);
-        if (s != FM_OK)
-            goto done;
-        st.lattice_proposed = ls.proposed;
-        st.lattice_rejected = ls.proposed - nl;
-        st.lattice_inserted = nl;
-    }
-    st.seconds_lattice = fm_seconds() - t_lattice;
-    if (nv + nl > INT32_MAX / 2) {
-        s = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
-                    "the model has %lld vertices; at most %d are supported", (long long)nv,
-                    INT32_MAX / 2);
-        goto done;
-    }
-    int64_t np = nv + nl; /* model vertices, then lattice points */
-    s = fm_tetmesh_reserve(&mesh, np + np / 2 + 64, 7 * np + 64, error);
-    if (s != FM_OK)
-        goto done;
-    memcpy(mesh.xyz, model->xyz, (size_t)nv * 3 * sizeof(double));
-    if (nl)
-        memcpy(mesh.xyz + 3 * nv, lattice_xyz, (size_t)nl * 3 * sizeof(double));
-    mesh.num_vertices = np;
-    dup_of = malloc((size_t)(np ? np : 1) * sizeof *dup_of);
-    if (!dup_of) {
-        s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        goto done;
-    }
-    s = fm_dt_build(&dt, np, options->seed, 0, stage_progress, (void *)options, dup_of, error);
-    if (s != FM_OK)
-        goto done;
-    for (int64_t i = 0; i < np; i++)
-        if (dup_of[i] != i) {
-            if (i >= nv || dup_of[i] >= nv) {
-                s = fm_fail(error, FM_ERR_INTERNAL, -1, -1, i, -1, -1,
-                            "lattice point %lld coincides with point %d", (long long)i,
-                            dup_of[i]);
-                goto done;
-            }
-            const double *x = &model->xyz[3 * i];
-            s = fm_fail(error, FM_ERR_COINCIDENT_VERTICES, -1, -1, i, -1, -1,
-                        "vertices %lld and %d have the same coordinates (%.17g, %.17g, %.17g)",
-                        (long long)i, dup_of[i], x[0], x[1], x[2]);
-            goto done;
-        }
-    double t_delaunay = fm_seconds();
-    st.seconds_delaunay = t_delaunay - t_valid;
-
-    s = fm_constraints_init(&con, tris.count, tris.vertices, tris.face, np, error);
-    if (s != FM_OK)
-        goto done;
-    for (int64_t i = nv; i < np; i++)
-        con.kind[i] = FM_POINT_LATTICE;
-    fm_recovery_init(&rec, &mesh, &dt, &con);
-    s = fm_recover(&rec, options, &st, error);
-    if (s != FM_OK)
-        goto done;
-
-    double t_classify = fm_seconds();
-    if (fm_report(options, FM_STAGE_CLASSIFY, 0)) {
-        s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
-        goto done;
-    }
-    s = fm_classify(&rec, model, options, &cls, &st, error);
-    if (s != FM_OK)
-        goto done;
-    result = calloc(1, sizeof *result);
-    if (!result) {
-        s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        goto done;
-    }
-    s = make_result(&rec, &cls.triangles, model, cls.region, result, error);
-    if (s != FM_OK)
-        goto done;
-    copy_sides(&cls, result);
-    st.seconds_classify = fm_seconds() - t_classify;
-    st.predicates = mesh.pred.counts;
-    /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
-     * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
-     * peak). Only the constraint records (con) are still needed. */
-    fm_dt_clear(&dt);
-    fm_tetmesh_clear(&mesh);
-    fm_classification_free(&cls);
-    free(dup_of);
-    dup_of = NULL;
-    free(lattice_xyz);
-    lattice_xyz = NULL;
-    fm_recovery_free(&rec);
-    if (!options->improve) { /* the improvement measures before and after itself */
-        st.bad_before = st.bad_after = dihedral_histograms(
-            result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
-            options->bad_max_dihedral);
-        memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
-        memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
-    } else {
-        if (fm_report(options, FM_STAGE_IMPROVE, 0)) {
+    fm_status s = FM_OK;
+    for (size_t i = 0; i < sizeof STAGES / sizeof *STAGES && s == FM_OK; i++) {
+        if (STAGES[i].runs && !STAGES[i].runs(options))
+            continue;
+        if (fm_report(options, STAGES[i].stage, 0)) {
             s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
-            goto done;
+            break;
         }
-        s = improve_result(result, &con, options, &st, error);
-        if (s != FM_OK)
-            goto done;
+        double t0 = fm_seconds();
+        s = STAGES[i].run(&b, error);
+        if (STAGES[i].seconds != SELF_TIMED)
+            *(double *)((char *)&b.st + STAGES[i].seconds) = fm_seconds() - t0;
     }
-    int32_t max_fragment = -1;
-    for (int64_t f = 0; f < model->num_faces; f++)
-        if (model->fragment[f] > max_fragment)
-            max_fragment = model->fragment[f];
-    st.fragments = max_fragment + 1;
-    st.points = result->num_points;
-    st.tets = result->num_tets;
-    st.constrained_triangles = result->num_triangles;
-    /* counted on the result: the improvement adds and removes points */
-    memset(st.steiner, 0, sizeof st.steiner);
-    for (int64_t v = 0; v < result->num_points; v++)
-        st.steiner[result->kinds[v] < FM_POINT_KIND_COUNT ? result->kinds[v] : FM_POINT_VOLUME]++;
-    st.seconds_total = fm_seconds() - t_start;
-    result->stats = st;
-    fm_report(options, FM_STAGE_DONE, 1);
-done:
-    if (s != FM_OK) {
-        fm_mesh_free(result);
-        result = NULL;
+    if (s == FM_OK) {
+        finish_statistics(&b);
+        b.st.seconds_total = fm_seconds() - t_start;
+        b.result->stats = b.st;
+        fm_report(options, FM_STAGE_DONE, 1);
+    } else {
+        fm_mesh_free(b.result);
+        b.result = NULL;
     }
-    free(dup_of);
-    free(lattice_xyz);
-    fm_recovery_free(&rec);
-    fm_classification_free(&cls);
-    fm_constraints_clear(&con);
-    fm_model_triangles_free(&tris);
-    fm_dt_clear(&dt);
-    fm_tetmesh_clear(&mesh);
-    *out = result;
+    release_recovery(&b);
+    fm_constraints_clear(&b.con);
+    fm_model_triangles_free(&b.tris);
+    *out = b.result;
     return s;
 }
 

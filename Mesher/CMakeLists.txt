@@ -19,6 +19,8 @@ set(FRAGMESH_CORE_SOURCES
   src/recover/edges.c
   src/recover/cover.c
   src/recover/faces.c
+  src/recover/retri_cavity.c
+  src/recover/retri_subfaces.c
   src/recover/retri.c
   src/recover/recover.c
   src/recover/classify.c

@@ -116,7 +116,8 @@ static fm_status refine_triangle(fm_recovery *r, fm_cover_scratch *s, int64_t t,
             const double *inner = NULL;
             for (int k = 0; k < 3 && !inner; k++) {
                 const fm_cover_member *mb = fm_cover_find_member(s, tv[k]);
-                const fm_cover_member *ma = fm_cover_find_member(s, front->a), *mc = fm_cover_find_member(s, front->b);
+                const fm_cover_member *ma = fm_cover_find_member(s, front->a);
+                const fm_cover_member *mc = fm_cover_find_member(s, front->b);
                 if (!(mb->edges & ma->edges & mc->edges))
                     inner = P(r, tv[k]);
             }

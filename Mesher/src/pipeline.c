@@ -14,7 +14,6 @@
 #include "model/lattice.h"
 #include "model/model.h"
 #include "recover/classify.h"
-#include "recover/retri.h"
 
 struct fm_mesh {
     int64_t num_points;
@@ -88,11 +87,6 @@ static int64_t dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_h
         max_hist[bh < 0 ? 0 : (bh >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bh)]++;
     }
     return bad;
-}
-
-static int stage_progress(void *user, fm_stage stage, double fraction)
-{
-    return fm_report(user, stage, fraction);
 }
 
 /* Copies the classified mesh into the result arrays. */
@@ -365,6 +359,12 @@ static fm_status stage_points(build *b, fm_error *error)
     return FM_OK;
 }
 
+/* The Delaunay kernel takes a bare callback: this one reports through the options. */
+static int delaunay_progress(void *options, fm_stage stage, double fraction)
+{
+    return fm_report(options, stage, fraction);
+}
+
 /* The Delaunay tetrahedralization of the model vertices and the lattice points; two
  * model vertices with the same coordinates are refused. */
 static fm_status stage_delaunay(build *b, fm_error *error)
@@ -387,8 +387,8 @@ static fm_status stage_delaunay(build *b, fm_error *error)
     int32_t *dup_of = malloc((size_t)(np ? np : 1) * sizeof *dup_of);
     if (!dup_of)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    s = fm_dt_build(&b->dt, np, b->options->seed, 0, stage_progress, (void *)b->options, dup_of,
-                    error);
+    s = fm_dt_build(&b->dt, np, b->options->seed, 0, delaunay_progress, (void *)b->options,
+                    dup_of, error);
     for (int64_t i = 0; i < np && s == FM_OK; i++) {
         if (dup_of[i] == i)
             continue;

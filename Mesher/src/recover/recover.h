@@ -1,11 +1,12 @@
 /*
- * recover.h -- boundary recovery, and classification.
+ * recover.h -- the recovery stage (fm_recover, recover.c) and the state its passes share.
  *
  * Recovery works on the Delaunay tetrahedralization of the model's vertices and inserts
  * Steiner points until every input edge is a chain of mesh edges (edges.c) and every
- * input triangle is the union of mesh triangles (faces.c), except the triangles that local
- * re-triangulation of the tets they cross recovers without a point (retri.c, applied once
- * no more point is needed, since it leaves the mesh non-Delaunay). Steiner points are inserted
+ * input triangle is the union of mesh triangles (faces.c; the tiling test is cover.c),
+ * except the triangles that local re-triangulation of the tets they cross recovers without
+ * a point (retri.c, applied once no more point is needed, since it leaves the mesh
+ * non-Delaunay: Phase B of the round loop in recover.c). Steiner points are inserted
  * with the Delaunay kernel, recorded in the constraint record as lying on the edge or
  * triangle they were created on, and placed so that insertion cannot cycle: on an input
  * edge at a power-of-two distance from an input vertex (concentric protecting shells,

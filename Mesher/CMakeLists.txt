@@ -8,6 +8,7 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/predicates.c
   src/kernel/exact.c
   src/kernel/mesh.c
+  src/kernel/topology.c
   src/kernel/hilbert.c
   src/kernel/delaunay.c
   src/model/model.c
@@ -17,8 +18,12 @@ set(FRAGMESH_CORE_SOURCES
   src/model/lattice.c
   src/recover/constraints.c
   src/recover/edges.c
+  src/recover/cover.c
   src/recover/faces.c
+  src/recover/retri_cavity.c
+  src/recover/retri_subfaces.c
   src/recover/retri.c
+  src/recover/recover.c
   src/recover/classify.c
   src/improve/quality.c
   src/improve/smooth.c

@@ -1,11 +1,12 @@
 /*
- * recover.h -- boundary recovery, and classification.
+ * recover.h -- the recovery stage (fm_recover, recover.c) and the state its passes share.
  *
  * Recovery works on the Delaunay tetrahedralization of the model's vertices and inserts
  * Steiner points until every input edge is a chain of mesh edges (edges.c) and every
- * input triangle is the union of mesh triangles (faces.c), except the triangles that local
- * re-triangulation of the tets they cross recovers without a point (retri.c, applied once
- * no more point is needed, since it leaves the mesh non-Delaunay). Steiner points are inserted
+ * input triangle is the union of mesh triangles (faces.c; the tiling test is cover.c),
+ * except the triangles that local re-triangulation of the tets they cross recovers without
+ * a point (retri.c, applied once no more point is needed, since it leaves the mesh
+ * non-Delaunay: Phase B of the round loop in recover.c). Steiner points are inserted
  * with the Delaunay kernel, recorded in the constraint record as lying on the edge or
  * triangle they were created on, and placed so that insertion cannot cycle: on an input
  * edge at a power-of-two distance from an input vertex (concentric protecting shells,
@@ -17,6 +18,7 @@
 #ifndef FM_RECOVER_H
 #define FM_RECOVER_H
 
+#include "kernel/topology.h"
 #include "recover/constraints.h"
 
 /* Counters of the local re-triangulation (retri.c), per result: faces recovered with
@@ -45,9 +47,6 @@ struct fm_retri_index;
  * far-away vertex) are not affected elsewhere. */
 #define FM_MIN_SPLIT_RELATIVE 0x1p-44
 
-/* From this recovery round on (fm_recovery.local_steiner), triangles that carry Steiner
- * points may be recovered by local re-triangulation instead of more refinement. */
-#define FM_LOCAL_STEINER_ROUND 0
 /* A triangle with Steiner points is dry-run at most this many times (once per face pass
  * in which it is missing), then left to refinement: each dry run costs a cavity analysis
  * and a filling (cubic in the cavity, in exact arithmetic), and a triangle deferred while
@@ -62,8 +61,7 @@ typedef struct fm_recovery {
     int64_t max_steiner;     /* refuse to insert more Steiner points than this */
     int64_t last_refined;    /* the last input triangle the face pass refined, -1: none */
     int64_t steiner[FM_POINT_KIND_COUNT];
-    fm_progress_fn progress;
-    void *progress_user;
+    const fm_options *options; /* progress and abort (fm_report); set by fm_recover */
     /* scratch */
     int64_t *chain;
     int64_t chain_cap;
@@ -83,11 +81,29 @@ typedef struct fm_recovery {
     int8_t *side_where;       /* for a vertex on the plane: where on it (retri.c) */
     int64_t side_cap;
     uint32_t side_epoch;
-    /* nonzero: the face pass may also defer to Phase B a missing triangle that carries
-     * Steiner points (on its edges or inside), when its edges are recovered and a dry run
-     * of the local re-triangulation succeeds (set by the pipeline, see its recovery loop) */
+    /* nonzero (fm_recovery_init's choice): the face pass may also defer to Phase B a
+     * missing triangle that carries Steiner points (on its edges or inside), when its
+     * edges are recovered and a dry run of the local re-triangulation succeeds; zero
+     * leaves such triangles to refinement */
     int local_steiner;
 } fm_recovery;
+
+/* Prepares the recovery of the constraints con on the Delaunay mesh of dt (both borrowed:
+ * recovery inserts into them). Local re-triangulation of triangles with Steiner points
+ * is on. */
+void fm_recovery_init(fm_recovery *r, fm_tetmesh *mesh, fm_dt *dt, fm_constraints *con);
+/* Releases the recovery's own scratch and re-triangulation state (not mesh, dt, con). */
+void fm_recovery_free(fm_recovery *r);
+
+/* The recovery stage: makes every input edge a chain of mesh edges and every input
+ * triangle a union of mesh triangles, inserting Steiner points (recorded in r->con) and,
+ * once none is needed, re-triangulating locally. FM_ERR_RECOVERY_FAILED names the place
+ * when the Steiner-point bound (50 per input vertex and triangle, plus 100000) or the
+ * bound on rounds is reached; FM_ERR_ABORTED when the options' progress callback asks to
+ * stop (options may be NULL: no progress). Fills the recovery's fields of stats (the
+ * seconds of edges and faces, the local recoveries) when stats is not NULL. */
+fm_status fm_recover(fm_recovery *r, const fm_options *options, fm_statistics *stats,
+                     fm_error *error);
 
 /* Inserts point xyz as a Steiner point of the given kind and owner (edge or triangle).
  * *inserted is 0 when the point coincides with an existing vertex (nothing changes). */
@@ -110,12 +126,5 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
  * chains of mesh edges.
  * *insertions receives how many points were added. */
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error);
-
-/* Whether input triangle t is plain: no Steiner point recorded on it or on its edges. */
-int fm_triangle_is_plain(const fm_recovery *r, int64_t t);
-
-/* The mesh triangles covering input triangle t (sorted vertex triples, 3 per triangle,
- * written to *out), or -1 when t is not covered; -2 on allocation failure. */
-int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *capacity);
 
 #endif

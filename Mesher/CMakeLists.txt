@@ -9,9 +9,12 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/exact.c
   src/kernel/mesh.c
   src/kernel/hilbert.c
+  src/kernel/intersect.c
   src/kernel/delaunay.c
   src/model/model.c
   src/model/validate.c
+  src/model/validate_intersect.c
+  src/model/validate_regions.c
   src/model/octree.c
   src/model/lattice.c
   src/recover/constraints.c

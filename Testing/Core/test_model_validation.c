@@ -23,6 +23,7 @@
 
 #include "common.h"
 #include "fragmesh.h"
+#include "kernel/intersect.h"
 #include "model/model.h"
 #include "model/octree.h"
 #include "reference.h"

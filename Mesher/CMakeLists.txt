@@ -8,6 +8,7 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/predicates.c
   src/kernel/exact.c
   src/kernel/mesh.c
+  src/kernel/radix.c
   src/kernel/hilbert.c
   src/kernel/intersect.c
   src/kernel/delaunay.c
@@ -17,6 +18,11 @@ set(FRAGMESH_CORE_SOURCES
   src/model/validate_regions.c
   src/model/octree.c
   src/model/lattice.c
+  src/model/lattice_uniform.c
+  src/model/lattice_octree.c
+  src/model/lattice_adaptive.c
+  src/model/lattice_guard.c
+  src/model/lattice_inside.c
   src/recover/constraints.c
   src/recover/edges.c
   src/recover/faces.c

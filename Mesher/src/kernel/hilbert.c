@@ -6,12 +6,12 @@
  * rotations and reflections bit plane by bit plane, Gray-encode, then interleave the bits.
  * The points are then sorted by (round, index) keys with an LSD radix sort.
  */
-#include <assert.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "common.h"
 #include "kernel/hilbert.h"
+#include "kernel/radix.h"
 #include "kernel/mesh.h"
 
 enum { HILBERT_BITS = 19 };
@@ -67,74 +67,6 @@ static uint64_t splitmix64(uint64_t *state)
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
-}
-
-/* LSD radix sort of (key, value) pairs by key, 11 bits a pass (the general case: keys
- * too long to carry the value in the same word). */
-static void radix_sort(uint64_t *key, int32_t *val, uint64_t *key_tmp, int32_t *val_tmp,
-                       int64_t n, int key_bits)
-{
-    enum { DIGIT = 11, BUCKETS = 1 << DIGIT };
-    static const uint64_t mask = BUCKETS - 1;
-    int64_t count[BUCKETS];
-    for (int shift = 0; shift < key_bits; shift += DIGIT) {
-        memset(count, 0, sizeof count);
-        for (int64_t i = 0; i < n; i++)
-            count[(key[i] >> shift) & mask]++;
-        int64_t sum = 0;
-        for (int b = 0; b < BUCKETS; b++) {
-            int64_t c = count[b];
-            count[b] = sum;
-            sum += c;
-        }
-        for (int64_t i = 0; i < n; i++) {
-            int64_t dst = count[(key[i] >> shift) & mask]++;
-            key_tmp[dst] = key[i];
-            val_tmp[dst] = val[i];
-        }
-        memcpy(key, key_tmp, (size_t)n * sizeof *key);
-        memcpy(val, val_tmp, (size_t)n * sizeof *val);
-    }
-}
-
-/* LSD radix sort of words whose bits [low, low + key_bits) are the key and whose low
- * bits are the point's index (so equal keys stay in index order, as a stable sort of
- * (key, index) pairs would leave them). The histograms of all passes come from one read;
- * the passes alternate between the two arrays, and a pass whose digit is the same for
- * every word is skipped. Returns the array that holds the result. */
-static uint64_t *radix_sort_packed(uint64_t *a, uint64_t *tmp, int64_t n, int low, int key_bits)
-{
-    enum { DIGIT = 11, BUCKETS = 1 << DIGIT, MAX_PASSES = 6 };
-    const uint64_t mask = BUCKETS - 1;
-    const int passes = (key_bits + DIGIT - 1) / DIGIT;
-    static_assert(64 <= MAX_PASSES * DIGIT, "a 64-bit key fits in MAX_PASSES digits");
-    uint32_t count[MAX_PASSES][BUCKETS];
-    memset(count, 0, sizeof count);
-    for (int64_t i = 0; i < n; i++) {
-        const uint64_t k = a[i] >> low;
-        for (int d = 0; d < passes; d++)
-            count[d][(k >> (d * DIGIT)) & mask]++;
-    }
-    for (int d = 0; d < passes; d++) {
-        uint32_t *c = count[d];
-        const int shift = low + d * DIGIT;
-        if (c[(a[0] >> shift) & mask] == (uint64_t)n)
-            continue; /* one digit value: the order stays */
-        uint32_t sum = 0;
-        for (int b = 0; b < BUCKETS; b++) {
-            uint32_t x = c[b];
-            c[b] = sum;
-            sum += x;
-        }
-        for (int64_t i = 0; i < n; i++) {
-            const uint64_t w = a[i];
-            tmp[c[(w >> shift) & mask]++] = w;
-        }
-        uint64_t *t = a;
-        a = tmp;
-        tmp = t;
-    }
-    return a;
 }
 
 size_t fm_brio_scratch_bytes(int64_t n)
@@ -221,12 +153,12 @@ fm_status fm_brio_hilbert_order_in(const double *xyz, int64_t n, uint64_t seed, 
         }
     }
     if (packed) {
-        const uint64_t *sorted = radix_sort_packed(key, key_tmp, n, index_bits, key_bits);
+        const uint64_t *sorted = fm_radix_sort_packed(key, key_tmp, n, index_bits, key_bits);
         const uint64_t index_mask = ((uint64_t)1 << index_bits) - 1;
         for (int64_t i = 0; i < n; i++)
             order[i] = (int32_t)(sorted[i] & index_mask);
     } else {
-        radix_sort(key, order, key_tmp, val_tmp, n, key_bits);
+        fm_radix_sort_pairs(key, order, key_tmp, val_tmp, n, key_bits);
     }
     free(owned);
     return FM_OK;

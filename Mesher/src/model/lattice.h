@@ -39,6 +39,7 @@
  *     most ~ area / floor^2 leaves along it); above it the count near the surfaces is
  *     proportional to the number of input triangles.
  * The output is in lexicographic (K, J, I) order and bit-identical between runs.
+ * The code is in lattice.c (the driver) and the parts listed in lattice_internal.h.
  */
 #ifndef FM_LATTICE_H
 #define FM_LATTICE_H
@@ -94,7 +95,8 @@ typedef struct fm_lattice_stats {
     int64_t cells;              /* adaptive: leaves of the graded octree */
 } fm_lattice_stats;
 
-/* The parameters that fm_options does not (yet) carry; see fm_lattice_params_default. */
+/* The lattice's parameters: those of fm_options (fm_lattice_params_from_options) and the
+ * ones only tests and benchmarks set (keep_cells, points_only). */
 typedef struct fm_lattice_params {
     fm_lattice kind;
     double spacing;          /* > 0: absolute h (the floor for adaptive) */

@@ -12,6 +12,7 @@
  */
 #include "model/lattice_internal.h"
 
+/* The root cube spans at most 2^(LATTICE_MAX_DEPTH + 1) units, within LATTICE_COORD_LIMIT. */
 #define LATTICE_MAX_DEPTH 19
 
 static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size, int64_t parent)

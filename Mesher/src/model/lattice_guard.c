@@ -101,7 +101,7 @@ int64_t fm_lattice_guard_run_end(const lattice_ctx *c, const cand_buf *b, const 
     return j;
 }
 
-static void guard_box(const lattice_ctx *c, const candidate *v, double p[3], double lo[3],
+static inline void guard_box(const lattice_ctx *c, const candidate *v, double p[3], double lo[3],
                       double hi[3], double *r2)
 {
     world(c, v->ijk, p);

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kernel/radix.h"
 #include "model/validate.h"
 #include "model/validate_internal.h"
 
@@ -240,6 +241,32 @@ static void sorted_face(const fm_model *m, int64_t f, int64_t *out)
     }
 }
 
+/* Sorts keys[0 .. n), given in face order, by (hash, face) with a stable radix sort by
+ * hash: the order cmp_face_key gives. 0 when it cannot (more than INT32_MAX faces or no
+ * memory), leaving keys as they are. */
+static int sort_face_keys(face_key *keys, int64_t n)
+{
+    if (n > INT32_MAX)
+        return 0;
+    uint64_t *h = malloc((size_t)(2 * n + 1) * sizeof *h);
+    int32_t *f = malloc((size_t)(2 * n + 1) * sizeof *f);
+    if (!h || !f) {
+        free(h);
+        free(f);
+        return 0;
+    }
+    for (int64_t i = 0; i < n; i++) {
+        h[i] = keys[i].hash;
+        f[i] = (int32_t)keys[i].face;
+    }
+    fm_radix_sort_pairs(h, f, h + n, f + n, n, 64);
+    for (int64_t i = 0; i < n; i++)
+        keys[i] = (face_key){h[i], f[i]};
+    free(h);
+    free(f);
+    return 1;
+}
+
 static fm_status check_duplicates(fm_check_ctx *c)
 {
     const fm_model *m = c->m;
@@ -264,7 +291,8 @@ static fm_status check_duplicates(fm_check_ctx *c)
         keys[f].hash = h;
         keys[f].face = f;
     }
-    qsort(keys, (size_t)m->num_faces, sizeof *keys, cmp_face_key);
+    if (!sort_face_keys(keys, m->num_faces))
+        qsort(keys, (size_t)m->num_faces, sizeof *keys, cmp_face_key);
     for (int64_t i = 0; i < m->num_faces && st == FM_OK; i++) {
         /* Within a run of equal hashes compare the actual vertex sets. */
         for (int64_t j = i + 1; j < m->num_faces && keys[j].hash == keys[i].hash; j++) {

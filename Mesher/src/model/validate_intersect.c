@@ -19,13 +19,6 @@ static void triangle_points(const fm_check_ctx *c, const fm_model_triangles *t, 
         out[k] = X(c, t->vertices[3 * i + k]);
 }
 
-typedef struct isect_ctx {
-    fm_check_ctx *c;
-    const fm_model_triangles *tri;
-    const int64_t *group; /* coplanar patch of each triangle */
-    int64_t current, hit;
-} isect_ctx;
-
 static int64_t group_find(int64_t *parent, int64_t x)
 {
     while (parent[x] != x) {
@@ -47,6 +40,25 @@ static int cmp_tri_edge(const void *a, const void *b)
     if (x->hi != y->hi)
         return x->hi < y->hi ? -1 : 1;
     return (x->tri > y->tri) - (x->tri < y->tri);
+}
+
+/* Sorts r[0 .. n) by cmp_tri_edge. The lists are short (the edges at one vertex), where
+ * insertion sort costs less than qsort's calls; the (hi, tri) keys are distinct (two edges
+ * of one triangle at a vertex have different other ends), so every sort gives the same
+ * order. */
+static void sort_tri_edges(tri_edge *r, int64_t n)
+{
+    if (n > 16) {
+        qsort(r, (size_t)n, sizeof *r, cmp_tri_edge);
+        return;
+    }
+    for (int64_t i = 1; i < n; i++) {
+        const tri_edge x = r[i];
+        int64_t j = i;
+        for (; j > 0 && cmp_tri_edge(&r[j - 1], &x) > 0; j--)
+            r[j] = r[j - 1];
+        r[j] = x;
+    }
 }
 
 /* Sorts group[i] so that triangles in one exactly coplanar patch (connected through
@@ -85,7 +97,7 @@ static fm_status plane_groups(fm_check_ctx *c, const fm_model_triangles *t, int6
     for (int64_t lo = 0; lo < nv; lo++) {
         tri_edge *r = rec + start[lo];
         const int64_t n = start[lo + 1] - start[lo];
-        qsort(r, (size_t)n, sizeof *r, cmp_tri_edge);
+        sort_tri_edges(r, n);
         for (int64_t i = 0; i < n;) {
             int64_t j = i + 1;
             while (j < n && r[j].hi == r[i].hi)
@@ -107,20 +119,93 @@ static fm_status plane_groups(fm_check_ctx *c, const fm_model_triangles *t, int6
     return FM_OK;
 }
 
-static int visit_candidate(void *user, int64_t j)
+/* The triangles to test for intersection, by runs of consecutive triangles: one octree
+ * query over the union of the run's boxes gathers every triangle whose box touches one of
+ * them, and each triangle of the run then tests those of the gathered list whose boxes
+ * touch its own. That is the sequence its own query would visit, in the same order: the
+ * query visits the tree depth first in one fixed order, which a smaller box only prunes,
+ * and the box test is the query's. A run ends after RUN_TRIANGLES, or when its union box
+ * would span more than RUN_SPREAD times the largest extent of its boxes along an axis:
+ * beyond that the gathered triangles would mostly be far from each one. */
+#define RUN_TRIANGLES 32
+#define RUN_SPREAD 3.0
+
+typedef struct gathered {
+    int64_t *v;
+    int64_t n, cap;
+    int oom;
+} gathered;
+
+static int gather(void *user, int64_t j)
 {
-    isect_ctx *s = user;
-    if (j <= s->current)
-        return 0;
-    const double *a[3], *b[3];
-    triangle_points(s->c, s->tri, s->current, a);
-    triangle_points(s->c, s->tri, j, b);
-    if (fm_triangles_intersect(s->c->p, a, s->tri->vertices + 3 * s->current, b,
-                               s->tri->vertices + 3 * j, s->group[s->current] == s->group[j])) {
-        s->hit = j;
-        return 1;
+    gathered *g = user;
+    if (g->n == g->cap) {
+        const int64_t cap = g->cap ? 2 * g->cap : 256;
+        int64_t *w = realloc(g->v, (size_t)cap * sizeof *w);
+        if (!w) {
+            g->oom = 1;
+            return 1;
+        }
+        g->v = w;
+        g->cap = cap;
     }
+    g->v[g->n++] = j;
     return 0;
+}
+
+/* The closed boxes touch (the octree's test). */
+static int boxes_touch(const double *a, const double *b)
+{
+    return a[0] <= b[3] && a[3] >= b[0] && a[1] <= b[4] && a[4] >= b[1] && a[2] <= b[5] &&
+           a[5] >= b[2];
+}
+
+/* The end of the run of triangles that starts at i0 (see RUN_TRIANGLES), and its union
+ * box in u. */
+static int64_t run_end(const double *boxes, int64_t i0, int64_t n, double u[6])
+{
+    memcpy(u, boxes + 6 * i0, 6 * sizeof *u);
+    double largest = 0;
+    for (int k = 0; k < 3; k++)
+        largest = fmax(largest, u[3 + k] - u[k]);
+    int64_t i = i0 + 1;
+    for (; i < n && i - i0 < RUN_TRIANGLES; i++) {
+        const double *b = boxes + 6 * i;
+        double w[6], big = largest;
+        for (int k = 0; k < 3; k++) {
+            w[k] = fmin(u[k], b[k]);
+            w[3 + k] = fmax(u[3 + k], b[3 + k]);
+            big = fmax(big, b[3 + k] - b[k]);
+        }
+        int spread = 0;
+        for (int k = 0; k < 3; k++)
+            spread |= w[3 + k] - w[k] > RUN_SPREAD * big;
+        if (spread)
+            break;
+        memcpy(u, w, sizeof w);
+        largest = big;
+    }
+    return i;
+}
+
+/* The first triangle j > i, in the order of i's octree query, that intersects triangle i,
+ * among the gathered ones; -1 when none. */
+static int64_t first_hit(fm_check_ctx *c, const fm_model_triangles *t, const int64_t *group,
+                         const double *boxes, const gathered *g, int64_t i)
+{
+    const double *a[3], *b[3];
+    triangle_points(c, t, i, a);
+    const double *bi = boxes + 6 * i;
+    for (int64_t k = 0; k < g->n; k++) {
+        const int64_t j = g->v[k];
+        if (j <= i || !boxes_touch(boxes + 6 * j, bi))
+            continue;
+        triangle_points(c, t, j, b);
+        if (fm_triangles_intersect(c->p, a, t->vertices + 3 * i, b, t->vertices + 3 * j,
+                                   group[i] == group[j]))
+            return j;
+    }
+    return -1;
 }
 
 static const char *contact_words(fm_seg_tri r)
@@ -305,14 +390,26 @@ fm_status fm_check_intersections(fm_check_ctx *c, const fm_model_triangles *t)
         free(group);
         return no_memory(c, "intersections (octree)");
     }
-    isect_ctx s = {.c = c, .tri = t, .group = group, .hit = -1};
-    for (int64_t i = 0; i < t->count; i++) {
-        s.current = i;
-        if (fm_octree_query(tree, boxes + 6 * i, boxes + 6 * i + 3, visit_candidate, &s)) {
-            st = report_intersection(c, t, i, s.hit);
+    gathered g = {0};
+    for (int64_t i0 = 0; i0 < t->count && st == FM_OK;) {
+        double u[6];
+        const int64_t i1 = run_end(boxes, i0, t->count, u);
+        g.n = 0;
+        fm_octree_query(tree, u, u + 3, gather, &g);
+        if (g.oom) {
+            st = no_memory(c, "intersections");
             break;
         }
+        for (int64_t i = i0; i < i1; i++) {
+            const int64_t j = first_hit(c, t, group, boxes, &g, i);
+            if (j >= 0) {
+                st = report_intersection(c, t, i, j);
+                break;
+            }
+        }
+        i0 = i1;
     }
+    free(g.v);
     if (st == FM_OK)
         st = check_unused_on_faces(c, t, tree);
     fm_octree_free(tree);

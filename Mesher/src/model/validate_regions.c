@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kernel/radix.h"
 #include "model/validate_internal.h"
 
 /* What one region sees of one edge: how often its boundary uses it, the balance of
@@ -123,9 +124,26 @@ fm_status fm_check_fragment_pairs(fm_check_ctx *c)
     frag_key *k = malloc((size_t)m->num_faces * sizeof *k);
     if (!k)
         return no_memory(c, "fragment labels");
-    for (int64_t f = 0; f < m->num_faces; f++)
-        k[f] = (frag_key){m->fragment[f], f};
-    qsort(k, (size_t)m->num_faces, sizeof *k, cmp_frag_key);
+    if (m->num_faces <= (int64_t)UINT32_MAX) {
+        /* a stable radix sort by fragment of the faces in order: (fragment, face) order */
+        uint64_t *w = malloc((size_t)(2 * m->num_faces + 1) * sizeof *w);
+        if (!w) {
+            free(k);
+            return no_memory(c, "fragment labels");
+        }
+        for (int64_t f = 0; f < m->num_faces; f++)
+            w[f] = (uint64_t)((uint32_t)m->fragment[f] ^ 0x80000000u) << 32 | (uint64_t)f;
+        const uint64_t *sorted = fm_radix_sort_packed(w, w + m->num_faces, m->num_faces, 32, 32);
+        for (int64_t i = 0; i < m->num_faces; i++) {
+            const int64_t f = (int64_t)(sorted[i] & 0xFFFFFFFFu);
+            k[i] = (frag_key){m->fragment[f], f};
+        }
+        free(w);
+    } else {
+        for (int64_t f = 0; f < m->num_faces; f++)
+            k[f] = (frag_key){m->fragment[f], f};
+        qsort(k, (size_t)m->num_faces, sizeof *k, cmp_frag_key);
+    }
     fm_status st = FM_OK;
     int64_t first = 0;
     for (int64_t i = 1; i < m->num_faces; i++) {
@@ -211,12 +229,6 @@ fm_status fm_check_region_orientation(fm_check_ctx *c, const fm_model_edges *e)
     return st;
 }
 
-static int cmp_i32(const void *a, const void *b)
-{
-    const int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
-    return (x > y) - (x < y);
-}
-
 static int64_t region_slot(const int32_t *ids, int64_t n, int32_t r)
 {
     int64_t lo = 0, hi = n;
@@ -260,11 +272,20 @@ fm_status fm_check_volumes(fm_check_ctx *c, const fm_model_triangles *t)
         if (m->region_negative[f] >= 0)
             ids[n++] = m->region_negative[f];
     }
-    qsort(ids, (size_t)n, sizeof(int32_t), cmp_i32);
+    /* the distinct ids, ascending (the ids are >= 0, below 2^31) */
+    uint64_t *w = malloc((size_t)(2 * n + 1) * sizeof *w);
+    if (!w) {
+        st = no_memory(c, "region volumes");
+        goto done;
+    }
+    for (int64_t i = 0; i < n; i++)
+        w[i] = (uint64_t)ids[i];
+    const uint64_t *sorted = fm_radix_sort_packed(w, w + n, n, 0, 31);
     int64_t nr = 0;
     for (int64_t i = 0; i < n; i++)
-        if (i == 0 || ids[i] != ids[i - 1])
-            ids[nr++] = ids[i];
+        if (i == 0 || sorted[i] != sorted[i - 1])
+            ids[nr++] = (int32_t)sorted[i];
+    free(w);
     vol = calloc((size_t)(2 * nr + 1), sizeof(double));
     bounding = malloc((size_t)(nr + 1) * sizeof(int64_t));
     if (!vol || !bounding) {
@@ -297,6 +318,11 @@ fm_status fm_check_volumes(fm_check_ctx *c, const fm_model_triangles *t)
     int scale_exp = 0;
     if (extent > 0 && isfinite(extent))
         frexp(extent, &scale_exp);
+    /* ldexp(x, -scale_exp) is x times 2^-scale_exp, and both round the exact product once,
+     * whenever 2^-scale_exp is a double (-scale_exp in [-1074, 1023]): the product then
+     * gives the same bits without a call per coordinate. */
+    const int by_product = scale_exp >= -1023 && scale_exp <= 1074;
+    const double factor = by_product ? ldexp(1.0, -scale_exp) : 1.0;
     for (int64_t i = 0; i < t->count; i++) {
         const int64_t f = t->face[i];
         const int32_t rp = m->region_positive[f], rn = m->region_negative[f];
@@ -304,8 +330,10 @@ fm_status fm_check_volumes(fm_check_ctx *c, const fm_model_triangles *t)
             continue;
         double q[3][3];
         for (int v = 0; v < 3; v++)
-            for (int k = 0; k < 3; k++)
-                q[v][k] = ldexp(X(c, t->vertices[3 * i + v])[k] - centre[k], -scale_exp);
+            for (int k = 0; k < 3; k++) {
+                const double d = X(c, t->vertices[3 * i + v])[k] - centre[k];
+                q[v][k] = by_product ? d * factor : ldexp(d, -scale_exp);
+            }
         const double det = q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) +
                            q[0][1] * (q[1][2] * q[2][0] - q[1][0] * q[2][2]) +
                            q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);

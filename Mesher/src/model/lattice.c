@@ -16,8 +16,6 @@
  * Per lattice line the ray comes first (cheap per point), then the guard only for the
  * points it leaves (see run_guard_exterior).
  */
-#include <float.h>
-
 #include "model/lattice_internal.h"
 
 /* The smallest spacing accepted, relative to the bounding-box diagonal: it keeps the
@@ -26,7 +24,8 @@
 #define LATTICE_MIN_RELATIVE 1e-6
 /* Crossings along a ray closer than this (relative to the diagonal) to the point or to
  * each other are "too close to call". The crossing abscissae computed in double are
- * accurate to ~1e-9 of the diagonal once grazing hits are excluded (below). */
+ * accurate to ~1e-9 of the diagonal once grazing hits are excluded (LATTICE_GRAZING in
+ * lattice_inside.c). */
 #define LATTICE_RAY_SLACK 1e-7
 /* The triangle octree keeps at most 3 triangles per leaf rather than
  * FM_OCTREE_LEAF_SIZE: every triangle a query gathers is then tested against each

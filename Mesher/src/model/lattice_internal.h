@@ -1,9 +1,9 @@
 /*
  * lattice_internal.h -- what the files of the lattice share (private to model/lattice*.c).
  *
- * The lattice (lattice.h) is made in four parts, each a file, used by the driver
- * lattice.c and never by each other except as listed (no file calls back into one that
- * calls it):
+ * The lattice (lattice.h) is made in five parts, each a file, called by the driver
+ * lattice.c; of each other only lattice_adaptive.c calls lattice_octree.c, and no file
+ * calls back into one that calls it:
  *   lattice_uniform.c   the cubic and hexagonal (bcc) candidates, plane by plane;
  *   lattice_octree.c    the 2:1-graded octree of cells of the adaptive lattice;
  *   lattice_adaptive.c  the adaptive candidates, plane by plane, from that octree;

@@ -9,13 +9,22 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/exact.c
   src/kernel/mesh.c
   src/kernel/topology.c
+  src/kernel/radix.c
   src/kernel/hilbert.c
+  src/kernel/intersect.c
   src/kernel/delaunay.c
   src/model/model.c
   src/model/prepare.c
   src/model/validate.c
+  src/model/validate_intersect.c
+  src/model/validate_regions.c
   src/model/octree.c
   src/model/lattice.c
+  src/model/lattice_uniform.c
+  src/model/lattice_octree.c
+  src/model/lattice_adaptive.c
+  src/model/lattice_guard.c
+  src/model/lattice_inside.c
   src/recover/constraints.c
   src/recover/edges.c
   src/recover/cover.c

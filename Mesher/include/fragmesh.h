@@ -256,6 +256,14 @@ void fm_mesh_free(fm_mesh *mesh);
 int64_t fm_mesh_num_points(const fm_mesh *mesh);
 const double *fm_mesh_points(const fm_mesh *mesh);           /* 3 per point */
 const uint8_t *fm_mesh_point_kinds(const fm_mesh *mesh);     /* fm_point_kind per point */
+/* The constraint each point was created on, as recovery recorded it (never re-derived
+ * from coordinates). point_edge, 2 per point: for an FM_POINT_EDGE point the two input
+ * vertices (indices of this mesh's points) of the input edge it lies on, else -1 -1.
+ * point_face, 1 per point: for an FM_POINT_FACE point the input face it lies in, for an
+ * FM_POINT_EDGE point on an internal diagonal of a polygon's triangulation that
+ * polygon's face, else -1. */
+const int64_t *fm_mesh_point_edge(const fm_mesh *mesh);
+const int64_t *fm_mesh_point_face(const fm_mesh *mesh);
 /* Tets: 4 vertex indices each, positively oriented, and the region of each. */
 int64_t fm_mesh_num_tets(const fm_mesh *mesh);
 const int64_t *fm_mesh_tets(const fm_mesh *mesh);

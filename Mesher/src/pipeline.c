@@ -28,6 +28,8 @@ struct fm_mesh {
     int64_t num_triangles;
     int64_t *triangles, *triangle_faces;
     int32_t *triangle_fragments, *triangle_positive, *triangle_negative;
+    int64_t *triangle_inputs;     /* per constrained triangle: its input triangle */
+    int64_t *point_edge, *point_face;
     fm_statistics stats;
 };
 
@@ -45,6 +47,9 @@ void fm_mesh_free(fm_mesh *mesh)
     free(mesh->triangle_fragments);
     free(mesh->triangle_positive);
     free(mesh->triangle_negative);
+    free(mesh->triangle_inputs);
+    free(mesh->point_edge);
+    free(mesh->point_face);
     free(mesh);
 }
 
@@ -118,9 +123,10 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
     out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
     out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
     if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
         !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
-        !out->triangle_positive || !out->triangle_negative)
+        !out->triangle_positive || !out->triangle_negative || !out->triangle_inputs)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory writing the result (%lld tets)", (long long)nt);
     memcpy(out->points, m->xyz, (size_t)m->num_vertices * 3 * sizeof(double));
@@ -149,6 +155,7 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
         w[1] = o * ref > 0 ? v[1] : v[2];
         w[2] = o * ref > 0 ? v[2] : v[1];
         out->triangle_faces[i] = face;
+        out->triangle_inputs[i] = tri;
         out->triangle_fragments[i] = model->fragment[face];
         out->triangle_positive[i] = model->region_positive[face];
         out->triangle_negative[i] = model->region_negative[face];
@@ -173,41 +180,92 @@ static void drop_result_mesh(void *user)
     r->tet_forced = NULL;
 }
 
-/* Runs the improvement on the result arrays: Steiner points on an input triangle move in
- * its plane, those on an input edge along it, input points never. The result's points,
- * tets and regions are replaced by the improved ones (point insertion adds volume points
- * and may remove free lattice/volume points); the constrained triangles stay, renumbered. */
+/* The per-point constraint of the result from the record: for an EDGE point the ends of
+ * its input edge, for a FACE point its input face, for an EDGE point on a polygon's
+ * diagonal (an edge whose input triangles, two or more, all belong to one face) that
+ * face. point_map (NULL: the identity) takes the record's points to the result's; a
+ * result point that no record point maps to is a point the improvement inserted. */
+static fm_status record_point_constraints(fm_mesh *r, const fm_constraints *con,
+                                          const int64_t *point_map, fm_error *error)
+{
+    const size_t np = (size_t)(r->num_points ? r->num_points : 1);
+    const size_t ne = (size_t)(con->num_edges ? con->num_edges : 1);
+    r->point_edge = malloc(np * 2 * sizeof *r->point_edge);
+    r->point_face = malloc(np * sizeof *r->point_face);
+    int64_t *origin = malloc(np * sizeof *origin), *edge_face = malloc(ne * sizeof *edge_face);
+    int64_t *edge_uses = calloc(ne, sizeof *edge_uses);
+    if (!r->point_edge || !r->point_face || !origin || !edge_face || !edge_uses) {
+        free(origin);
+        free(edge_face);
+        free(edge_uses);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory for the point constraints of %lld points",
+                       (long long)r->num_points);
+    }
+    for (int64_t e = 0; e < con->num_edges; e++)
+        edge_face[e] = -1;
+    for (int64_t t = 0; t < con->num_triangles; t++)
+        for (int k = 0; k < 3; k++) {
+            const int64_t e = con->tri_edges[3 * t + k], f = con->tri_face[t];
+            edge_face[e] = edge_uses[e]++ == 0 || edge_face[e] == f ? f : -2;
+        }
+    for (int64_t e = 0; e < con->num_edges; e++)
+        if (edge_uses[e] < 2 || edge_face[e] < 0)
+            edge_face[e] = -1;
+    for (int64_t p = 0; p < r->num_points; p++)
+        origin[p] = -1;
+    for (int64_t v = 0; v < con->num_vertices; v++) {
+        const int64_t p = point_map ? point_map[v] : v;
+        if (p >= 0 && p < r->num_points)
+            origin[p] = v;
+    }
+    for (int64_t p = 0; p < r->num_points; p++) {
+        const int64_t v = origin[p];
+        const int kind = v >= 0 ? con->kind[v] : FM_POINT_VOLUME;
+        r->point_edge[2 * p] = r->point_edge[2 * p + 1] = -1;
+        r->point_face[p] = -1;
+        if (kind == FM_POINT_FACE) {
+            r->point_face[p] = con->tri_face[con->owner[v]];
+        } else if (kind == FM_POINT_EDGE) {
+            const int64_t e = con->owner[v];
+            for (int k = 0; k < 2; k++) {
+                const int64_t end = con->edge_vertices[2 * e + k];
+                r->point_edge[2 * p + k] = point_map ? point_map[end] : end;
+            }
+            r->point_face[p] = edge_face[e];
+        }
+    }
+    free(origin);
+    free(edge_face);
+    free(edge_uses);
+    return FM_OK;
+}
+
+/* Runs the improvement on the result arrays with the constraint record of recovery:
+ * Steiner points on an input triangle move in its plane, those on an input edge along
+ * it, input points never. The result's points, tets and regions are replaced by the
+ * improved ones (point insertion adds volume points and may remove free lattice/volume
+ * points); the constrained triangles stay, renumbered, and the per-point constraints
+ * follow the renumbering. */
 static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_options *o,
                                 fm_statistics *st, fm_error *error)
 {
-    double *geometry = malloc((size_t)(r->num_points ? r->num_points : 1) * 9 * sizeof *geometry);
-    if (!geometry)
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    memset(geometry, 0, (size_t)r->num_points * 9 * sizeof *geometry);
-    for (int64_t v = 0; v < r->num_points; v++) {
-        const int64_t *ids = NULL;
-        int n = 0;
-        if (r->kinds[v] == FM_POINT_EDGE) {
-            ids = &con->edge_vertices[2 * con->owner[v]];
-            n = 2;
-        } else if (r->kinds[v] == FM_POINT_FACE) {
-            ids = &con->tri_vertices[3 * con->owner[v]];
-            n = 3;
-        }
-        for (int k = 0; k < n; k++)
-            memcpy(&geometry[9 * v + 3 * k], &r->points[3 * ids[k]], 3 * sizeof(double));
-    }
     fm_improve_input in;
     fm_improve_input_default(&in);
     in.num_points = r->num_points;
     in.xyz = r->points;
     in.kind = r->kinds;
-    in.constraint_geometry = geometry;
+    in.owner = con->owner;
+    in.num_input_triangles = con->num_triangles;
+    in.input_triangle_corners = con->tri_vertices;
+    in.num_input_edges = con->num_edges;
+    in.input_edge_ends = con->edge_vertices;
     in.num_tets = r->num_tets;
     in.tets = r->tets;
     in.regions = r->tet_regions;
     in.num_triangles = r->num_triangles;
     in.triangles = r->triangles;
+    in.triangle_input = r->triangle_inputs;
     in.bad_min_dihedral = o->bad_min_dihedral;
     in.bad_max_dihedral = o->bad_max_dihedral;
     in.seconds_budget = o->improve_seconds;
@@ -220,7 +278,6 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     fm_improve_result out;
     memset(&out, 0, sizeof out);
     fm_status s = fm_improve(&in, &out, error);
-    free(geometry);
     if (s != FM_OK) {
         fm_improve_result_free(&out);
         return s;
@@ -261,8 +318,9 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     memcpy(st->min_dihedral_after, is->min_dihedral_hist_after, sizeof st->min_dihedral_after);
     memcpy(st->max_dihedral_before, is->max_dihedral_hist_before, sizeof st->max_dihedral_before);
     memcpy(st->max_dihedral_after, is->max_dihedral_hist_after, sizeof st->max_dihedral_after);
+    s = record_point_constraints(r, con, out.point_map, error);
     fm_improve_result_free(&out);
-    return FM_OK;
+    return s;
 }
 
 /* For an unlabelled model: the region on each side of every constrained triangle, read
@@ -579,6 +637,9 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
             options->bad_max_dihedral);
         memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
         memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
+        s = record_point_constraints(result, &con, NULL, error);
+        if (s != FM_OK)
+            goto done;
     } else {
         if (fm_report(options, FM_STAGE_IMPROVE, 0)) {
             s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
@@ -634,6 +695,8 @@ const uint8_t *fm_mesh_tet_forced(const fm_mesh *m) { return m ? m->tet_forced :
 int64_t fm_mesh_num_triangles(const fm_mesh *m) { return m ? m->num_triangles : 0; }
 const int64_t *fm_mesh_triangles(const fm_mesh *m) { return m ? m->triangles : NULL; }
 const int64_t *fm_mesh_triangle_faces(const fm_mesh *m) { return m ? m->triangle_faces : NULL; }
+const int64_t *fm_mesh_point_edge(const fm_mesh *m) { return m ? m->point_edge : NULL; }
+const int64_t *fm_mesh_point_face(const fm_mesh *m) { return m ? m->point_face : NULL; }
 const int32_t *fm_mesh_triangle_fragments(const fm_mesh *m)
 {
     return m ? m->triangle_fragments : NULL;

@@ -29,10 +29,15 @@ typedef struct {
     int64_t np, nt, ntri;
     double xyz[3 * 4096];
     uint8_t kind[4096];
-    double geom[9 * 4096];
+    double geom[9 * 4096];     /* the test's own expectation: plane / line per point */
+    /* the constraint record handed to the improvement */
+    int64_t owner[4096];
+    int64_t nit, corners[3 * 64];  /* input triangles */
+    int64_t nie, ends[2 * 64];     /* input edges */
+    int64_t tri_input_now;          /* the input triangle add_tri records */
     int64_t *tets;
     int32_t *reg;
-    int64_t *tri;
+    int64_t *tri, *tri_input;
     int64_t tcap, tricap;
 } config;
 
@@ -44,6 +49,7 @@ static config *config_new(void)
     c->tets = malloc((size_t)c->tcap * 4 * sizeof *c->tets);
     c->reg = malloc((size_t)c->tcap * sizeof *c->reg);
     c->tri = malloc((size_t)c->tricap * 3 * sizeof *c->tri);
+    c->tri_input = malloc((size_t)c->tricap * sizeof *c->tri_input);
     return c;
 }
 
@@ -52,6 +58,7 @@ static void config_free(config *c)
     free(c->tets);
     free(c->reg);
     free(c->tri);
+    free(c->tri_input);
     free(c);
 }
 
@@ -64,13 +71,45 @@ static int64_t add_point(config *c, double x, double y, double z, int kind)
     return c->np++;
 }
 
-static void set_geom(config *c, int64_t v, const double *a, const double *b, const double *d)
+/* The input triangle with these corners (added when new); the next add_tri calls record
+ * their triangles as parts of it. */
+static int64_t input_triangle(config *c, int64_t a, int64_t b, int64_t d)
 {
-    for (int k = 0; k < 3; k++) {
-        c->geom[9 * v + k] = a[k];
-        c->geom[9 * v + 3 + k] = b[k];
-        c->geom[9 * v + 6 + k] = d ? d[k] : 0;
-    }
+    for (int64_t i = 0; i < c->nit; i++)
+        if (c->corners[3 * i] == a && c->corners[3 * i + 1] == b && c->corners[3 * i + 2] == d)
+            return c->tri_input_now = i;
+    c->corners[3 * c->nit] = a;
+    c->corners[3 * c->nit + 1] = b;
+    c->corners[3 * c->nit + 2] = d;
+    return c->tri_input_now = c->nit++;
+}
+
+static int64_t input_edge(config *c, int64_t a, int64_t b)
+{
+    for (int64_t i = 0; i < c->nie; i++)
+        if ((c->ends[2 * i] == a && c->ends[2 * i + 1] == b) ||
+            (c->ends[2 * i] == b && c->ends[2 * i + 1] == a))
+            return i;
+    c->ends[2 * c->nie] = a;
+    c->ends[2 * c->nie + 1] = b;
+    return c->nie++;
+}
+
+/* FACE point v lies in input triangle tri: the expectation is the plane of its corners. */
+static void set_face(config *c, int64_t v, int64_t tri)
+{
+    c->owner[v] = tri;
+    for (int q = 0; q < 3; q++)
+        memcpy(&c->geom[9 * v + 3 * q], &c->xyz[3 * c->corners[3 * tri + q]], 3 * sizeof(double));
+}
+
+/* EDGE point v lies on the input edge (a, b). */
+static void set_edge(config *c, int64_t v, int64_t a, int64_t b)
+{
+    c->owner[v] = input_edge(c, a, b);
+    memcpy(&c->geom[9 * v], &c->xyz[3 * a], 3 * sizeof(double));
+    memcpy(&c->geom[9 * v + 3], &c->xyz[3 * b], 3 * sizeof(double));
+    memset(&c->geom[9 * v + 6], 0, 3 * sizeof(double));
 }
 
 /* Appends the tet, ordered to be positively oriented (checked exactly). */
@@ -96,7 +135,9 @@ static void add_tri(config *c, int64_t a, int64_t b, int64_t d)
     if (c->ntri == c->tricap) {
         c->tricap *= 2;
         c->tri = realloc(c->tri, (size_t)c->tricap * 3 * sizeof *c->tri);
+        c->tri_input = realloc(c->tri_input, (size_t)c->tricap * sizeof *c->tri_input);
     }
+    c->tri_input[c->ntri] = c->tri_input_now;
     c->tri[3 * c->ntri] = a;
     c->tri[3 * c->ntri + 1] = b;
     c->tri[3 * c->ntri + 2] = d;
@@ -220,7 +261,7 @@ static void region_volumes(const double *xyz, const int64_t *tets, const int32_t
 typedef struct {
     int exact_volume;   /* constraints axis-aligned: volumes must be exactly equal */
     int same_boundary;  /* no peel-off: the boundary faces are unchanged */
-    int wrong_record;   /* the constraint geometry is deliberately wrong: skip its check */
+    int wrong_record;   /* the record disagrees with the walls: constrained points stay */
 } expectations;
 
 static void check_result(const config *c, const fm_improve_result *r, expectations ex,
@@ -347,7 +388,14 @@ static fm_improve_input input_of(const config *c)
     in.num_points = c->np;
     in.xyz = c->xyz;
     in.kind = c->kind;
-    in.constraint_geometry = c->geom;
+    if (c->nit > 0) { /* the record; without it FACE and EDGE points are fixed */
+        in.owner = c->owner;
+        in.num_input_triangles = c->nit;
+        in.input_triangle_corners = c->corners;
+        in.num_input_edges = c->nie;
+        in.input_edge_ends = c->ends;
+        in.triangle_input = c->tri_input;
+    }
     in.num_tets = c->nt;
     in.tets = c->tets;
     in.regions = c->reg;
@@ -502,24 +550,34 @@ static void test_smooth(int what, int oblique)
     const int64_t v = add_point(c, P[6][0], P[6][1], P[6][2], kinds[what]);
     int32_t regions[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     if (what == 1) {
-        /* upper and lower half: the square is a constrained plane */
+        /* upper and lower half: the square is a constrained plane; the record names one
+         * input triangle for all of it (the improvement uses its plane only) */
         for (int i = 0; i < 4; i++)
             regions[4 + i] = 1;
-        set_geom(c, v, P[2], P[3], P[4]);
+        set_face(c, v, input_triangle(c, o[2], o[3], o[4]));
     } else if (what == 2) {
         /* quadrants in (y, z): the planes z = 0 and y = 0 are constrained, meeting in the
-         * line of r0 and r2, which v lies on */
+         * line of r0 and r2, which v lies on; each plane is a square cut along that line
+         * into two input triangles */
         const int32_t q[8] = {0, 0, 1, 1, 2, 2, 3, 3};
         memcpy(regions, q, sizeof q);
-        set_geom(c, v, P[2], P[4], NULL);
+        set_edge(c, v, o[2], o[4]);
     }
     octahedron_star(c, v, o, regions);
-    if (what >= 1)
+    if (what == 1)
         for (int i = 0; i < 4; i++)
             add_tri(c, v, o[2 + i], o[2 + (i + 1) % 4]);
     if (what == 2) {
+        input_triangle(c, o[2], o[3], o[4]);
+        add_tri(c, v, o[2], o[3]);
+        add_tri(c, v, o[3], o[4]);
+        input_triangle(c, o[2], o[4], o[5]);
+        add_tri(c, v, o[4], o[5]);
+        add_tri(c, v, o[5], o[2]);
+        input_triangle(c, o[2], o[1], o[4]);
         add_tri(c, v, o[2], o[1]);
         add_tri(c, v, o[1], o[4]);
+        input_triangle(c, o[2], o[4], o[0]);
         add_tri(c, v, o[4], o[0]);
         add_tri(c, v, o[0], o[2]);
     }
@@ -546,8 +604,9 @@ static void test_smooth(int what, int oblique)
     config_free(c);
 }
 
-/* A FACE vertex whose constraint record disagrees with its walls must stay fixed, and so
- * must a free vertex on a wall. */
+/* A FACE vertex whose walls are parts of another input triangle than the one the record
+ * puts it in must stay fixed, so must an EDGE vertex whose walls are parts of an input
+ * triangle without its edge, and a free vertex on a wall. */
 static void test_fixed_by_walls(void)
 {
     config *c = config_new();
@@ -557,20 +616,49 @@ static void test_fixed_by_walls(void)
     for (int i = 0; i < 6; i++)
         o[i] = add_point(c, P[i][0], P[i][1], P[i][2], FM_POINT_INPUT);
     const int64_t v = add_point(c, P[6][0], P[6][1], P[6][2], FM_POINT_FACE);
-    const double wrong[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}; /* the plane y = 0 */
-    set_geom(c, v, wrong[0], wrong[1], wrong[2]);
+    const int64_t own = input_triangle(c, o[2], o[3], o[4]);
+    set_face(c, v, own);
     const int32_t regions[8] = {0, 0, 0, 0, 1, 1, 1, 1};
     octahedron_star(c, v, o, regions);
+    input_triangle(c, o[2], o[4], o[5]); /* coplanar, but another input triangle */
     for (int i = 0; i < 4; i++)
         add_tri(c, v, o[2 + i], o[2 + (i + 1) % 4]);
     fm_improve_input in = input_of(c);
     fm_improve_result r;
-    if (run(c, &in, &r, (expectations){1, 1, 1}, "face vertex, wrong plane")) {
+    if (run(c, &in, &r, (expectations){1, 1, 1}, "face vertex, other triangle")) {
+        CHECK(r.stats.movable_vertices == 0);
+        CHECK(memcmp(r.xyz, c->xyz, (size_t)c->np * 3 * sizeof(double)) == 0);
+        fm_improve_result_free(&r);
+    }
+    /* half of the walls its own: still fixed */
+    for (int64_t i = 0; i < 2; i++)
+        c->tri_input[i] = own;
+    in = input_of(c);
+    if (run(c, &in, &r, (expectations){1, 1, 1}, "face vertex, half its triangle")) {
+        CHECK(r.stats.movable_vertices == 0);
+        fm_improve_result_free(&r);
+    }
+    /* every wall its own: it moves (the control of the two cases above) */
+    for (int64_t i = 0; i < c->ntri; i++)
+        c->tri_input[i] = own;
+    in = input_of(c);
+    if (run(c, &in, &r, (expectations){1, 1, 0}, "face vertex, its triangle")) {
+        CHECK(r.stats.movable_vertices == 1);
+        fm_improve_result_free(&r);
+    }
+    /* an EDGE point on (o2, o3), whose input triangle (o2, o3, o4) is not the walls' */
+    c->kind[v] = FM_POINT_EDGE;
+    set_edge(c, v, o[2], o[3]);
+    for (int64_t i = 0; i < c->ntri; i++)
+        c->tri_input[i] = 1;
+    in = input_of(c);
+    if (run(c, &in, &r, (expectations){1, 1, 1}, "edge vertex, not its edge")) {
         CHECK(r.stats.movable_vertices == 0);
         CHECK(memcmp(r.xyz, c->xyz, (size_t)c->np * 3 * sizeof(double)) == 0);
         fm_improve_result_free(&r);
     }
     c->kind[v] = FM_POINT_VOLUME; /* a free vertex on a region interface */
+    in = input_of(c);
     if (run(c, &in, &r, (expectations){1, 1, 0}, "free vertex on a wall")) {
         CHECK(r.stats.movable_vertices == 0);
         CHECK(memcmp(r.xyz, c->xyz, (size_t)c->np * 3 * sizeof(double)) == 0);
@@ -801,54 +889,83 @@ static void test_random_delaunay(int n, uint64_t seed, int only_insert)
     free(xyz);
 }
 
-/* A Kuhn-triangulated grid of the unit cube cut by the constrained plane z = 1/2 into two
- * regions, with the boundary constrained, every vertex perturbed within its constraint
- * (volume points in 3D, face points in their plane, edge points along their line). */
+/* A Kuhn-triangulated grid of the unit cube with its boundary constrained: each square
+ * side is an input polygon cut along its diagonal from the corner nearest the origin (the
+ * direction the Kuhn tets' face diagonals take, so it is a chain of mesh edges) into two
+ * input triangles. Every vertex is perturbed within its constraint: volume points in 3D,
+ * face points in their plane, edge points along their side edge or diagonal. */
 static void test_constrained_grid(int n, uint64_t seed, int oblique)
 {
     config *c = config_new();
     const double h = 1.0 / n;
     uint64_t st = seed;
     int64_t id[16][16][16];
-    static uint8_t free_axis[3 * 4096];
+    static double free_dir[3 * 3 * 4096]; /* up to three free directions per point */
+    memset(free_dir, 0, sizeof free_dir);
+    for (int i = 0; i <= n; i++)
+        for (int j = 0; j <= n; j++)
+            for (int k = 0; k <= n; k++)
+                id[i][j][k] = add_point(c, i * h, j * h, k * h, FM_POINT_INPUT);
+    /* the input triangles of side (axis a, value s): corners in the plane's own axes
+     * (u, w) = the other two in increasing order, T0 = (00, 10, 11) below the diagonal
+     * (index of u > index of w), T1 = (00, 11, 01) above it */
+    int64_t side_tri[3][2][2];
+    for (int a = 0; a < 3; a++)
+        for (int sv = 0; sv < 2; sv++) {
+            const int u = (a + 1) % 3 < (a + 2) % 3 ? (a + 1) % 3 : (a + 2) % 3;
+            const int w = 3 - a - u;
+            int64_t corner[2][2];
+            for (int cu = 0; cu < 2; cu++)
+                for (int cw = 0; cw < 2; cw++) {
+                    int x[3];
+                    x[a] = sv * n;
+                    x[u] = cu * n;
+                    x[w] = cw * n;
+                    corner[cu][cw] = id[x[0]][x[1]][x[2]];
+                }
+            side_tri[a][sv][0] = input_triangle(c, corner[0][0], corner[1][0], corner[1][1]);
+            side_tri[a][sv][1] = input_triangle(c, corner[0][0], corner[1][1], corner[0][1]);
+        }
     for (int i = 0; i <= n; i++)
         for (int j = 0; j <= n; j++)
             for (int k = 0; k <= n; k++) {
+                const int x[3] = {i, j, k};
                 const int on[3] = {i == 0 || i == n, j == 0 || j == n, k == 0 || k == n};
-                const int mid = 2 * k == n;
-                const int planes = on[0] + on[1] + on[2] + mid;
-                const int kind = planes == 0 ? FM_POINT_VOLUME
-                                 : planes == 1 ? FM_POINT_FACE
-                                 : planes == 2 ? FM_POINT_EDGE
-                                               : FM_POINT_INPUT;
-                double p[3] = {i * h, j * h, k * h};
-                /* the free directions: those not fixed by a plane through the point */
-                const int fixed[3] = {on[0], on[1], on[2] || mid};
-                const int64_t v = add_point(c, p[0], p[1], p[2], kind);
-                for (int a = 0; a < 3; a++)
-                    free_axis[3 * v + a] = !fixed[a] && kind != FM_POINT_INPUT;
-                id[i][j][k] = v;
-                /* constraint geometry: three points of the plane, two of the line */
-                double g[3][3];
-                int ng = 0;
-                if (kind == FM_POINT_FACE) {
-                    const int ax = fixed[0] ? 0 : fixed[1] ? 1 : 2;
-                    for (int q = 0; q < 3; q++) {
-                        for (int a = 0; a < 3; a++)
-                            g[q][a] = a == ax ? p[a] : 0;
-                        if (q > 0)
-                            g[q][(ax + q) % 3] = 1;
+                const int planes = on[0] + on[1] + on[2];
+                const int64_t v = id[i][j][k];
+                double *dir = &free_dir[9 * v];
+                if (planes == 0) {
+                    c->kind[v] = FM_POINT_VOLUME;
+                    for (int q = 0; q < 3; q++)
+                        dir[3 * q + q] = 1;
+                } else if (planes == 1) {
+                    const int a = on[0] ? 0 : on[1] ? 1 : 2;
+                    const int u = (a + 1) % 3 < (a + 2) % 3 ? (a + 1) % 3 : (a + 2) % 3;
+                    const int w = 3 - a - u;
+                    const int sv = x[a] == n;
+                    if (x[u] == x[w]) { /* on the diagonal */
+                        int e0[3], e1[3];
+                        e0[a] = e1[a] = x[a];
+                        e0[u] = e0[w] = 0;
+                        e1[u] = e1[w] = n;
+                        c->kind[v] = FM_POINT_EDGE;
+                        set_edge(c, v, id[e0[0]][e0[1]][e0[2]], id[e1[0]][e1[1]][e1[2]]);
+                        dir[u] = dir[w] = 1;
+                    } else {
+                        c->kind[v] = FM_POINT_FACE;
+                        set_face(c, v, side_tri[a][sv][x[u] > x[w] ? 0 : 1]);
+                        dir[u] = 1;
+                        dir[3 + w] = 1;
                     }
-                    ng = 3;
-                } else if (kind == FM_POINT_EDGE) {
-                    const int ax = !fixed[0] ? 0 : !fixed[1] ? 1 : 2; /* the free axis */
-                    for (int q = 0; q < 2; q++)
-                        for (int a = 0; a < 3; a++)
-                            g[q][a] = a == ax ? q : p[a];
-                    ng = 2;
+                } else if (planes == 2) {
+                    const int f = !on[0] ? 0 : !on[1] ? 1 : 2; /* the free axis */
+                    int e0[3] = {i, j, k}, e1[3] = {i, j, k};
+                    e0[f] = 0;
+                    e1[f] = n;
+                    c->kind[v] = FM_POINT_EDGE;
+                    set_edge(c, v, id[e0[0]][e0[1]][e0[2]], id[e1[0]][e1[1]][e1[2]]);
+                    dir[f] = 1;
                 }
-                if (ng)
-                    set_geom(c, v, g[0], g[1], ng == 3 ? g[2] : NULL);
             }
     static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
     for (int i = 0; i < n; i++)
@@ -862,16 +979,24 @@ static void test_constrained_grid(int n, uint64_t seed, int oblique)
                         x[perm[s][q]]++;
                         v[q + 1] = id[x[0]][x[1]][x[2]];
                     }
-                    add_tet(c, v[0], v[1], v[2], v[3], 2 * k < n ? 0 : 1);
+                    add_tet(c, v[0], v[1], v[2], v[3], 0);
                 }
     /* perturb within the constraints, as much as keeps every tet positively oriented */
     static double grid[3 * 4096];
     memcpy(grid, c->xyz, (size_t)c->np * 3 * sizeof(double));
     for (double amp = 0.5 * h;; amp *= 0.5) {
-        for (int64_t v = 0; v < c->np; v++)
-            for (int a = 0; a < 3; a++)
-                c->xyz[3 * v + a] =
-                    grid[3 * v + a] + (free_axis[3 * v + a] ? (ref_rand_unit(&st) - 0.5) * amp : 0);
+        for (int64_t v = 0; v < c->np; v++) {
+            double *p = &c->xyz[3 * v];
+            memcpy(p, &grid[3 * v], 3 * sizeof(double));
+            for (int q = 0; q < 3; q++) {
+                const double *d = &free_dir[9 * v + 3 * q];
+                if (d[0] == 0 && d[1] == 0 && d[2] == 0)
+                    continue;
+                const double r = (ref_rand_unit(&st) - 0.5) * amp;
+                for (int a = 0; a < 3; a++)
+                    p[a] += d[a] * r;
+            }
+        }
         int valid = 1;
         for (int64_t t = 0; t < c->nt && valid; t++) {
             const int64_t *v = &c->tets[4 * t];
@@ -881,48 +1006,62 @@ static void test_constrained_grid(int n, uint64_t seed, int oblique)
         if (valid)
             break;
     }
-    if (oblique) { /* rotate everything, constraint geometry included */
-        for (int64_t v = 0; v < c->np; v++) {
+    if (oblique) /* rotate everything */
+        for (int64_t v = 0; v < c->np; v++)
             rotate(&c->xyz[3 * v], 1);
-            for (int q = 0; q < 3; q++)
-                rotate(&c->geom[9 * v + 3 * q], 1);
-        }
+    for (int64_t v = 0; v < c->np; v++) { /* the expectation from the (final) corners */
+        if (c->kind[v] == FM_POINT_FACE)
+            set_face(c, v, c->owner[v]);
+        else if (c->kind[v] == FM_POINT_EDGE)
+            set_edge(c, v, c->ends[2 * c->owner[v]], c->ends[2 * c->owner[v] + 1]);
     }
-    /* constrained: the boundary faces and the faces on the plane z = 1/2 */
+    /* constrained: the boundary faces, each recorded as part of the input triangle of its
+     * side and half (from the grid indices of its vertices) */
     int64_t nb;
     triple *b = boundary_faces(c->tets, c->nt, &nb);
-    for (int64_t i = 0; i < nb; i++)
-        add_tri(c, b[i].v[0], b[i].v[1], b[i].v[2]);
-    free(b);
-    int64_t nf;
-    triple *f = all_faces(c->tets, c->nt, &nf);
-    for (int64_t i = 0; i < nf; i++) {
-        if (i > 0 && cmp_triple(&f[i], &f[i - 1]) == 0)
-            continue;
-        int on_mid = 1;
+    for (int64_t i = 0; i < nb; i++) {
+        int lo[3] = {n, n, n}, hi[3] = {0, 0, 0}, sum[3] = {0, 0, 0};
         for (int q = 0; q < 3; q++) {
-            const int64_t v = f[i].v[q];
-            const int64_t k = v % (n + 1); /* ids are i, j, k in row-major order */
-            on_mid &= 2 * k == n;
+            const int64_t v = b[i].v[q];
+            const int x[3] = {(int)(v / ((n + 1) * (n + 1))), (int)(v / (n + 1) % (n + 1)),
+                              (int)(v % (n + 1))};
+            for (int a = 0; a < 3; a++) {
+                lo[a] = x[a] < lo[a] ? x[a] : lo[a];
+                hi[a] = x[a] > hi[a] ? x[a] : hi[a];
+                sum[a] += x[a];
+            }
         }
-        if (on_mid)
-            add_tri(c, f[i].v[0], f[i].v[1], f[i].v[2]);
+        const int a = lo[0] == hi[0] ? 0 : lo[1] == hi[1] ? 1 : 2;
+        const int u = (a + 1) % 3 < (a + 2) % 3 ? (a + 1) % 3 : (a + 2) % 3;
+        const int w = 3 - a - u;
+        c->tri_input_now = side_tri[a][lo[a] == n][sum[u] > sum[w] ? 0 : 1];
+        add_tri(c, b[i].v[0], b[i].v[1], b[i].v[2]);
     }
-    free(f);
+    free(b);
     fm_improve_input in = input_of(c);
     fm_improve_result r;
     char name[64];
     snprintf(name, sizeof name, "constrained grid n=%d%s", n, oblique ? " obl." : "");
     if (run(c, &in, &r, (expectations){!oblique, 1, 0}, name)) {
         CHECK(r.stats.smoothed > 0);
-        int64_t moved[FM_POINT_KIND_COUNT] = {0};
-        for (int64_t v = 0; v < c->np; v++)
-            moved[c->kind[v]] +=
-                memcmp(&r.xyz[3 * v], &c->xyz[3 * v], 3 * sizeof(double)) != 0;
-        printf("    moved: volume %lld, face %lld, edge %lld, input %lld\n",
+        int64_t moved[FM_POINT_KIND_COUNT] = {0}, diagonal_moved = 0;
+        for (int64_t v = 0; v < c->np; v++) {
+            const int m = memcmp(&r.xyz[3 * v], &c->xyz[3 * v], 3 * sizeof(double)) != 0;
+            moved[c->kind[v]] += m;
+            /* a diagonal: its input edge is no side edge of the cube (both ends differ in
+             * two axes) */
+            if (c->kind[v] == FM_POINT_EDGE && m) {
+                const double *e0 = &grid[3 * c->ends[2 * c->owner[v]]],
+                             *e1 = &grid[3 * c->ends[2 * c->owner[v] + 1]];
+                diagonal_moved += (e0[0] != e1[0]) + (e0[1] != e1[1]) + (e0[2] != e1[2]) == 2;
+            }
+        }
+        printf("    moved: volume %lld, face %lld, edge %lld (diagonal %lld), input %lld\n",
                (long long)moved[FM_POINT_VOLUME], (long long)moved[FM_POINT_FACE],
-               (long long)moved[FM_POINT_EDGE], (long long)moved[FM_POINT_INPUT]);
-        CHECK(moved[FM_POINT_FACE] > 0 && moved[FM_POINT_EDGE] > 0);
+               (long long)moved[FM_POINT_EDGE], (long long)diagonal_moved,
+               (long long)moved[FM_POINT_INPUT]);
+        CHECK(moved[FM_POINT_FACE] > 0 && moved[FM_POINT_EDGE] > 0 && diagonal_moved > 0);
+        CHECK(moved[FM_POINT_INPUT] == 0);
         fm_improve_result_free(&r);
     }
     config_free(c);

@@ -27,19 +27,30 @@ typedef struct fm_improve_input {
     int64_t num_points;
     const double *xyz;           /* 3 per point */
     const uint8_t *kind;         /* fm_point_kind per point; NULL: every point is fixed */
-    /* 9 doubles per point, points a, b, c: FM_POINT_FACE -> the plane through a, b, c
-     * (not collinear), FM_POINT_EDGE -> the line through a and b (c unused); ignored for
-     * other kinds. NULL: FACE and EDGE points are fixed. A FACE/EDGE point moves only when
-     * every wall face around it (constrained triangle or boundary) lies in its plane /
-     * contains its line; an INPUT point never moves; a VOLUME/LATTICE point moves only
-     * when no wall face touches it. */
-    const double *constraint_geometry;
+    /* The constraint record, as recovery made it (membership is never re-decided from
+     * coordinates). owner: per point, the input edge an FM_POINT_EDGE point lies on or the
+     * input triangle an FM_POINT_FACE point lies in (ignored for other kinds). The input
+     * triangles' corners and the input edges' ends are FM_POINT_INPUT points (they never
+     * move), so a plane or line through them is exact input geometry. NULL owner or NULL
+     * triangle_input: every FACE and EDGE point is fixed.
+     * A FACE point of input triangle T moves in the plane through T's corners iff every
+     * wall face at it is a constrained triangle of T; an EDGE point of input edge e moves
+     * along the line through e's ends iff every wall face at it is a constrained triangle
+     * of an input triangle that has e as an edge; an INPUT point never moves; a
+     * VOLUME/LATTICE point moves only when no wall face touches it. */
+    const int64_t *owner;
+    int64_t num_input_triangles;
+    const int64_t *input_triangle_corners;  /* 3 per input triangle: point indices */
+    int64_t num_input_edges;
+    const int64_t *input_edge_ends;         /* 2 per input edge: point indices */
     int64_t num_tets;
     const int64_t *tets;         /* 4 per tet, positively oriented */
     const int32_t *regions;      /* per tet; NULL: all in region 0 */
     int64_t num_triangles;
     const int64_t *triangles;    /* 3 per constrained triangle (any order); each must be a
                                     face of the mesh */
+    const int64_t *triangle_input; /* per constrained triangle: the input triangle it is
+                                      part of (see owner) */
     double bad_min_dihedral;     /* degrees (default 10) */
     double bad_max_dihedral;     /* degrees (default 165) */
     double seconds_budget;       /* <= 0: no time limit */

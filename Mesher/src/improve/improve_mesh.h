@@ -41,6 +41,7 @@ typedef struct fm_im_mesh {
     int64_t free_head, live;
     /* constrained triangles: open addressing over sorted triples, -1 = empty */
     int64_t *ckey;
+    int64_t *cinput;       /* per ckey slot: the input triangle, FM_IM_INPUT_UNKNOWN if none */
     int64_t cmask;
     fm_predicates pred;
     double bad_min, bad_max;
@@ -68,6 +69,10 @@ typedef struct fm_im_mesh {
 
 /* ---- schedule.c: the working mesh ---- */
 int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
+/* The input triangle of the constrained triangle (a, b, c): -1 when (a, b, c) is not
+ * constrained, FM_IM_INPUT_UNKNOWN when the record names none (or more than one). */
+#define FM_IM_INPUT_UNKNOWN (-2)
+int64_t fm_im_constrained_input(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
 /* Whether face f of live tet t is a wall. */
 int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f);
 /* The vertices of face f of tet t, oriented so that the right-hand normal points out. */

@@ -14,12 +14,6 @@
 /* Face k of a tet in an order whose right-hand normal points out (see quality.c). */
 static const int OUT_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-/* A wall face may lie off the constraint plane of a FACE vertex (or its plane may miss
- * the line of an EDGE vertex) only by the rounding of Steiner points, about 1e-16 of the
- * model size. A deviation above 1e-9 of the model size means the constraint record does
- * not describe that vertex's neighbourhood, and the vertex is kept fixed. */
-#define CONSTRAINT_TOLERANCE 1e-9
-
 /* The first smoothing round visits the vertices of tets whose smallest sine is below this
  * (about 17.5 degrees, just above the 15 degrees that the default thresholds make safe):
  * it lifts the bad and near-bad tets and skips the bulk of a lattice mesh, whose
@@ -82,19 +76,31 @@ static int64_t table_size(int64_t n)
     return s;
 }
 
-int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+/* The slot of the constrained triangle (a, b, c) in m->ckey, -1 when it is not one. */
+static int64_t constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
     if (!m->ckey)
-        return 0;
+        return -1;
     int64_t k[3] = {a, b, c};
     sort3(k);
     for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
         const int64_t *e = &m->ckey[3 * s];
         if (e[0] < 0)
-            return 0;
+            return -1;
         if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2])
-            return 1;
+            return (int64_t)s;
     }
+}
+
+int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    return constrained_slot(m, a, b, c) >= 0;
+}
+
+int64_t fm_im_constrained_input(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    const int64_t s = constrained_slot(m, a, b, c);
+    return s < 0 ? -1 : m->cinput[s];
 }
 
 int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f)
@@ -579,6 +585,9 @@ static fm_status build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm
     m->ckey = malloc((size_t)size * 3 * sizeof *m->ckey);
     if (!m->ckey)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    m->cinput = malloc((size_t)size * sizeof *m->cinput);
+    if (!m->cinput)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     m->cmask = size - 1;
     for (int64_t s = 0; s < 3 * size; s++)
         m->ckey[s] = -1;
@@ -591,16 +600,29 @@ static fm_status build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm
                            "range or repeated", (long long)i, (long long)in->triangles[3 * i],
                            (long long)in->triangles[3 * i + 1],
                            (long long)in->triangles[3 * i + 2]);
+        const int64_t input = in->triangle_input ? in->triangle_input[i] : FM_IM_INPUT_UNKNOWN;
+        if (in->triangle_input && (input < 0 || input >= in->num_input_triangles))
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "constrained triangle %lld (%lld, %lld, %lld) names input triangle "
+                           "%lld out of range [0, %lld)", (long long)i,
+                           (long long)in->triangles[3 * i], (long long)in->triangles[3 * i + 1],
+                           (long long)in->triangles[3 * i + 2], (long long)input,
+                           (long long)in->num_input_triangles);
         for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
             int64_t *e = &m->ckey[3 * s];
             if (e[0] < 0) {
                 e[0] = k[0];
                 e[1] = k[1];
                 e[2] = k[2];
+                m->cinput[s] = input;
                 break;
             }
-            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2])
+            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
+                /* listed twice: it belongs to no single input triangle */
+                if (m->cinput[s] != input)
+                    m->cinput[s] = FM_IM_INPUT_UNKNOWN;
                 break;
+            }
         }
     }
     return FM_OK;
@@ -656,77 +678,108 @@ static double dot3(const double *a, const double *b)
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* The movement mode of every vertex from its kind, its constraint and the walls at it. */
+/* The record must name points and input entities that exist, and the corners and ends
+ * must be input points (which never move, so the planes and lines are fixed). */
+static fm_status check_record(const fm_improve_input *in, fm_error *error)
+{
+    if (!in->owner || !in->triangle_input)
+        return FM_OK;
+    const int64_t *ids[2] = {in->input_triangle_corners, in->input_edge_ends};
+    const int64_t count[2] = {3 * in->num_input_triangles, 2 * in->num_input_edges};
+    static const char *what[2] = {"input triangle", "input edge"};
+    for (int w = 0; w < 2; w++) {
+        if (count[w] > 0 && !ids[w])
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no %s vertices given",
+                           what[w]);
+        for (int64_t i = 0; i < count[w]; i++) {
+            const int64_t v = ids[w][i];
+            if (v < 0 || v >= in->num_points || (in->kind && in->kind[v] != FM_POINT_INPUT))
+                return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, -1,
+                               "%s %lld has vertex %lld, which is not an input point",
+                               what[w], (long long)(i / (3 - w)), (long long)v);
+        }
+    }
+    for (int64_t v = 0; v < in->num_points && in->kind; v++) {
+        const int kind = in->kind[v];
+        const int64_t limit = kind == FM_POINT_FACE   ? in->num_input_triangles
+                              : kind == FM_POINT_EDGE ? in->num_input_edges
+                                                      : -1;
+        if (limit >= 0 && (in->owner[v] < 0 || in->owner[v] >= limit))
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, -1,
+                           "%s point %lld lies on %s %lld, out of range [0, %lld)",
+                           kind == FM_POINT_FACE ? "face" : "edge", (long long)v,
+                           what[kind == FM_POINT_EDGE], (long long)in->owner[v],
+                           (long long)limit);
+    }
+    return FM_OK;
+}
+
+/* Whether input triangle tri has the input edge e as one of its edges (edges are unique
+ * by their end points). */
+static int triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e)
+{
+    const int64_t *c = &in->input_triangle_corners[3 * tri], *x = &in->input_edge_ends[2 * e];
+    int hits = 0;
+    for (int i = 0; i < 3; i++)
+        hits += c[i] == x[0] || c[i] == x[1];
+    return hits == 2;
+}
+
+/* The movement mode of every vertex from its kind, its recorded constraint and the walls
+ * at it: the decision is combinatorial, from the record alone. */
 static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
 {
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (int64_t v = 0; v < m->nv; v++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], m->xyz[3 * v + k]);
-            hi[k] = fmax(hi[k], m->xyz[3 * v + k]);
-        }
-    const double ext[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
-    const double tol = CONSTRAINT_TOLERANCE * sqrt(dot3(ext, ext));
+    const int record = in->owner && in->triangle_input;
     for (int64_t v = 0; v < m->nv; v++) {
         const int kind = m->kind[v];
         uint8_t mode = FM_IM_FIXED;
         double *g = &m->geom[6 * v];
-        const double *cg = in->constraint_geometry ? &in->constraint_geometry[9 * v] : NULL;
         if (kind == FM_POINT_VOLUME || kind == FM_POINT_LATTICE) {
             mode = FM_IM_FREE;
-        } else if (kind == FM_POINT_FACE && cg) {
-            const double u[3] = {cg[3] - cg[0], cg[4] - cg[1], cg[5] - cg[2]};
-            const double w[3] = {cg[6] - cg[0], cg[7] - cg[1], cg[8] - cg[2]};
+        } else if (kind == FM_POINT_FACE && record) {
+            const int64_t *c = &in->input_triangle_corners[3 * in->owner[v]];
+            const double *a = &m->xyz[3 * c[0]], *b = &m->xyz[3 * c[1]], *d = &m->xyz[3 * c[2]];
+            const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
             double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
                            u[0] * w[1] - u[1] * w[0]};
             const double len = sqrt(dot3(n, n));
             if (len > 0 && isfinite(len)) {
                 for (int k = 0; k < 3; k++) {
-                    g[k] = cg[k];
+                    g[k] = a[k];
                     g[3 + k] = n[k] / len;
                 }
                 mode = FM_IM_PLANE;
             }
-        } else if (kind == FM_POINT_EDGE && cg) {
-            if (cg[0] != cg[3] || cg[1] != cg[4] || cg[2] != cg[5]) {
-                memcpy(g, cg, 6 * sizeof *g);
+        } else if (kind == FM_POINT_EDGE && record) {
+            const int64_t *e = &in->input_edge_ends[2 * in->owner[v]];
+            const double *a = &m->xyz[3 * e[0]], *b = &m->xyz[3 * e[1]];
+            if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
+                memcpy(g, a, 3 * sizeof *g);
+                memcpy(g + 3, b, 3 * sizeof *g);
                 mode = FM_IM_LINE;
             }
         }
         m->mode[v] = mode;
     }
-    /* walls: free vertices on a wall are fixed; constrained ones must lie in its plane */
+    /* walls: a free vertex on a wall is fixed; a constrained one keeps its mode only when
+     * the wall is part of its own input triangle (FACE) or of one bounded by its input
+     * edge (EDGE) */
     for (int64_t t = 0; t < m->nt; t++)
         for (int f = 0; f < 4; f++) {
             if (!fm_im_is_wall(m, t, f))
                 continue;
             int64_t fv[3];
             fm_im_face_out(m, t, f, fv);
-            const int constrained = fm_im_is_constrained(m, fv[0], fv[1], fv[2]);
-            const double *a = &m->xyz[3 * fv[0]], *b = &m->xyz[3 * fv[1]], *c = &m->xyz[3 * fv[2]];
-            const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-            const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                                 u[0] * w[1] - u[1] * w[0]};
-            const double nlen = sqrt(dot3(n, n));
+            const int64_t input = fm_im_constrained_input(m, fv[0], fv[1], fv[2]);
             for (int i = 0; i < 3; i++) {
                 const int64_t v = fv[i];
-                const double *g = &m->geom[6 * v];
-                if (m->mode[v] == FM_IM_FREE || !constrained) {
+                if (m->mode[v] == FM_IM_FREE || input < 0)
                     m->mode[v] = FM_IM_FIXED;
-                } else if (m->mode[v] == FM_IM_PLANE) {
-                    for (int j = 0; j < 3; j++) {
-                        const double *q = &m->xyz[3 * fv[j]];
-                        const double d[3] = {q[0] - g[0], q[1] - g[1], q[2] - g[2]};
-                        if (fabs(dot3(d, g + 3)) > tol)
-                            m->mode[v] = FM_IM_FIXED;
-                    }
-                } else if (m->mode[v] == FM_IM_LINE) {
-                    double d[3] = {g[3] - g[0], g[4] - g[1], g[5] - g[2]};
-                    const double dl = sqrt(dot3(d, d));
-                    if (!(nlen > 0) || fabs(dot3(n, d)) > CONSTRAINT_TOLERANCE * nlen * dl)
-                        m->mode[v] = FM_IM_FIXED;
-                }
+                else if (m->mode[v] == FM_IM_PLANE && input != in->owner[v])
+                    m->mode[v] = FM_IM_FIXED;
+                else if (m->mode[v] == FM_IM_LINE && !triangle_has_edge(in, input, in->owner[v]))
+                    m->mode[v] = FM_IM_FIXED;
             }
         }
     /* a vertex whose star is not connected through faces (a pinch) is fixed: its star
@@ -771,6 +824,7 @@ static void mesh_clear(fm_im_mesh *m)
     free(m->tried);
     free(m->smooth_tried);
     free(m->ckey);
+    free(m->cinput);
     free(m->star);
     free(m->qbuf);
     free(m->dirty);
@@ -855,7 +909,9 @@ static fm_status mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error 
                            (long long)m->tv[4 * t + 1], (long long)m->tv[4 * t + 2],
                            (long long)m->tv[4 * t + 3], m->reg[t]);
     }
-    fm_status s = build_adjacency(m, error);
+    fm_status s = check_record(in, error);
+    if (s == FM_OK)
+        s = build_adjacency(m, error);
     if (s == FM_OK)
         s = build_constrained(m, in, error);
     if (s == FM_OK)

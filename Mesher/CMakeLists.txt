@@ -25,6 +25,8 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/peel.c
   src/improve/insert.c
   src/improve/schedule.c
+  src/improve/working_mesh.c
+  src/improve/working_mesh_build.c
   src/improve/stats.c
   src/pipeline.c
 )

@@ -269,6 +269,7 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     in.bad_min_dihedral = o->bad_min_dihedral;
     in.bad_max_dihedral = o->bad_max_dihedral;
     in.seconds_budget = o->improve_seconds;
+    in.memory_limit = o->memory_limit;
     if (o->improve_passes > 0)
         in.max_passes = o->improve_passes;
     in.progress = o->progress;

@@ -822,6 +822,22 @@ static void test_bad_input(void)
     c->tets[2] = swap;
     CHECK(fm_improve(&in, &r, &e) == FM_ERR_ARGUMENT);
     CHECK(strstr(e.message, "oriented") != NULL);
+    c->tets[2] = c->tets[1];
+    c->tets[1] = swap;
+    in = input_of(c);
+    CHECK(fm_improve(&in, &r, &e) == FM_OK); /* the control of the limit below */
+    fm_improve_result_free(&r);
+    in.memory_limit = 100; /* bytes: less than one tet and four points take */
+    CHECK(fm_improve(&in, &r, &e) == FM_ERR_MEMORY_LIMIT);
+    CHECK(strstr(e.message, "memory limit") != NULL);
+    CHECK(r.tets == NULL);
+    /* a record naming an input triangle out of range */
+    c->kind[p] = FM_POINT_FACE;
+    c->owner[p] = 5;
+    input_triangle(c, a, b, d);
+    in = input_of(c);
+    CHECK(fm_improve(&in, &r, &e) == FM_ERR_ARGUMENT);
+    CHECK(strstr(e.message, "out of range") != NULL);
     config_free(c);
 }
 

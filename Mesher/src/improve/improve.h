@@ -61,6 +61,9 @@ typedef struct fm_improve_input {
                                     17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
+    uint64_t memory_limit;       /* bytes of the working mesh (its copy of the mesh and
+                                    its growth), 0: none; exceeding it is
+                                    FM_ERR_MEMORY_LIMIT */
     fm_progress_fn progress;     /* stage FM_STAGE_IMPROVE; may be NULL */
     void *progress_user;
     /* Called (if not NULL) once the stage has its own copy of the mesh: from then on it
@@ -109,7 +112,7 @@ void fm_improve_input_default(fm_improve_input *in);
  * fm_improve_result_free; *out is zeroed first and left empty on failure). The input
  * arrays are not modified. FM_ERR_ARGUMENT for inconsistent input (a tet with an index out
  * of range, a negatively oriented tet, a face shared by more than two tets, a constrained
- * triangle that is not a mesh face), FM_ERR_MEMORY, FM_ERR_ABORTED when the progress
+ * triangle that is not a mesh face), FM_ERR_MEMORY, FM_ERR_MEMORY_LIMIT, FM_ERR_ABORTED when the progress
  * callback asks to stop. */
 fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error);
 void fm_improve_result_free(fm_improve_result *out);

@@ -1,5 +1,6 @@
 /*
- * improve_mesh.h -- the working mesh of the improvement stage (private to improve/).
+ * improve_mesh.h -- the working mesh of the improvement stage (private to improve/):
+ * working_mesh.c and working_mesh_build.c hold it, the operators and schedule.c use it.
  *
  * Tets as flat arrays with face adjacency (reference = tet * 4 + face, face i opposite
  * vertex i, -1 on the boundary), a free list for deleted tets, a vertex-to-tet hint, and
@@ -64,10 +65,24 @@ typedef struct fm_im_mesh {
     int dirty_lost;
     double *qbuf;          /* per star tet qualities (smooth.c) */
     int64_t qbuf_cap;
+    uint64_t memory_limit;     /* bytes of the working mesh (fm_im_bytes), 0: none */
+    int limit_hit;             /* a growth was refused by the limit */
     fm_improve_stats *stats;
 } fm_im_mesh;
 
-/* ---- schedule.c: the working mesh ---- */
+/* ---- working_mesh_build.c: the working mesh from the input arrays ---- */
+/* Builds *m from *in (adjacency, constrained triangles, the record check, vertex modes);
+ * FM_ERR_ARGUMENT for inconsistent input (see fm_improve). Release with fm_im_mesh_clear
+ * (also after a failure). */
+fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *error);
+void fm_im_mesh_clear(fm_im_mesh *m);
+
+/* ---- working_mesh.c ---- */
+/* The constrained-triangle set of in->triangles with their input triangles, and the
+ * check that every one of them is a face of the mesh. */
+fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_error *error);
+fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input *in,
+                                          fm_error *error);
 int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
 /* The input triangle of the constrained triangle (a, b, c): -1 when (a, b, c) is not
  * constrained, FM_IM_INPUT_UNKNOWN when the record names none (or more than one). */
@@ -110,6 +125,8 @@ void fm_im_touch_tet(fm_im_mesh *m, int64_t t);
 /* Appends a free vertex of the given kind at x (no tet uses it yet); returns its index,
  * or -1 when out of memory. fm_im_pop_vertex takes back the last one while still unused. */
 int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind);
+/* Bytes the working mesh takes with these vertex and slot capacities. */
+uint64_t fm_im_bytes(const fm_im_mesh *m, int64_t vcap, int64_t tcap);
 void fm_im_pop_vertex(fm_im_mesh *m);
 
 /* ---- smooth.c ---- */

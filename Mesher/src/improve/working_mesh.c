@@ -1,0 +1,594 @@
+/*
+ * working_mesh.c -- the working mesh of the improvement (improve_mesh.h): the
+ * constrained-triangle set, walls, qualities, vertex stars, change tracking and cavity
+ * replacement. The operators (flip.c, insert.c, peel.c, smooth.c) and the statistics
+ * (stats.c) work through these; none of them calls the schedule (schedule.c).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "improve/improve_mesh.h"
+
+/* Face k of a tet in an order whose right-hand normal points out (see quality.c). */
+static const int OUT_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+/* ---------------------------------------------------------------- triple hashing */
+static void sort3(int64_t *v)
+{
+    int64_t t;
+    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
+    if (v[1] > v[2]) { t = v[1]; v[1] = v[2]; v[2] = t; }
+    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
+}
+
+static uint64_t hash3(const int64_t *v)
+{
+    uint64_t h = (uint64_t)v[0] * 0x9E3779B97F4A7C15u;
+    h ^= (uint64_t)v[1] + 0xC2B2AE3D27D4EB4Fu + (h << 6) + (h >> 2);
+    h ^= (uint64_t)v[2] + 0x165667B19E3779F9u + (h << 6) + (h >> 2);
+    h ^= h >> 31;
+    return h * 0xBF58476D1CE4E5B9u;
+}
+
+static int64_t table_size(int64_t n)
+{
+    int64_t s = 16;
+    while (s < 2 * n)
+        s <<= 1;
+    return s;
+}
+
+/* The slot of the constrained triangle (a, b, c) in m->ckey, -1 when it is not one. */
+static int64_t constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    if (!m->ckey)
+        return -1;
+    int64_t k[3] = {a, b, c};
+    sort3(k);
+    for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+        const int64_t *e = &m->ckey[3 * s];
+        if (e[0] < 0)
+            return -1;
+        if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2])
+            return (int64_t)s;
+    }
+}
+
+int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    return constrained_slot(m, a, b, c) >= 0;
+}
+
+int64_t fm_im_constrained_input(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    const int64_t s = constrained_slot(m, a, b, c);
+    return s < 0 ? -1 : m->cinput[s];
+}
+
+int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f)
+{
+    const int64_t r = m->tn[4 * t + f];
+    if (r < 0)
+        return 1;
+    if (m->reg[r >> 2] != m->reg[t])
+        return 1;
+    const int32_t *v = &m->tv[4 * t];
+    return fm_im_is_constrained(m, v[(f + 1) & 3], v[(f + 2) & 3], v[(f + 3) & 3]);
+}
+
+void fm_im_face_out(const fm_im_mesh *m, int64_t t, int f, int64_t out[3])
+{
+    for (int i = 0; i < 3; i++)
+        out[i] = m->tv[4 * t + OUT_FACE[f][i]];
+}
+
+double fm_im_quality(const fm_im_mesh *m, int64_t t)
+{
+    const double *p[4];
+    for (int i = 0; i < 4; i++)
+        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+    return fm_tet_min_sine(p);
+}
+
+int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_deg)
+{
+    const double *p[4];
+    for (int i = 0; i < 4; i++)
+        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+    if (!min_deg && !max_deg)
+        return fm_tet_is_bad_cos(p, m->cos_min, m->cos_max);
+    double lo, hi;
+    fm_tet_dihedral_range(p, &lo, &hi);
+    if (min_deg)
+        *min_deg = lo;
+    if (max_deg)
+        *max_deg = hi;
+    return fm_dihedral_is_bad(lo, hi, m->bad_min, m->bad_max);
+}
+
+void fm_im_touch_tet(fm_im_mesh *m, int64_t t)
+{
+    for (int i = 0; i < 4; i++)
+        m->changed[m->tv[4 * t + i]] = m->clock;
+    if (m->ndirty == m->dirty_cap) {
+        const int64_t cap = m->dirty_cap ? 2 * m->dirty_cap : 1024;
+        int64_t *d = realloc(m->dirty, (size_t)cap * sizeof *d);
+        if (!d) {
+            m->dirty_lost = 1;
+            m->ndirty = 0;
+            return;
+        }
+        m->dirty = d;
+        m->dirty_cap = cap;
+    }
+    m->dirty[m->ndirty++] = t;
+}
+
+/* Grows one per-vertex array to cap elements of size bytes; 0 when out of memory. */
+static int grow_array(void **a, size_t size, int64_t old, int64_t cap)
+{
+    void *b = realloc(*a, (size_t)cap * size);
+    if (!b)
+        return 0;
+    memset((char *)b + (size_t)old * size, 0, (size_t)(cap - old) * size);
+    *a = b;
+    return 1;
+}
+
+/* Bytes of the per-vertex and per-slot arrays and of the constrained-triangle set. */
+uint64_t fm_im_bytes(const fm_im_mesh *m, int64_t vcap, int64_t tcap)
+{
+    const uint64_t per_vertex = 3 * sizeof(double) + 3 + sizeof(uint32_t) + 6 * sizeof(double) +
+                                sizeof(int64_t) + 2 * sizeof(uint64_t);
+    const uint64_t per_slot = 8 * sizeof(int32_t) + sizeof(int32_t) + 1 + sizeof(uint32_t) +
+                              sizeof(uint64_t);
+    const uint64_t set = m->ckey ? (uint64_t)(m->cmask + 1) * 4 * sizeof(int64_t) : 0;
+    return (uint64_t)vcap * per_vertex + (uint64_t)tcap * per_slot + set;
+}
+
+/* Whether growing to these capacities stays within the memory limit; records a refusal
+ * in m->limit_hit. */
+static int within_limit(fm_im_mesh *m, int64_t vcap, int64_t tcap)
+{
+    if (m->memory_limit && fm_im_bytes(m, vcap, tcap) > m->memory_limit) {
+        m->limit_hit = 1;
+        return 0;
+    }
+    return 1;
+}
+
+int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
+{
+    if (m->nv >= INT32_MAX)
+        return -1;
+    if (m->nv == m->vcap) {
+        const int64_t cap = m->vcap + m->vcap / 2 + 64, old = m->vcap;
+        if (!within_limit(m, cap, m->tcap))
+            return -1;
+        if (!grow_array((void **)&m->xyz, 3 * sizeof *m->xyz, old, cap) ||
+            !grow_array((void **)&m->kind, 1, old, cap) ||
+            !grow_array((void **)&m->mode, 1, old, cap) ||
+            !grow_array((void **)&m->removed, 1, old, cap) ||
+            !grow_array((void **)&m->vmark, sizeof *m->vmark, old, cap) ||
+            !grow_array((void **)&m->geom, 6 * sizeof *m->geom, old, cap) ||
+            !grow_array((void **)&m->vtet, sizeof *m->vtet, old, cap) ||
+            !grow_array((void **)&m->changed, sizeof *m->changed, old, cap) ||
+            !grow_array((void **)&m->smooth_tried, sizeof *m->smooth_tried, old, cap))
+            return -1;
+        m->vcap = cap;
+    }
+    const int64_t v = m->nv++;
+    memcpy(&m->xyz[3 * v], x, 3 * sizeof *x);
+    m->kind[v] = kind;
+    m->mode[v] = FM_IM_FREE;
+    m->removed[v] = 0;
+    m->vtet[v] = -1;
+    m->changed[v] = m->clock;
+    m->smooth_tried[v] = 0;
+    return v;
+}
+
+void fm_im_pop_vertex(fm_im_mesh *m)
+{
+    if (m->nv > 0 && m->vtet[m->nv - 1] < 0)
+        m->nv--;
+}
+
+/* ---------------------------------------------------------------- stars */
+uint32_t fm_im_next_stamp(fm_im_mesh *m)
+{
+    if (++m->stamp_now == 0) {
+        memset(m->stamp, 0, (size_t)m->tcap * sizeof *m->stamp);
+        m->stamp_now = 1;
+    }
+    return m->stamp_now;
+}
+
+static int push_star(fm_im_mesh *m, int64_t *n, int64_t t)
+{
+    if (*n == m->star_cap) {
+        int64_t cap = m->star_cap ? 2 * m->star_cap : 64;
+        int64_t *s = realloc(m->star, (size_t)cap * sizeof *s);
+        if (!s)
+            return 0;
+        m->star = s;
+        m->star_cap = cap;
+    }
+    m->star[(*n)++] = t;
+    return 1;
+}
+
+int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
+{
+    const int64_t t0 = m->vtet[v];
+    if (t0 < 0)
+        return 0;
+    const uint32_t s = fm_im_next_stamp(m);
+    int64_t n = 0;
+    if (!push_star(m, &n, t0))
+        return -1;
+    m->stamp[t0] = s;
+    for (int64_t q = 0; q < n; q++) {
+        const int64_t t = m->star[q];
+        for (int f = 0; f < 4; f++) {
+            if (m->tv[4 * t + f] == v)
+                continue; /* the face opposite v does not contain it */
+            const int64_t r = m->tn[4 * t + f];
+            if (r < 0 || m->stamp[r >> 2] == s)
+                continue;
+            m->stamp[r >> 2] = s;
+            if (!push_star(m, &n, r >> 2))
+                return -1;
+        }
+    }
+    return n;
+}
+
+/* ---------------------------------------------------------------- replacement */
+static int same_cycle(const int64_t *a, const int64_t *b)
+{
+    for (int r = 0; r < 3; r++)
+        if (a[0] == b[r] && a[1] == b[(r + 1) % 3] && a[2] == b[(r + 2) % 3])
+            return 1;
+    return 0;
+}
+
+static int reverse_cycle(const int64_t *a, const int64_t *b)
+{
+    const int64_t rb[3] = {b[0], b[2], b[1]};
+    return same_cycle(a, rb);
+}
+
+static int same_set(const int64_t *a, const int64_t *b)
+{
+    int64_t x[3] = {a[0], a[1], a[2]}, y[3] = {b[0], b[1], b[2]};
+    sort3(x);
+    sort3(y);
+    return x[0] == y[0] && x[1] == y[1] && x[2] == y[2];
+}
+
+static int64_t new_slot(fm_im_mesh *m)
+{
+    if (m->free_head >= 0) {
+        const int64_t t = m->free_head;
+        m->free_head = m->tn[4 * t];
+        return t;
+    }
+    if (m->nt == m->tcap) {
+        if (m->tcap >= FM_IM_MAX_SLOTS)
+            return -1;
+        int64_t cap = m->tcap + m->tcap / 2 + 16;
+        cap = cap > FM_IM_MAX_SLOTS ? FM_IM_MAX_SLOTS : cap;
+        if (!within_limit(m, m->vcap, cap))
+            return -1;
+        int32_t *tv = realloc(m->tv, (size_t)cap * 4 * sizeof *tv);
+        if (tv)
+            m->tv = tv;
+        int32_t *tn = realloc(m->tn, (size_t)cap * 4 * sizeof *tn);
+        if (tn)
+            m->tn = tn;
+        int32_t *reg = realloc(m->reg, (size_t)cap * sizeof *reg);
+        if (reg)
+            m->reg = reg;
+        uint8_t *dead = realloc(m->dead, (size_t)cap);
+        if (dead)
+            m->dead = dead;
+        uint32_t *stamp = realloc(m->stamp, (size_t)cap * sizeof *stamp);
+        if (stamp) {
+            memset(stamp + m->tcap, 0, (size_t)(cap - m->tcap) * sizeof *stamp);
+            m->stamp = stamp;
+        }
+        uint64_t *tried = realloc(m->tried, (size_t)cap * sizeof *tried);
+        if (tried)
+            m->tried = tried;
+        if (!tv || !tn || !reg || !dead || !stamp || !tried)
+            return -1;
+        m->tcap = cap;
+    }
+    return m->nt++;
+}
+
+typedef struct {
+    int64_t v[3];   /* outward */
+    int64_t across; /* the reference on the other side, -1 boundary */
+    int used;
+} outer_face;
+
+int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*newv)[4],
+                  int nnew, double must_exceed, int commit, double *new_min)
+{
+    if (nold < 1 || nold > FM_IM_MAX_OLD || nnew < 1 || nnew > FM_IM_MAX_NEW)
+        return 0;
+    outer_face outer[4 * FM_IM_MAX_OLD];
+    int nouter = 0;
+    const int32_t region = m->reg[old[0]];
+    for (int i = 0; i < nold; i++) {
+        if (m->reg[old[i]] != region)
+            return 0;
+        for (int f = 0; f < 4; f++) {
+            const int64_t r = m->tn[4 * old[i] + f];
+            int inside = 0;
+            for (int j = 0; j < nold && r >= 0; j++)
+                inside |= (r >> 2) == old[j];
+            /* A constrained face between two old tets would vanish with them: possible
+             * where a wall has the same region on both sides (a dangling fault) and the
+             * cavity reaches around its free edge. Its edges are safe then too: an input
+             * edge inside the cavity has all its faces, walls among them, inside it. */
+            if (inside && fm_im_is_wall(m, old[i], f))
+                return 0;
+            if (inside)
+                continue;
+            fm_im_face_out(m, old[i], f, outer[nouter].v);
+            outer[nouter].across = r;
+            outer[nouter].used = 0;
+            nouter++;
+        }
+    }
+    /* orient each new tet by a face it shares with the cavity boundary */
+    int64_t nt[FM_IM_MAX_NEW][4];
+    for (int k = 0; k < nnew; k++) {
+        int found = 0;
+        for (int o = 0; o < nouter && !found; o++) {
+            int hits = 0, apex = -1;
+            for (int i = 0; i < 4; i++) {
+                const int64_t w = newv[k][i];
+                const int in = w == outer[o].v[0] || w == outer[o].v[1] || w == outer[o].v[2];
+                hits += in;
+                if (!in)
+                    apex = i;
+            }
+            if (hits != 3 || apex < 0)
+                continue;
+            /* (x, z, y, apex) is positive when apex lies inside, behind the outward face */
+            nt[k][0] = outer[o].v[0];
+            nt[k][1] = outer[o].v[2];
+            nt[k][2] = outer[o].v[1];
+            nt[k][3] = newv[k][apex];
+            found = 1;
+        }
+        if (!found)
+            return 0;
+    }
+    /* faces: each boundary face once with the same orientation, the rest in opposite pairs */
+    int64_t link[FM_IM_MAX_NEW][4];  /* >= 0: index into outer; < -1: -(2 + new ref) */
+    for (int k = 0; k < nnew; k++)
+        for (int f = 0; f < 4; f++)
+            link[k][f] = -1;
+    for (int k = 0; k < nnew; k++)
+        for (int f = 0; f < 4; f++) {
+            if (link[k][f] != -1)
+                continue;
+            int64_t fv[3];
+            for (int i = 0; i < 3; i++)
+                fv[i] = nt[k][OUT_FACE[f][i]];
+            int matched = 0;
+            for (int o = 0; o < nouter && !matched; o++)
+                if (same_set(fv, outer[o].v)) {
+                    if (outer[o].used || !same_cycle(fv, outer[o].v))
+                        return 0;
+                    outer[o].used = 1;
+                    link[k][f] = o;
+                    matched = 1;
+                }
+            for (int k2 = k + 1; k2 < nnew && !matched; k2++)
+                for (int f2 = 0; f2 < 4 && !matched; f2++) {
+                    int64_t gv[3];
+                    for (int i = 0; i < 3; i++)
+                        gv[i] = nt[k2][OUT_FACE[f2][i]];
+                    if (!same_set(fv, gv))
+                        continue;
+                    if (link[k2][f2] != -1 || !reverse_cycle(fv, gv))
+                        return 0;
+                    link[k][f] = -(2 + (4 * k2 + f2));
+                    link[k2][f2] = -(2 + (4 * k + f));
+                    matched = 1;
+                }
+            if (!matched)
+                return 0;
+        }
+    for (int o = 0; o < nouter; o++)
+        if (!outer[o].used)
+            return 0;
+    double worst = HUGE_VAL;
+    for (int k = 0; k < nnew; k++) {
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * nt[k][i]];
+        if (fm_orient3d(&m->pred, p[0], p[1], p[2], p[3]) <= 0)
+            return 0;
+        const double q = fm_tet_min_sine(p);
+        worst = q < worst ? q : worst;
+    }
+    if (new_min)
+        *new_min = worst;
+    if (!(worst > must_exceed))
+        return 0;
+    /* never more bad tets than before among those touched */
+    int bad_old = 0, bad_new = 0;
+    for (int i = 0; i < nold && !(worst > m->sine_safe); i++)
+        bad_old += fm_im_is_bad(m, old[i], NULL, NULL);
+    for (int k = 0; k < nnew && !(worst > m->sine_safe); k++) {
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * nt[k][i]];
+        bad_new += fm_tet_is_bad_cos(p, m->cos_min, m->cos_max);
+    }
+    if (bad_new > bad_old)
+        return 0;
+    if (!commit)
+        return 1;
+    /* allocate first (the only step that can fail), then free the old slots */
+    int64_t id[FM_IM_MAX_NEW];
+    for (int k = 0; k < nnew; k++) {
+        id[k] = new_slot(m);
+        if (id[k] < 0) {
+            for (int j = 0; j < k; j++) { /* return the slots taken so far */
+                m->dead[id[j]] = 1;
+                m->tv[4 * id[j]] = -1;
+                m->tn[4 * id[j]] = m->free_head;
+                m->free_head = id[j];
+            }
+            return -1;
+        }
+        m->dead[id[k]] = 1; /* not live until linked below */
+    }
+    for (int i = 0; i < nold; i++) {
+        const int64_t t = old[i];
+        for (int j = 0; j < 4; j++)
+            if (m->vtet[m->tv[4 * t + j]] == t)
+                m->vtet[m->tv[4 * t + j]] = -1;
+        m->dead[t] = 1;
+        m->tn[4 * t] = m->free_head;
+        m->free_head = t;
+    }
+    for (int k = 0; k < nnew; k++) {
+        const int64_t t = id[k];
+        m->dead[t] = 0;
+        m->tried[t] = 0;
+        m->reg[t] = region;
+        for (int i = 0; i < 4; i++) {
+            m->tv[4 * t + i] = nt[k][i];
+            m->vtet[nt[k][i]] = t;
+        }
+    }
+    for (int k = 0; k < nnew; k++)
+        for (int f = 0; f < 4; f++) {
+            const int64_t me = 4 * id[k] + f, l = link[k][f];
+            if (l >= 0) {
+                m->tn[me] = outer[l].across;
+                if (outer[l].across >= 0)
+                    m->tn[outer[l].across] = me;
+            } else {
+                const int64_t other = -(l + 2);
+                m->tn[me] = 4 * id[other >> 2] + (other & 3);
+            }
+        }
+    m->clock++;
+    for (int k = 0; k < nnew; k++)
+        fm_im_touch_tet(m, id[k]);
+    /* a vertex of the cavity that no new tet uses keeps a hint through the outside */
+    for (int o = 0; o < nouter; o++)
+        for (int i = 0; i < 3; i++)
+            if (m->vtet[outer[o].v[i]] < 0 && outer[o].across >= 0)
+                m->vtet[outer[o].v[i]] = outer[o].across >> 2;
+    m->live += nnew - nold;
+    return 1;
+}
+
+fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    if (in->num_triangles <= 0)
+        return FM_OK;
+    const int64_t size = table_size(in->num_triangles);
+    m->ckey = malloc((size_t)size * 3 * sizeof *m->ckey);
+    if (!m->ckey)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    m->cinput = malloc((size_t)size * sizeof *m->cinput);
+    if (!m->cinput)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    m->cmask = size - 1;
+    for (int64_t s = 0; s < 3 * size; s++)
+        m->ckey[s] = -1;
+    for (int64_t i = 0; i < in->num_triangles; i++) {
+        int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
+        sort3(k);
+        if (k[0] < 0 || k[2] >= m->nv || k[0] == k[1] || k[1] == k[2])
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "constrained triangle %lld (%lld, %lld, %lld) has a vertex out of "
+                           "range or repeated", (long long)i, (long long)in->triangles[3 * i],
+                           (long long)in->triangles[3 * i + 1],
+                           (long long)in->triangles[3 * i + 2]);
+        const int64_t input = in->triangle_input ? in->triangle_input[i] : FM_IM_INPUT_UNKNOWN;
+        if (in->triangle_input && (input < 0 || input >= in->num_input_triangles))
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "constrained triangle %lld (%lld, %lld, %lld) names input triangle "
+                           "%lld out of range [0, %lld)", (long long)i,
+                           (long long)in->triangles[3 * i], (long long)in->triangles[3 * i + 1],
+                           (long long)in->triangles[3 * i + 2], (long long)input,
+                           (long long)in->num_input_triangles);
+        for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+            int64_t *e = &m->ckey[3 * s];
+            if (e[0] < 0) {
+                e[0] = k[0];
+                e[1] = k[1];
+                e[2] = k[2];
+                m->cinput[s] = input;
+                break;
+            }
+            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
+                /* listed twice: it belongs to no single input triangle */
+                if (m->cinput[s] != input)
+                    m->cinput[s] = FM_IM_INPUT_UNKNOWN;
+                break;
+            }
+        }
+    }
+    return FM_OK;
+}
+
+/* Every constrained triangle must be a face of the mesh. */
+fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input *in,
+                                           fm_error *error)
+{
+    if (!m->ckey)
+        return FM_OK;
+    uint8_t *seen = calloc((size_t)m->cmask + 1, 1);
+    if (!seen)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < m->nt; t++)
+        for (int f = 0; f < 4; f++) {
+            int64_t k[3];
+            fm_im_face_out(m, t, f, k);
+            sort3(k);
+            for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+                const int64_t *e = &m->ckey[3 * s];
+                if (e[0] < 0)
+                    break;
+                if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
+                    seen[s] = 1;
+                    break;
+                }
+            }
+        }
+    fm_status st = FM_OK;
+    for (int64_t i = 0; i < in->num_triangles && st == FM_OK; i++) {
+        int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
+        sort3(k);
+        for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+            const int64_t *e = &m->ckey[3 * s];
+            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
+                if (!seen[s])
+                    st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                                 "constrained triangle %lld (%lld, %lld, %lld) is not a face "
+                                 "of the mesh", (long long)i, (long long)in->triangles[3 * i],
+                                 (long long)in->triangles[3 * i + 1],
+                                 (long long)in->triangles[3 * i + 2]);
+                break;
+            }
+        }
+    }
+    free(seen);
+    return st;
+}

@@ -1,0 +1,335 @@
+/*
+ * working_mesh_build.c -- the working mesh built from the arrays of fm_improve_input:
+ * face adjacency, the constrained-triangle set, the check of the constraint record and
+ * the movement mode of every vertex, decided combinatorially from that record.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "improve/improve_mesh.h"
+
+/* ---------------------------------------------------------------- building */
+/* Face adjacency through the tets around each vertex (compressed lists, 16 bytes per tet):
+ * the partner of face f of tet t is among the tets of the face's first vertex. A hash of
+ * all faces would need 2 x 4 slots of 8 bytes per tet at its peak, the largest single
+ * allocation of the whole pipeline at 10^7 tets. */
+static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
+{
+    const int64_t nv = m->nv, nt = m->nt;
+    int64_t *start = calloc((size_t)nv + 1, sizeof *start);
+    int32_t *inc = malloc((size_t)(nt ? 4 * nt : 1) * sizeof *inc);
+    if (!start || !inc) {
+        free(start);
+        free(inc);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory building the adjacency of %lld tets", (long long)nt);
+    }
+    for (int64_t k = 0; k < 4 * nt; k++)
+        start[m->tv[k] + 1]++;
+    for (int64_t v = 0; v < nv; v++)
+        start[v + 1] += start[v];
+    for (int64_t k = 0; k < 4 * nt; k++)
+        inc[start[m->tv[k]]++] = (int32_t)(k >> 2);
+    for (int64_t v = nv; v > 0; v--) /* back to the list starts */
+        start[v] = start[v - 1];
+    start[0] = 0;
+    for (int64_t k = 0; k < 4 * nt; k++)
+        m->tn[k] = -1;
+    fm_status st = FM_OK;
+    for (int64_t t = 0; t < nt && st == FM_OK; t++)
+        for (int f = 0; f < 4 && st == FM_OK; f++) {
+            if (m->tn[4 * t + f] >= 0)
+                continue;
+            const int32_t a = m->tv[4 * t + ((f + 1) & 3)], b = m->tv[4 * t + ((f + 2) & 3)],
+                          c = m->tv[4 * t + ((f + 3) & 3)];
+            int64_t partner = -1;
+            for (int64_t q = start[a]; q < start[a + 1] && st == FM_OK; q++) {
+                const int64_t u = inc[q];
+                if (u == t)
+                    continue;
+                int hits = 0, g = -1;
+                for (int i = 0; i < 4; i++) {
+                    const int32_t w = m->tv[4 * u + i];
+                    if (w == a || w == b || w == c)
+                        hits++;
+                    else
+                        g = i;
+                }
+                if (hits != 3)
+                    continue;
+                if (partner >= 0 || m->tn[4 * u + g] >= 0) {
+                    const int64_t third = partner >= 0 ? partner >> 2 : m->tn[4 * u + g] >> 2;
+                    st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                                 "face (%lld, %lld, %lld) is shared by more than two tets "
+                                 "(tets %lld, %lld, %lld)",
+                                 (long long)a, (long long)b, (long long)c, (long long)t,
+                                 (long long)u, (long long)third);
+                    break;
+                }
+                partner = 4 * u + g;
+            }
+            if (st == FM_OK && partner >= 0) {
+                m->tn[4 * t + f] = (int32_t)partner;
+                m->tn[partner] = (int32_t)(4 * t + f);
+            }
+        }
+    free(start);
+    free(inc);
+    return st;
+}
+
+static double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* The record must name points and input entities that exist, and the corners and ends
+ * must be input points (which never move, so the planes and lines are fixed). */
+static fm_status check_record(const fm_improve_input *in, fm_error *error)
+{
+    if (!in->owner || !in->triangle_input)
+        return FM_OK;
+    const int64_t *ids[2] = {in->input_triangle_corners, in->input_edge_ends};
+    const int64_t count[2] = {3 * in->num_input_triangles, 2 * in->num_input_edges};
+    static const char *what[2] = {"input triangle", "input edge"};
+    for (int w = 0; w < 2; w++) {
+        if (count[w] > 0 && !ids[w])
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no %s vertices given",
+                           what[w]);
+        for (int64_t i = 0; i < count[w]; i++) {
+            const int64_t v = ids[w][i];
+            if (v < 0 || v >= in->num_points || (in->kind && in->kind[v] != FM_POINT_INPUT))
+                return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, -1,
+                               "%s %lld has vertex %lld, which is not an input point",
+                               what[w], (long long)(i / (3 - w)), (long long)v);
+        }
+    }
+    for (int64_t v = 0; v < in->num_points && in->kind; v++) {
+        const int kind = in->kind[v];
+        const int64_t limit = kind == FM_POINT_FACE   ? in->num_input_triangles
+                              : kind == FM_POINT_EDGE ? in->num_input_edges
+                                                      : -1;
+        if (limit >= 0 && (in->owner[v] < 0 || in->owner[v] >= limit))
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, -1,
+                           "%s point %lld lies on %s %lld, out of range [0, %lld)",
+                           kind == FM_POINT_FACE ? "face" : "edge", (long long)v,
+                           what[kind == FM_POINT_EDGE], (long long)in->owner[v],
+                           (long long)limit);
+    }
+    return FM_OK;
+}
+
+/* Whether input triangle tri has the input edge e as one of its edges (edges are unique
+ * by their end points). */
+static int triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e)
+{
+    const int64_t *c = &in->input_triangle_corners[3 * tri], *x = &in->input_edge_ends[2 * e];
+    int hits = 0;
+    for (int i = 0; i < 3; i++)
+        hits += c[i] == x[0] || c[i] == x[1];
+    return hits == 2;
+}
+
+/* The movement mode of every vertex from its kind, its recorded constraint and the walls
+ * at it: the decision is combinatorial, from the record alone. */
+static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    const int record = in->owner && in->triangle_input;
+    for (int64_t v = 0; v < m->nv; v++) {
+        const int kind = m->kind[v];
+        uint8_t mode = FM_IM_FIXED;
+        double *g = &m->geom[6 * v];
+        if (kind == FM_POINT_VOLUME || kind == FM_POINT_LATTICE) {
+            mode = FM_IM_FREE;
+        } else if (kind == FM_POINT_FACE && record) {
+            const int64_t *c = &in->input_triangle_corners[3 * in->owner[v]];
+            const double *a = &m->xyz[3 * c[0]], *b = &m->xyz[3 * c[1]], *d = &m->xyz[3 * c[2]];
+            const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+            double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                           u[0] * w[1] - u[1] * w[0]};
+            const double len = sqrt(dot3(n, n));
+            if (len > 0 && isfinite(len)) {
+                for (int k = 0; k < 3; k++) {
+                    g[k] = a[k];
+                    g[3 + k] = n[k] / len;
+                }
+                mode = FM_IM_PLANE;
+            }
+        } else if (kind == FM_POINT_EDGE && record) {
+            const int64_t *e = &in->input_edge_ends[2 * in->owner[v]];
+            const double *a = &m->xyz[3 * e[0]], *b = &m->xyz[3 * e[1]];
+            if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
+                memcpy(g, a, 3 * sizeof *g);
+                memcpy(g + 3, b, 3 * sizeof *g);
+                mode = FM_IM_LINE;
+            }
+        }
+        m->mode[v] = mode;
+    }
+    /* walls: a free vertex on a wall is fixed; a constrained one keeps its mode only when
+     * the wall is part of its own input triangle (FACE) or of one bounded by its input
+     * edge (EDGE) */
+    for (int64_t t = 0; t < m->nt; t++)
+        for (int f = 0; f < 4; f++) {
+            if (!fm_im_is_wall(m, t, f))
+                continue;
+            int64_t fv[3];
+            fm_im_face_out(m, t, f, fv);
+            const int64_t input = fm_im_constrained_input(m, fv[0], fv[1], fv[2]);
+            for (int i = 0; i < 3; i++) {
+                const int64_t v = fv[i];
+                if (m->mode[v] == FM_IM_FREE || input < 0)
+                    m->mode[v] = FM_IM_FIXED;
+                else if (m->mode[v] == FM_IM_PLANE && input != in->owner[v])
+                    m->mode[v] = FM_IM_FIXED;
+                else if (m->mode[v] == FM_IM_LINE && !triangle_has_edge(in, input, in->owner[v]))
+                    m->mode[v] = FM_IM_FIXED;
+            }
+        }
+    /* a vertex whose star is not connected through faces (a pinch) is fixed: its star
+     * as found from one tet would miss tets that a move could invert */
+    int64_t *count = calloc((size_t)(m->nv ? m->nv : 1), sizeof *count);
+    if (!count)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < m->nt; t++)
+        for (int i = 0; i < 4; i++)
+            count[m->tv[4 * t + i]]++;
+    fm_status st = FM_OK;
+    for (int64_t v = 0; v < m->nv; v++) {
+        if (m->mode[v] == FM_IM_FIXED)
+            continue;
+        const int64_t n = fm_im_vertex_star(m, v);
+        if (n < 0) {
+            st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            break;
+        }
+        if (n != count[v] || n == 0)
+            m->mode[v] = FM_IM_FIXED;
+    }
+    free(count);
+    return st;
+}
+
+void fm_im_mesh_clear(fm_im_mesh *m)
+{
+    free(m->xyz);
+    free(m->kind);
+    free(m->mode);
+    free(m->removed);
+    free(m->vmark);
+    free(m->geom);
+    free(m->vtet);
+    free(m->tv);
+    free(m->tn);
+    free(m->reg);
+    free(m->dead);
+    free(m->stamp);
+    free(m->changed);
+    free(m->tried);
+    free(m->smooth_tried);
+    free(m->ckey);
+    free(m->cinput);
+    free(m->star);
+    free(m->qbuf);
+    free(m->dirty);
+    fm_predicates_clear(&m->pred);
+    memset(m, 0, sizeof *m);
+}
+
+fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    memset(m, 0, sizeof *m);
+    fm_predicates_init(&m->pred);
+    m->free_head = -1;
+    m->bad_min = in->bad_min_dihedral;
+    m->bad_max = in->bad_max_dihedral;
+    m->cos_min = cos(in->bad_min_dihedral * (3.14159265358979323846 / 180.0));
+    m->cos_max = cos(in->bad_max_dihedral * (3.14159265358979323846 / 180.0));
+    /* sin(angle) >= sin(bad_min) keeps every angle within [bad_min, 180 - bad_min] and
+     * sin(angle) >= sin(180 - bad_max) within [180 - bad_max, bad_max]; the margin covers
+     * the rounding of the two computations */
+    m->sine_safe = fmax(sin(in->bad_min_dihedral * (3.14159265358979323846 / 180.0)),
+                        sin((180.0 - in->bad_max_dihedral) * (3.14159265358979323846 / 180.0))) +
+                   1e-9;
+    m->nv = in->num_points;
+    m->vcap = m->nv;
+    m->nt = in->num_tets;
+    m->live = in->num_tets;
+    if (m->nt > FM_IM_MAX_SLOTS - m->nt / 8 - 16 || m->nv >= INT32_MAX)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "the improvement takes at most %lld tets and %d points (%lld tets, %lld "
+                       "points given)", (long long)(FM_IM_MAX_SLOTS * 7 / 8), INT32_MAX,
+                       (long long)m->nt, (long long)m->nv);
+    m->tcap = m->nt + m->nt / 8 + 16;
+    m->memory_limit = in->memory_limit;
+    if (m->memory_limit && fm_im_bytes(m, m->nv, m->tcap) > m->memory_limit)
+        return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
+                       "the improvement of %lld tets and %lld points needs %.3g MB, more than "
+                       "the memory limit of %.3g MB", (long long)m->nt, (long long)m->nv,
+                       fm_im_bytes(m, m->nv, m->tcap) / 1e6, m->memory_limit / 1e6);
+    const size_t nv = (size_t)(m->nv ? m->nv : 1), tc = (size_t)m->tcap;
+    m->xyz = malloc(nv * 3 * sizeof *m->xyz);
+    m->kind = malloc(nv);
+    m->mode = calloc(nv, 1);
+    m->removed = calloc(nv, 1);
+    m->vmark = calloc(nv, sizeof *m->vmark);
+    m->geom = calloc(nv * 6, sizeof *m->geom);
+    m->vtet = malloc(nv * sizeof *m->vtet);
+    m->tv = malloc(tc * 4 * sizeof *m->tv);
+    m->tn = malloc(tc * 4 * sizeof *m->tn);
+    m->reg = malloc(tc * sizeof *m->reg);
+    m->dead = calloc(tc, 1);
+    m->stamp = calloc(tc, sizeof *m->stamp);
+    m->tried = calloc(tc, sizeof *m->tried);
+    m->changed = malloc(nv * sizeof *m->changed);
+    m->smooth_tried = calloc(nv, sizeof *m->smooth_tried);
+    if (!m->xyz || !m->kind || !m->mode || !m->removed || !m->vmark || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
+        !m->dead || !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory for the improvement of %lld tets", (long long)m->nt);
+    memcpy(m->xyz, in->xyz, (size_t)m->nv * 3 * sizeof *m->xyz);
+    m->clock = 1; /* everything is new: changed (1) after any attempt (0) */
+    for (int64_t v = 0; v < m->nv; v++) {
+        m->changed[v] = 1;
+        m->kind[v] = in->kind ? in->kind[v] : FM_POINT_INPUT;
+        m->vtet[v] = -1;
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(m->xyz[3 * v + k]))
+                return fm_fail(error, FM_ERR_NONFINITE, -1, -1, v, -1, -1,
+                               "point %lld has a non-finite coordinate", (long long)v);
+    }
+    for (int64_t t = 0; t < m->nt; t++) {
+        m->reg[t] = in->regions ? in->regions[t] : 0;
+        for (int i = 0; i < 4; i++) {
+            const int64_t v = in->tets[4 * t + i];
+            if (v < 0 || v >= m->nv)
+                return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, m->reg[t],
+                               "tet %lld has vertex %lld out of range [0, %lld)", (long long)t,
+                               (long long)v, (long long)m->nv);
+            m->tv[4 * t + i] = v;
+            m->vtet[v] = t;
+        }
+        const double *p[4];
+        for (int i = 0; i < 4; i++)
+            p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        if (fm_orient3d(&m->pred, p[0], p[1], p[2], p[3]) <= 0)
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                           "tet %lld (%lld, %lld, %lld, %lld) of region %d is not positively "
+                           "oriented", (long long)t, (long long)m->tv[4 * t],
+                           (long long)m->tv[4 * t + 1], (long long)m->tv[4 * t + 2],
+                           (long long)m->tv[4 * t + 3], m->reg[t]);
+    }
+    fm_status s = check_record(in, error);
+    if (s == FM_OK)
+        s = build_adjacency(m, error);
+    if (s == FM_OK)
+        s = fm_im_build_constrained(m, in, error);
+    if (s == FM_OK)
+        s = fm_im_check_constrained_present(m, in, error);
+    if (s == FM_OK)
+        s = assign_modes(m, in, error);
+    return s;
+}

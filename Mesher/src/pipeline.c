@@ -101,85 +101,6 @@ static int stage_progress(void *user, fm_stage stage, double fraction)
     return fm_report(user, stage, fraction);
 }
 
-/* Copies the classified mesh into the result arrays. */
-static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm_model *model,
-                             const int32_t *region, fm_mesh *out, fm_error *error)
-{
-    fm_tetmesh *m = r->mesh;
-    out->num_points = m->num_vertices;
-    out->points = malloc((size_t)(m->num_vertices ? m->num_vertices : 1) * 3 * sizeof(double));
-    out->kinds = malloc((size_t)(m->num_vertices ? m->num_vertices : 1));
-    int64_t nt = 0;
-    for (uint32_t t = 0; t < m->num_slots; t++)
-        nt += region[t] >= 0 && !fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t);
-    out->num_tets = nt;
-    out->tets = malloc((size_t)(nt ? nt : 1) * 4 * sizeof *out->tets);
-    out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
-    out->tet_forced = calloc((size_t)(nt ? nt : 1), 1);
-    int64_t nc = con->count;
-    out->num_triangles = nc;
-    out->triangles = malloc((size_t)(nc ? nc : 1) * 3 * sizeof *out->triangles);
-    out->triangle_faces = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_faces);
-    out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
-    out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
-    out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
-    out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
-    if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
-        !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
-        !out->triangle_positive || !out->triangle_negative || !out->triangle_inputs)
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                       "out of memory writing the result (%lld tets)", (long long)nt);
-    memcpy(out->points, m->xyz, (size_t)m->num_vertices * 3 * sizeof(double));
-    memcpy(out->kinds, r->con->kind, (size_t)m->num_vertices);
-    int64_t k = 0;
-    for (uint32_t t = 0; t < m->num_slots; t++) {
-        if (region[t] < 0 || fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t))
-            continue;
-        for (int i = 0; i < 4; i++)
-            out->tets[4 * k + i] = m->tets[t].v[i];
-        out->tet_regions[k++] = region[t];
-    }
-    for (int64_t i = 0; i < nc; i++) {
-        int64_t tri = con->triangle[i];
-        int64_t face = r->con->tri_face[tri];
-        const int64_t *v = &con->vertices[3 * i];
-        const int64_t *iv = &r->con->tri_vertices[3 * tri];
-        const double *A = fm_vertex(m, (int32_t)iv[0]), *B = fm_vertex(m, (int32_t)iv[1]),
-                     *C = fm_vertex(m, (int32_t)iv[2]);
-        int axis = fm_dominant_axis(&m->pred, A, B, C);
-        int ref = fm_orient2d_axis(&m->pred, A, B, C, axis);
-        int o = fm_orient2d_axis(&m->pred, fm_vertex(m, (int32_t)v[0]),
-                                 fm_vertex(m, (int32_t)v[1]), fm_vertex(m, (int32_t)v[2]), axis);
-        int64_t *w = &out->triangles[3 * i];
-        w[0] = v[0];
-        w[1] = o * ref > 0 ? v[1] : v[2];
-        w[2] = o * ref > 0 ? v[2] : v[1];
-        out->triangle_faces[i] = face;
-        out->triangle_inputs[i] = tri;
-        out->triangle_fragments[i] = model->fragment[face];
-        out->triangle_positive[i] = model->region_positive[face];
-        out->triangle_negative[i] = model->region_negative[face];
-    }
-    return FM_OK;
-}
-
-/* The improvement has copied the mesh: the result's points and tets go (they are replaced
- * by the improved ones), the constrained triangles stay. */
-static void drop_result_mesh(void *user)
-{
-    fm_mesh *r = user;
-    free(r->points);
-    free(r->kinds);
-    free(r->tets);
-    free(r->tet_regions);
-    free(r->tet_forced);
-    r->points = NULL;
-    r->kinds = NULL;
-    r->tets = NULL;
-    r->tet_regions = NULL;
-    r->tet_forced = NULL;
-}
-
 /* The per-point constraint of the result from the record: for an EDGE point the ends of
  * its input edge, for a FACE point its input face, for an EDGE point on a polygon's
  * diagonal (an edge whose input triangles, two or more, all belong to one face) that
@@ -241,76 +162,38 @@ static fm_status record_point_constraints(fm_mesh *r, const fm_constraints *con,
     return FM_OK;
 }
 
-/* Runs the improvement on the result arrays with the constraint record of recovery:
- * Steiner points on an input triangle move in its plane, those on an input edge along
- * it, input points never. The result's points, tets and regions are replaced by the
- * improved ones (point insertion adds volume points and may remove free lattice/volume
- * points); the constrained triangles stay, renumbered, and the per-point constraints
- * follow the renumbering. */
-static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_options *o,
-                                fm_statistics *st, fm_error *error)
+/* Runs the improvement in place on the classified kernel mesh with the constraint record
+ * of recovery: Steiner points on an input triangle move in its plane, those on an input
+ * edge along it, input points never. Point insertion appends volume points and marks the
+ * free lattice/volume points it swallows in imp->removed; *region grows with the slots. */
+static fm_status improve_result(fm_recovery *rec, const fm_constrained *cons, int32_t **region,
+                                const fm_options *o, fm_statistics *st,
+                                fm_improve_tetmesh_result *imp, fm_error *error)
 {
+    const fm_constraints *con = rec->con;
     fm_improve_input in;
     fm_improve_input_default(&in);
-    in.num_points = r->num_points;
-    in.xyz = r->points;
-    in.kind = r->kinds;
+    in.kind = con->kind;
     in.owner = con->owner;
     in.num_input_triangles = con->num_triangles;
     in.input_triangle_corners = con->tri_vertices;
     in.num_input_edges = con->num_edges;
     in.input_edge_ends = con->edge_vertices;
-    in.num_tets = r->num_tets;
-    in.tets = r->tets;
-    in.regions = r->tet_regions;
-    in.num_triangles = r->num_triangles;
-    in.triangles = r->triangles;
-    in.triangle_input = r->triangle_inputs;
+    in.num_triangles = cons->count;
+    in.triangles = cons->vertices;
+    in.triangle_input = cons->triangle;
     in.bad_min_dihedral = o->bad_min_dihedral;
     in.bad_max_dihedral = o->bad_max_dihedral;
     in.seconds_budget = o->improve_seconds;
-    in.memory_limit = o->memory_limit;
     if (o->improve_passes > 0)
         in.max_passes = o->improve_passes;
+    in.memory_limit = o->memory_limit;
     in.progress = o->progress;
     in.progress_user = o->progress_user;
-    in.input_consumed = drop_result_mesh;
-    in.input_consumed_user = r;
-    fm_improve_result out;
-    memset(&out, 0, sizeof out);
-    fm_status s = fm_improve(&in, &out, error);
-    if (s != FM_OK) {
-        fm_improve_result_free(&out);
+    fm_status s = fm_improve_tetmesh(rec->mesh, region, &in, imp, error);
+    if (s != FM_OK)
         return s;
-    }
-    for (int64_t i = 0; i < 3 * r->num_triangles; i++) {
-        const int64_t v = out.point_map[r->triangles[i]];
-        if (v < 0) { /* cannot happen: a wall vertex never moves or disappears */
-            fm_improve_result_free(&out);
-            return fm_fail(error, FM_ERR_INTERNAL, -1, -1, r->triangles[i], -1, -1,
-                           "the improvement removed point %lld of a constrained triangle",
-                           (long long)r->triangles[i]);
-        }
-        r->triangles[i] = v;
-    }
-    free(r->points);
-    free(r->kinds);
-    free(r->tets);
-    free(r->tet_regions);
-    free(r->tet_forced);
-    r->num_points = out.num_points;
-    r->points = out.xyz;
-    r->kinds = out.kind;
-    r->num_tets = out.num_tets;
-    r->tets = out.tets;
-    r->tet_regions = out.regions;
-    r->tet_forced = out.forced;
-    out.xyz = NULL;
-    out.kind = NULL;
-    out.tets = NULL;
-    out.regions = NULL;
-    out.forced = NULL;
-    const fm_improve_stats *is = &out.stats;
+    const fm_improve_stats *is = &imp->stats;
     st->bad_before = is->bad_before;
     st->bad_after = is->bad_after;
     st->bad_forced = is->forced_after;
@@ -319,8 +202,87 @@ static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_
     memcpy(st->min_dihedral_after, is->min_dihedral_hist_after, sizeof st->min_dihedral_after);
     memcpy(st->max_dihedral_before, is->max_dihedral_hist_before, sizeof st->max_dihedral_before);
     memcpy(st->max_dihedral_after, is->max_dihedral_hist_after, sizeof st->max_dihedral_after);
-    s = record_point_constraints(r, con, out.point_map, error);
-    fm_improve_result_free(&out);
+    return FM_OK;
+}
+
+/* Writes the result arrays once, from the classified (and, with imp, improved) kernel
+ * mesh: the points except those the improvement swallowed, in vertex order, the tets of a
+ * region, the constrained triangles renumbered alike, and the per-point constraints. */
+static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm_model *model,
+                             const int32_t *region, const fm_improve_tetmesh_result *imp,
+                             fm_mesh *out, fm_error *error)
+{
+    fm_tetmesh *m = r->mesh;
+    const size_t nv = (size_t)(m->num_vertices ? m->num_vertices : 1);
+    int64_t *map = malloc(nv * sizeof *map);
+    if (!map)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    int64_t np = 0;
+    for (int64_t v = 0; v < m->num_vertices; v++)
+        map[v] = imp && imp->removed[v] ? -1 : np++;
+    out->num_points = np;
+    out->points = malloc((size_t)(np ? np : 1) * 3 * sizeof(double));
+    out->kinds = malloc((size_t)(np ? np : 1));
+    int64_t nt = 0;
+    for (uint32_t t = 0; t < m->num_slots; t++)
+        nt += !fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t) && region[t] >= 0;
+    out->num_tets = nt;
+    out->tets = malloc((size_t)(nt ? nt : 1) * 4 * sizeof *out->tets);
+    out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
+    out->tet_forced = calloc((size_t)(nt ? nt : 1), 1);
+    int64_t nc = con->count;
+    out->num_triangles = nc;
+    out->triangles = malloc((size_t)(nc ? nc : 1) * 3 * sizeof *out->triangles);
+    out->triangle_faces = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_faces);
+    out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
+    if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
+        !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
+        !out->triangle_positive || !out->triangle_negative || !out->triangle_inputs) {
+        free(map);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory writing the result (%lld tets)", (long long)nt);
+    }
+    for (int64_t v = 0; v < m->num_vertices; v++) {
+        if (map[v] < 0)
+            continue;
+        memcpy(&out->points[3 * map[v]], fm_vertex(m, (int32_t)v), 3 * sizeof(double));
+        out->kinds[map[v]] = imp ? imp->kind[v] : r->con->kind[v];
+    }
+    int64_t k = 0;
+    for (uint32_t t = 0; t < m->num_slots; t++) {
+        if (fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t) || region[t] < 0)
+            continue;
+        for (int i = 0; i < 4; i++)
+            out->tets[4 * k + i] = map[m->tets[t].v[i]];
+        out->tet_forced[k] = imp ? imp->forced[t] : 0;
+        out->tet_regions[k++] = region[t];
+    }
+    for (int64_t i = 0; i < nc; i++) {
+        int64_t tri = con->triangle[i];
+        int64_t face = r->con->tri_face[tri];
+        const int64_t *v = &con->vertices[3 * i];
+        const int64_t *iv = &r->con->tri_vertices[3 * tri];
+        const double *A = fm_vertex(m, (int32_t)iv[0]), *B = fm_vertex(m, (int32_t)iv[1]),
+                     *C = fm_vertex(m, (int32_t)iv[2]);
+        int axis = fm_dominant_axis(&m->pred, A, B, C);
+        int ref = fm_orient2d_axis(&m->pred, A, B, C, axis);
+        int o = fm_orient2d_axis(&m->pred, fm_vertex(m, (int32_t)v[0]),
+                                 fm_vertex(m, (int32_t)v[1]), fm_vertex(m, (int32_t)v[2]), axis);
+        int64_t *w = &out->triangles[3 * i];
+        w[0] = map[v[0]];
+        w[1] = map[o * ref > 0 ? v[1] : v[2]];
+        w[2] = map[o * ref > 0 ? v[2] : v[1]];
+        out->triangle_faces[i] = face;
+        out->triangle_inputs[i] = tri;
+        out->triangle_fragments[i] = model->fragment[face];
+        out->triangle_positive[i] = model->region_positive[face];
+        out->triangle_negative[i] = model->region_negative[face];
+    }
+    fm_status s = record_point_constraints(out, r->con, map, error);
+    free(map);
     return s;
 }
 
@@ -443,6 +405,8 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     fm_constrained cons;
     memset(&cons, 0, sizeof cons);
     int32_t *dup_of = NULL, *region = NULL;
+    fm_improve_tetmesh_result improved;
+    memset(&improved, 0, sizeof improved);
     double *lattice_xyz = NULL;
     int64_t nl = 0;
     fm_mesh *result = NULL;
@@ -597,14 +561,6 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         goto done;
     }
-    s = make_result(&rec, &cons, model, region, result, error);
-    if (s != FM_OK)
-        goto done;
-    if (!labelled) { /* the triangles' sides are the regions found by flood fill */
-        s = unlabelled_sides(&rec, &cons, region, result, error);
-        if (s != FM_OK)
-            goto done;
-    }
     if (num_regions == 0) {
         s = fm_fail(error, FM_ERR_OPEN_REGION, -1, -1, -1, -1, -1,
                     "the faces enclose no region: every tet is outside (is the surface "
@@ -616,39 +572,40 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     for (int k = 0; k < FM_RETRI_OPERATORS; k++)
         st.local_recoveries[k] = rec.retri_stats[k];
     st.local_restarts = rec.retri_stats[FM_RETRI_RESTARTS];
-    /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
-     * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
-     * peak). Only the constraint records (con) are still needed. */
+    /* The kernel mesh is the improvement's mesh and then the result's source: only the
+     * Delaunay stage's helpers go now. */
     fm_dt_clear(&dt);
-    fm_tetmesh_clear(&mesh);
-    fm_constrained_free(&cons);
-    free(region);
-    region = NULL;
     free(dup_of);
     dup_of = NULL;
     free(lattice_xyz);
     lattice_xyz = NULL;
     free(rec.chain);
     rec.chain = NULL;
-    free(rec.star);
-    rec.star = NULL;
+    if (options->improve) {
+        if (fm_report(options, FM_STAGE_IMPROVE, 0)) {
+            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
+            goto done;
+        }
+        s = improve_result(&rec, &cons, &region, options, &st, &improved, error);
+        if (s != FM_OK)
+            goto done;
+    }
+    s = make_result(&rec, &cons, model, region, options->improve ? &improved : NULL, result,
+                    error);
+    fm_improve_tetmesh_result_free(&improved);
+    if (s != FM_OK)
+        goto done;
+    if (!labelled) { /* the triangles' sides are the regions found by flood fill */
+        s = unlabelled_sides(&rec, &cons, region, result, error);
+        if (s != FM_OK)
+            goto done;
+    }
     if (!options->improve) { /* the improvement measures before and after itself */
         st.bad_before = st.bad_after = dihedral_histograms(
             result, st.min_dihedral_before, st.max_dihedral_before, options->bad_min_dihedral,
             options->bad_max_dihedral);
         memcpy(st.min_dihedral_after, st.min_dihedral_before, sizeof st.min_dihedral_after);
         memcpy(st.max_dihedral_after, st.max_dihedral_before, sizeof st.max_dihedral_after);
-        s = record_point_constraints(result, &con, NULL, error);
-        if (s != FM_OK)
-            goto done;
-    } else {
-        if (fm_report(options, FM_STAGE_IMPROVE, 0)) {
-            s = fm_fail(error, FM_ERR_ABORTED, -1, -1, -1, -1, -1, "aborted");
-            goto done;
-        }
-        s = improve_result(result, &con, options, &st, error);
-        if (s != FM_OK)
-            goto done;
     }
     int32_t max_fragment = -1;
     for (int64_t f = 0; f < model->num_faces; f++)
@@ -672,6 +629,7 @@ done:
         result = NULL;
     }
     free(region);
+    fm_improve_tetmesh_result_free(&improved);
     free(dup_of);
     free(lattice_xyz);
     free(rec.chain);

@@ -23,7 +23,7 @@ static double worst_of(const fm_im_mesh *m, const int64_t *t, int n)
 static int local_index(const fm_im_mesh *m, int64_t t, int64_t v)
 {
     for (int i = 0; i < 4; i++)
-        if (m->tv[4 * t + i] == v)
+        if (fm_im_tv(m, t)[i] == v)
             return i;
     return -1;
 }
@@ -32,11 +32,11 @@ int fm_im_flip23(fm_im_mesh *m, int64_t t, int f)
 {
     if (fm_im_is_wall(m, t, f))
         return 0;
-    const int64_t r = m->tn[4 * t + f];
+    const int64_t r = fm_im_nb(m, 4 * t + f);
     const int64_t u = r >> 2;
-    const int64_t d = m->tv[4 * t + f], e = m->tv[4 * u + (r & 3)];
-    const int64_t a = m->tv[4 * t + ((f + 1) & 3)], b = m->tv[4 * t + ((f + 2) & 3)],
-                  c = m->tv[4 * t + ((f + 3) & 3)];
+    const int64_t d = fm_im_tv(m, t)[f], e = fm_im_tv(m, u)[(r & 3)];
+    const int64_t a = fm_im_tv(m, t)[((f + 1) & 3)], b = fm_im_tv(m, t)[((f + 2) & 3)],
+                  c = fm_im_tv(m, t)[((f + 3) & 3)];
     const int64_t old[2] = {t, u};
     const int64_t nv[3][4] = {{d, e, a, b}, {d, e, b, c}, {d, e, c, a}};
     return fm_im_replace(m, old, 2, nv, 3, worst_of(m, old, 2), 1, NULL);
@@ -53,18 +53,18 @@ int fm_im_edge_ring(const fm_im_mesh *m, int64_t t, int i, int j, int64_t *aroun
             else
                 l = x;
         }
-    *a = m->tv[4 * t + i];
-    *b = m->tv[4 * t + j];
+    *a = fm_im_tv(m, t)[i];
+    *b = fm_im_tv(m, t)[j];
     around[0] = t;
-    ring[0] = m->tv[4 * t + k];
-    ring[1] = m->tv[4 * t + l];
+    ring[0] = fm_im_tv(m, t)[k];
+    ring[1] = fm_im_tv(m, t)[l];
     int n = 1;
     for (;;) {
         const int64_t cur = around[n - 1];
         const int f = local_index(m, cur, ring[n - 1]);
         if (f < 0 || fm_im_is_wall(m, cur, f))
             return 0;
-        const int64_t next = m->tn[4 * cur + f] >> 2;
+        const int64_t next = fm_im_nb(m, 4 * cur + f) >> 2;
         if (next == t)
             return ring[n] == ring[0] ? n : 0;
         if (n == max)
@@ -72,7 +72,7 @@ int fm_im_edge_ring(const fm_im_mesh *m, int64_t t, int i, int j, int64_t *aroun
         around[n] = next;
         int64_t e = -1;
         for (int x = 0; x < 4; x++) {
-            const int64_t w = m->tv[4 * next + x];
+            const int64_t w = fm_im_tv(m, next)[x];
             if (w != *a && w != *b && w != ring[n])
                 e = w;
         }

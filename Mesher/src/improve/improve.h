@@ -1,9 +1,10 @@
 /*
  * improve.h -- mesh improvement on the smallest sine of the dihedral angles (issue 6).
  *
- * A self-contained stage on plain arrays: the caller hands over a classified constrained
- * mesh (points, tets with regions, constrained triangles) and gets back new arrays. The
- * stage climbs hills: every change it accepts raises the worst smallest-sine quality of
+ * The stage works in place on the kernel's tet mesh (fm_improve_tetmesh: the pipeline's
+ * recovered, classified mesh, with the constraint record of recovery), or on plain
+ * arrays (fm_improve, which builds a kernel mesh from them and returns new arrays). It
+ * climbs hills: every change it accepts raises the worst smallest-sine quality of
  * the tets it touches, so the mesh never gets worse. It never removes, crosses or moves
  * a vertex off a constrained triangle, never changes the boundary or a region's volume
  * (except by peel-off, which is off unless asked for), and keeps every tet positively
@@ -22,6 +23,7 @@
 #include <stdint.h>
 
 #include "fragmesh.h"
+#include "kernel/mesh.h"
 
 typedef struct fm_improve_input {
     int64_t num_points;
@@ -61,15 +63,11 @@ typedef struct fm_improve_input {
                                     17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
-    uint64_t memory_limit;       /* bytes of the working mesh (its copy of the mesh and
-                                    its growth), 0: none; exceeding it is
+    uint64_t memory_limit;       /* bytes of the kernel mesh and the improvement's arrays
+                                    beside it, as they grow; 0: none; exceeding it is
                                     FM_ERR_MEMORY_LIMIT */
     fm_progress_fn progress;     /* stage FM_STAGE_IMPROVE; may be NULL */
     void *progress_user;
-    /* Called (if not NULL) once the stage has its own copy of the mesh: from then on it
-     * reads none of the input arrays, so the caller may free them (peak memory). */
-    void (*input_consumed)(void *user);
-    void *input_consumed_user;
 } fm_improve_input;
 
 typedef struct fm_improve_stats {
@@ -116,6 +114,25 @@ void fm_improve_input_default(fm_improve_input *in);
  * callback asks to stop. */
 fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error);
 void fm_improve_result_free(fm_improve_result *out);
+
+/* In place on a kernel mesh (the pipeline's recovered, classified mesh): region holds one
+ * region per slot, -1 outside (exterior tets; infinite tets are set to -1); no tet of
+ * region -1 is modified, a face towards one is a wall. Of *in the options, the kinds
+ * (per vertex of mesh), the record and the constrained triangles are used (xyz, tets,
+ * regions and the counts of points and tets are ignored; the mesh's adjacency and
+ * orientation are trusted). The mesh keeps its vertex numbering: inserted points are
+ * appended, swallowed ones stay as unused vertices marked in out->removed; *region may be
+ * reallocated (it is valid on return, also on failure) and covers every slot.
+ * out->forced is per slot. The vertex hints of the mesh are rebuilt. */
+typedef struct fm_improve_tetmesh_result {
+    uint8_t *kind;               /* per vertex after: inserted points FM_POINT_VOLUME */
+    uint8_t *removed;            /* per vertex: 1 when point insertion swallowed it */
+    uint8_t *forced;             /* per slot: 1 when bad and forced by the walls */
+    fm_improve_stats stats;
+} fm_improve_tetmesh_result;
+fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,
+                             fm_improve_tetmesh_result *out, fm_error *error);
+void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out);
 
 /* ---- quality of one tet (quality.c); p[i] points to the coordinates of vertex i ---- */
 /* The six dihedral angles in degrees, at edges (0,1) (0,2) (0,3) (1,2) (1,3) (2,3).

@@ -2,11 +2,14 @@
  * improve_mesh.h -- the working mesh of the improvement stage (private to improve/):
  * working_mesh.c and working_mesh_build.c hold it, the operators and schedule.c use it.
  *
- * Tets as flat arrays with face adjacency (reference = tet * 4 + face, face i opposite
- * vertex i, -1 on the boundary), a free list for deleted tets, a vertex-to-tet hint, and
- * the constrained triangles as a hash set of sorted vertex triples. A "wall" is a face the
- * improvement must keep: a constrained triangle, a boundary face, or a face between two
- * regions.
+ * The tets are those of a kernel mesh (kernel/mesh.h): in place on the recovered mesh of the
+ * pipeline, or a mesh built from arrays (fm_improve). Beside it, per slot, the region
+ * (-1 for exterior, infinite and peeled tets: no operation modifies them, and a face
+ * towards one is a wall, so the boundary needs no case of its own) and per vertex the
+ * improvement's own data. A reference is tet * 4 + face (face i opposite vertex i), -1
+ * where a mesh built from arrays has no neighbour. The constrained triangles form a hash
+ * set of sorted vertex triples. A "wall" is a face the improvement must keep: a
+ * constrained triangle, a face without neighbour, or a face between two regions.
  */
 #ifndef FM_IMPROVE_MESH_H
 #define FM_IMPROVE_MESH_H
@@ -14,6 +17,7 @@
 #include <stdint.h>
 
 #include "improve/improve.h"
+#include "kernel/mesh.h"
 #include "kernel/predicates.h"
 
 typedef enum fm_im_mode {
@@ -24,22 +28,21 @@ typedef enum fm_im_mode {
 } fm_im_mode;
 
 typedef struct fm_im_mesh {
-    int64_t nv, vcap;      /* vertices in use, capacity of the per-vertex arrays */
-    double *xyz;
+    fm_tetmesh *k;         /* the tets, their adjacency, the vertices' coordinates */
+    int owns_k;            /* built from arrays: released with the working mesh */
+    int64_t nv, vcap;      /* vertices in use (== k->num_vertices), capacity of the
+                              per-vertex arrays below */
     uint8_t *kind, *mode;
     uint8_t *removed;      /* per vertex: 1 when point insertion swallowed it */
     uint32_t *vmark;       /* per vertex: marks of a search (insert.c), see vmark_now */
     uint32_t vmark_now;
     double *geom;          /* 6 per vertex: FM_IM_PLANE a, n; FM_IM_LINE a, b */
-    int64_t *vtet;         /* one live tet containing the vertex, -1 if none */
-    int64_t nt, tcap;      /* slots in use (live or free), capacity */
-    int32_t *tv, *tn;      /* 4 per slot: vertices, neighbour references (32-bit: half the
-                            * memory of the working mesh; FM_IM_MAX_SLOTS bounds them) */
-    int32_t *reg;
-    uint8_t *dead;
+    int64_t *vtet;         /* one live tet of a region containing the vertex, -1 if none */
+    int64_t scap;          /* capacity of the per-slot arrays below */
+    int32_t *reg;          /* per slot: region, -1 for tets no operation touches */
     uint32_t *stamp;       /* per slot: visit stamps for searches */
     uint32_t stamp_now;
-    int64_t free_head, live;
+    int64_t live;          /* tets with a region */
     /* constrained triangles: open addressing over sorted triples, -1 = empty */
     int64_t *ckey;
     int64_t *cinput;       /* per ckey slot: the input triangle, FM_IM_INPUT_UNKNOWN if none */
@@ -70,12 +73,47 @@ typedef struct fm_im_mesh {
     fm_improve_stats *stats;
 } fm_im_mesh;
 
+static inline int32_t *fm_im_tv(const fm_im_mesh *m, int64_t t)
+{
+    return m->k->tets[t].v;
+}
+/* The reference across face ref & 3 of tet ref >> 2; -1 when there is none. */
+static inline int64_t fm_im_nb(const fm_im_mesh *m, int64_t ref)
+{
+    const fm_ref r = m->k->tets[ref >> 2].n[ref & 3];
+    return r == FM_NOREF ? -1 : (int64_t)r;
+}
+static inline void fm_im_set_nb(fm_im_mesh *m, int64_t ref, int64_t to)
+{
+    m->k->tets[ref >> 2].n[ref & 3] = to < 0 ? FM_NOREF : (fm_ref)to;
+}
+static inline const double *fm_im_x(const fm_im_mesh *m, int64_t v)
+{
+    return &m->k->xyz[3 * v];
+}
+static inline int64_t fm_im_slots(const fm_im_mesh *m)
+{
+    return (int64_t)m->k->num_slots;
+}
+/* Whether slot t holds a tet of a region (the only ones the improvement looks at). */
+static inline int fm_im_live(const fm_im_mesh *m, int64_t t)
+{
+    return !fm_tet_is_dead(m->k, (uint32_t)t) && m->reg[t] >= 0;
+}
+
 /* ---- working_mesh_build.c: the working mesh from the input arrays ---- */
 /* Builds *m from *in (adjacency, constrained triangles, the record check, vertex modes);
  * FM_ERR_ARGUMENT for inconsistent input (see fm_improve). Release with fm_im_mesh_clear
  * (also after a failure). */
 fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *error);
 void fm_im_mesh_clear(fm_im_mesh *m);
+/* The working mesh on kernel mesh k in place, with region (one per slot; infinite tets
+ * are set to -1); the kinds, record and constrained triangles from *in. */
+fm_status fm_im_mesh_attach(fm_im_mesh *m, fm_tetmesh *k, int32_t *region,
+                            const fm_improve_input *in, fm_error *error);
+/* Grow the per-vertex / per-slot arrays to cap entries; 0 when out of memory. */
+int fm_im_grow_vertices(fm_im_mesh *m, int64_t cap);
+int fm_im_grow_slots(fm_im_mesh *m, int64_t cap);
 
 /* ---- working_mesh.c ---- */
 /* The constrained-triangle set of in->triangles with their input triangles, and the
@@ -106,9 +144,7 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v);
  * conditions make the new tets a triangulation of the cavity (a degree argument).
  * Returns 1 when acceptable (and, if commit, applied), 0 when refused, -1 when out of
  * memory; *new_min (may be NULL) receives the new tets' worst quality when checked. */
-/* Tet slots and vertices the working mesh can hold (neighbour references are tet * 4 +
- * face in 32 bits). */
-#define FM_IM_MAX_SLOTS ((int64_t)1 << 29)
+/* The largest cavity replaced at once: old tets, new tets. */
 #define FM_IM_MAX_OLD 64
 #define FM_IM_MAX_NEW 128
 int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*newv)[4],

@@ -75,7 +75,7 @@ static int cavity_add(fm_im_mesh *m, cavity *c, int64_t t, const double *p)
     c->t[c->n++] = t;
     m->stamp[t] = c->mark;
     for (int f = 0; f < 4; f++) {
-        const int64_t r = m->tn[4 * t + f];
+        const int64_t r = fm_im_nb(m, 4 * t + f);
         if (r >= 0 && in_cavity(m, c, r >> 2)) {
             for (int i = 0; i < c->nb; i++)
                 if (c->b[i].t == (r >> 2) && c->b[i].f == (int)(r & 3)) {
@@ -88,7 +88,7 @@ static int cavity_add(fm_im_mesh *m, cavity *c, int64_t t, const double *p)
             return 0;
         int64_t v[3];
         fm_im_face_out(m, t, f, v);
-        const double *q[4] = {&m->xyz[3 * v[0]], &m->xyz[3 * v[2]], &m->xyz[3 * v[1]], p};
+        const double *q[4] = {fm_im_x(m, v[0]), fm_im_x(m, v[2]), fm_im_x(m, v[1]), p};
         face_ref *b = &c->b[c->nb++];
         b->t = t;
         b->f = f;
@@ -108,11 +108,11 @@ static int64_t locate(fm_im_mesh *m, int64_t t, const double *p)
             const int f = (k + step) & 3; /* rotate the start so the walk cannot cycle */
             int64_t v[3];
             fm_im_face_out(m, t, f, v);
-            if (fm_orient3d(&m->pred, &m->xyz[3 * v[0]], &m->xyz[3 * v[1]], &m->xyz[3 * v[2]],
+            if (fm_orient3d(&m->pred, fm_im_x(m, v[0]), fm_im_x(m, v[1]), fm_im_x(m, v[2]),
                             p) > 0) {
                 if (fm_im_is_wall(m, t, f))
                     return -1;
-                t = m->tn[4 * t + f] >> 2;
+                t = fm_im_nb(m, 4 * t + f) >> 2;
                 moved = 1;
             }
         }
@@ -133,7 +133,7 @@ static int make_visible(fm_im_mesh *m, cavity *c, const double *p)
         if (i == c->nb)
             return 1;
         const face_ref b = c->b[i];
-        if (fm_im_is_wall(m, b.t, b.f) || !cavity_add(m, c, m->tn[4 * b.t + b.f] >> 2, p))
+        if (fm_im_is_wall(m, b.t, b.f) || !cavity_add(m, c, fm_im_nb(m, 4 * b.t + b.f) >> 2, p))
             return 0;
     }
 }
@@ -149,10 +149,10 @@ static int swallow_ok(fm_im_mesh *m, const cavity *c)
     for (int i = 0; i < c->nb; i++)
         for (int x = 0; x < 4; x++)
             if (x != c->b[i].f)
-                m->vmark[m->tv[4 * c->b[i].t + x]] = mark;
+                m->vmark[fm_im_tv(m, c->b[i].t)[x]] = mark;
     for (int i = 0; i < c->n; i++)
         for (int j = 0; j < 4; j++) {
-            const int64_t v = m->tv[4 * c->t[i] + j];
+            const int64_t v = fm_im_tv(m, c->t[i])[j];
             if (m->vmark[v] != mark &&
                 (m->mode[v] != FM_IM_FREE ||
                  (m->kind[v] != FM_POINT_LATTICE && m->kind[v] != FM_POINT_VOLUME)))
@@ -192,7 +192,7 @@ static double grow(fm_im_mesh *m, cavity *c, const double *p, cavity *best, doub
         if (w < 0)
             break;
         const face_ref b = c->b[w];
-        if (fm_im_is_wall(m, b.t, b.f) || !cavity_add(m, c, m->tn[4 * b.t + b.f] >> 2, p) ||
+        if (fm_im_is_wall(m, b.t, b.f) || !cavity_add(m, c, fm_im_nb(m, 4 * b.t + b.f) >> 2, p) ||
             !make_visible(m, c, p))
             break;
     }
@@ -217,12 +217,12 @@ static double best_cavity(fm_im_mesh *m, int64_t t, const double *p, cavity *bes
         return q;
     for (int i = 0; i < c.n; i++) /* the Delaunay cavity, within the region's walls */
         for (int f = 0; f < 4; f++) {
-            const int64_t r = m->tn[4 * c.t[i] + f];
+            const int64_t r = fm_im_nb(m, 4 * c.t[i] + f);
             if (r < 0 || fm_im_is_wall(m, c.t[i], f) || in_cavity(m, &c, r >> 2))
                 continue;
-            const int32_t *w = &m->tv[4 * (r >> 2)];
-            if (fm_insphere(&m->pred, &m->xyz[3 * w[0]], &m->xyz[3 * w[1]], &m->xyz[3 * w[2]],
-                            &m->xyz[3 * w[3]], p) > 0 &&
+            const int32_t *w = fm_im_tv(m, (r >> 2));
+            if (fm_insphere(&m->pred, fm_im_x(m, w[0]), fm_im_x(m, w[1]), fm_im_x(m, w[2]),
+                            fm_im_x(m, w[3]), p) > 0 &&
                 !cavity_add(m, &c, r >> 2, p))
                 return q;
         }
@@ -245,7 +245,7 @@ static int candidates(const fm_im_mesh *m, int64_t t, double (*c)[3])
 {
     const double *p[4];
     for (int i = 0; i < 4; i++)
-        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
     int n = 0;
     /* circumcentre: solve 2 (p_i - p_0) . x = |p_i|^2 - |p_0|^2 relative to p_0 */
     double a[3][3], r[3];
@@ -283,7 +283,7 @@ static int candidates(const fm_im_mesh *m, int64_t t, double (*c)[3])
     for (int f = 0; f < 4; f++) {
         int64_t v[3];
         fm_im_face_out(m, t, f, v);
-        const double *A = &m->xyz[3 * v[0]], *B = &m->xyz[3 * v[1]], *C = &m->xyz[3 * v[2]];
+        const double *A = fm_im_x(m, v[0]), *B = fm_im_x(m, v[1]), *C = fm_im_x(m, v[2]);
         const double u[3] = {B[0] - A[0], B[1] - A[1], B[2] - A[2]};
         const double w[3] = {C[0] - A[0], C[1] - A[1], C[2] - A[2]};
         const double nn[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
@@ -328,7 +328,7 @@ int fm_im_insert(fm_im_mesh *m, int64_t t)
     int ni = 0;
     for (int i = 0; i < best.n; i++)
         for (int j = 0; j < 4; j++)
-            inner[ni++] = m->tv[4 * best.t[i] + j];
+            inner[ni++] = fm_im_tv(m, best.t[i])[j];
     const int64_t pv = fm_im_add_vertex(m, cand[which], FM_POINT_VOLUME);
     if (pv < 0)
         return -1;

@@ -1,7 +1,8 @@
 /*
  * peel.c -- sliver peel-off on the outer boundary.
  *
- * A bad tet with a face on the outer boundary is removed when that does not uncover the
+ * A bad tet with a face on the outer boundary leaves its region (it becomes a tet of none,
+ * which no operation touches and the result leaves out) when that does not uncover the
  * input: none of its boundary faces is a constrained triangle (with a conforming mesh
  * every outer boundary face is one, so this applies only to meshes whose boundary is not
  * all input). The boundary must stay a manifold: with one boundary face, the opposite
@@ -11,6 +12,13 @@
  * which is why the schedule runs it only when asked.
  */
 #include "improve/improve_mesh.h"
+
+/* Whether face f of tet t is on the boundary: no tet or a tet of no region behind it. */
+static int outside(const fm_im_mesh *m, int64_t t, int f)
+{
+    const int64_t r = fm_im_nb(m, 4 * t + f);
+    return r < 0 || m->reg[r >> 2] < 0;
+}
 
 /* Whether a tet other than skip has a boundary face containing v (and w, if w >= 0).
  * *error is set when the star could not be collected. */
@@ -26,12 +34,12 @@ static int on_boundary(fm_im_mesh *m, int64_t v, int64_t skip, int64_t w, int *e
         if (t == skip)
             continue;
         for (int f = 0; f < 4; f++) {
-            if (m->tn[4 * t + f] >= 0 || m->tv[4 * t + f] == v)
+            if (!outside(m, t, f) || fm_im_tv(m, t)[f] == v)
                 continue;
             if (w < 0)
                 return 1;
             for (int i = 0; i < 4; i++)
-                if (i != f && m->tv[4 * t + i] == w)
+                if (i != f && fm_im_tv(m, t)[i] == w)
                     return 1;
         }
     }
@@ -44,7 +52,7 @@ int fm_im_peel(fm_im_mesh *m, int64_t t)
         return 0;
     int nb = 0, inner[4], ni = 0;
     for (int f = 0; f < 4; f++) {
-        if (m->tn[4 * t + f] < 0) {
+        if (outside(m, t, f)) {
             int64_t fv[3];
             fm_im_face_out(m, t, f, fv);
             if (fm_im_is_constrained(m, fv[0], fv[1], fv[2]))
@@ -61,44 +69,40 @@ int fm_im_peel(fm_im_mesh *m, int64_t t)
         /* the vertex opposite the boundary face */
         int apex = -1;
         for (int f = 0; f < 4; f++)
-            if (m->tn[4 * t + f] < 0)
+            if (outside(m, t, f))
                 apex = f;
-        if (on_boundary(m, m->tv[4 * t + apex], t, -1, &error))
+        if (on_boundary(m, fm_im_tv(m, t)[apex], t, -1, &error))
             return error ? -1 : 0;
     } else {
         /* the two inner faces share the edge opposite the two boundary faces' shared edge;
          * its endpoints are the vertices opposite the boundary faces */
         int64_t c = -1, d = -1;
         for (int f = 0; f < 4; f++)
-            if (m->tn[4 * t + f] < 0) {
+            if (outside(m, t, f)) {
                 if (c < 0)
-                    c = m->tv[4 * t + f];
+                    c = fm_im_tv(m, t)[f];
                 else
-                    d = m->tv[4 * t + f];
+                    d = fm_im_tv(m, t)[f];
             }
         if (on_boundary(m, c, t, d, &error))
             return error ? -1 : 0;
     }
-    /* hints first (through an inner face containing the vertex), then unlink: the inner
-     * faces become boundary faces of their neighbours */
+    /* hints first (through an inner face containing the vertex), then the tet leaves its
+     * region */
     for (int i = 0; i < 4; i++) {
-        const int64_t v = m->tv[4 * t + i];
+        const int64_t v = fm_im_tv(m, t)[i];
         if (m->vtet[v] != t)
             continue;
         for (int k = 0; k < ni; k++)
             if (inner[k] != i)
-                m->vtet[v] = m->tn[4 * t + inner[k]] >> 2;
+                m->vtet[v] = fm_im_nb(m, 4 * t + inner[k]) >> 2;
     }
-    for (int k = 0; k < ni; k++)
-        m->tn[m->tn[4 * t + inner[k]]] = -1;
     /* its vertices are now on unconstrained boundary faces: they must not move */
     for (int i = 0; i < 4; i++)
-        m->mode[m->tv[4 * t + i]] = FM_IM_FIXED;
+        m->mode[fm_im_tv(m, t)[i]] = FM_IM_FIXED;
     m->clock++;
     fm_im_touch_tet(m, t);
-    m->dead[t] = 1;
-    m->tn[4 * t] = m->free_head;
-    m->free_head = t;
+    m->reg[t] = -1; /* outside now: its inner faces are boundary faces of its neighbours */
     m->live--;
     return 1;
 }

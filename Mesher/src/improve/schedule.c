@@ -71,7 +71,7 @@ static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
     if (in->smooth) {
         int64_t v[4];
         for (int i = 0; i < 4; i++)
-            v[i] = m->tv[4 * t + i];
+            v[i] = fm_im_tv(m, t)[i];
         for (int i = 0; i < 4; i++)
             if ((r = fm_im_smooth_vertex(m, v[i])) != 0) {
                 if (r > 0)
@@ -123,10 +123,10 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
     uint8_t *worth = in->smooth ? calloc((size_t)(m->nv ? m->nv : 1), 1) : NULL;
     if (in->smooth && !worth)
         return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
-    for (int64_t t = 0; t < m->nt && worth; t++)
-        if (!m->dead[t] && fm_im_quality(m, t) < in->smooth_worth)
+    for (int64_t t = 0; t < fm_im_slots(m) && worth; t++)
+        if (!!fm_im_live(m, t) && fm_im_quality(m, t) < in->smooth_worth)
             for (int i = 0; i < 4; i++)
-                worth[m->tv[4 * t + i]] = 1;
+                worth[fm_im_tv(m, t)[i]] = 1;
     if (in->smooth)
         for (int64_t v = 0; v < m->nv; v++) {
             if (m->mode[v] == FM_IM_FIXED || !worth[v])
@@ -152,7 +152,7 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
          * the changed ones (nothing else can have turned bad) */
         const int full = pass == 0 || m->dirty_lost;
         const int64_t from_list = full ? 0 : n, from_dirty = full ? 0 : m->ndirty;
-        const int64_t total = full ? m->nt : from_list + from_dirty;
+        const int64_t total = full ? fm_im_slots(m) : from_list + from_dirty;
         if (total > cap) {
             int64_t *l = realloc(list, (size_t)total * sizeof *l);
             if (!l) {
@@ -166,7 +166,7 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
         n = 0;
         for (int64_t i = 0; i < total; i++) {
             const int64_t t = full ? i : (i < from_list ? list[i] : m->dirty[i - from_list]);
-            if (m->dead[t] || m->stamp[t] == seen || !fm_im_is_bad(m, t, NULL, NULL))
+            if (!fm_im_live(m, t) || m->stamp[t] == seen || !fm_im_is_bad(m, t, NULL, NULL))
                 continue;
             m->stamp[t] = seen;
             list[n++] = t; /* n <= i: the entries still to be read are not overwritten */
@@ -179,12 +179,12 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
         changed = 0;
         for (int64_t k = 0; k < n; k++) {
             const int64_t t = list[k];
-            if (m->dead[t] || !fm_im_is_bad(m, t, NULL, NULL))
+            if (!fm_im_live(m, t) || !fm_im_is_bad(m, t, NULL, NULL))
                 continue;
             if (m->tried[t]) { /* tried in vain before: only worth it if something changed */
                 int fresh = 0;
                 for (int i = 0; i < 4; i++)
-                    fresh |= m->changed[m->tv[4 * t + i]] > m->tried[t];
+                    fresh |= m->changed[fm_im_tv(m, t)[i]] > m->tried[t];
                 if (!fresh)
                     continue;
             }
@@ -233,7 +233,7 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
     out->regions = malloc(nt * sizeof *out->regions);
     out->bad = calloc(nt, 1);
     out->forced = calloc(nt, 1);
-    uint8_t *bad = calloc((size_t)m->nt + 1, 1), *forced = calloc((size_t)m->nt + 1, 1);
+    uint8_t *bad = calloc((size_t)fm_im_slots(m) + 1, 1), *forced = calloc((size_t)fm_im_slots(m) + 1, 1);
     if (!out->xyz || !out->kind || !map || !out->point_map || !out->tets || !out->regions ||
         !out->bad || !out->forced || !bad || !forced) {
         free(bad);
@@ -247,18 +247,18 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
         map[v] = m->removed[v] ? -1 : np;
         if (m->removed[v])
             continue;
-        memcpy(&out->xyz[3 * np], &m->xyz[3 * v], 3 * sizeof *out->xyz);
+        memcpy(&out->xyz[3 * np], fm_im_x(m, v), 3 * sizeof *out->xyz);
         out->kind[np++] = m->kind[v];
     }
     out->num_points = np;
     memcpy(out->point_map, map, (size_t)num_input * sizeof *map);
     fm_im_collect(m, m->stats, 1, bad, forced);
     int64_t k = 0;
-    for (int64_t t = 0; t < m->nt; t++) {
-        if (m->dead[t])
+    for (int64_t t = 0; t < fm_im_slots(m); t++) {
+        if (!fm_im_live(m, t))
             continue;
         for (int i = 0; i < 4; i++)
-            out->tets[4 * k + i] = map[m->tv[4 * t + i]];
+            out->tets[4 * k + i] = map[fm_im_tv(m, t)[i]];
         out->regions[k] = m->reg[t];
         out->bad[k] = bad[t];
         out->forced[k] = forced[t];
@@ -269,6 +269,27 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
     free(forced);
     free(map);
     return FM_OK;
+}
+
+static fm_status check_options(const fm_improve_input *in, fm_error *error)
+{
+    if (!(in->bad_min_dihedral >= 0 && in->bad_max_dihedral <= 180 &&
+          in->bad_min_dihedral < in->bad_max_dihedral))
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "bad-tet thresholds %g and %g degrees are not 0 <= min < max <= 180",
+                       in->bad_min_dihedral, in->bad_max_dihedral);
+    return FM_OK;
+}
+
+/* The statistics before, the schedule, and the statistics' remaining fields. */
+static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
+                               fm_improve_stats *stats, fm_error *error)
+{
+    m->stats = stats;
+    for (int64_t v = 0; v < m->nv; v++)
+        stats->movable_vertices += m->mode[v] != FM_IM_FIXED;
+    fm_im_collect(m, stats, 0, NULL, NULL);
+    return run(m, in, rs, error);
 }
 
 fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error)
@@ -282,25 +303,16 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
         (in->num_triangles && !in->triangles))
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "improvement input missing or with negative counts");
-    if (!(in->bad_min_dihedral >= 0 && in->bad_max_dihedral <= 180 &&
-          in->bad_min_dihedral < in->bad_max_dihedral))
-        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
-                       "bad-tet thresholds %g and %g degrees are not 0 <= min < max <= 180",
-                       in->bad_min_dihedral, in->bad_max_dihedral);
+    fm_status s = check_options(in, error);
+    if (s != FM_OK)
+        return s;
     run_state rs = {in, fm_seconds(), 0};
     fm_im_mesh m;
-    fm_status s = fm_im_mesh_build(&m, in, error);
     fm_improve_stats stats;
     memset(&stats, 0, sizeof stats);
-    m.stats = &stats;
-    if (s == FM_OK && in->input_consumed)
-        in->input_consumed(in->input_consumed_user);
-    if (s == FM_OK) {
-        for (int64_t v = 0; v < m.nv; v++)
-            stats.movable_vertices += m.mode[v] != FM_IM_FIXED;
-        fm_im_collect(&m, &stats, 0, NULL, NULL);
-        s = run(&m, in, &rs, error);
-    }
+    s = fm_im_mesh_build(&m, in, error);
+    if (s == FM_OK)
+        s = improve_built(&m, in, &rs, &stats, error);
     if (s == FM_OK)
         s = make_output(&m, in->num_points, out, error);
     stats.budget_exhausted = rs.stopped;
@@ -310,6 +322,70 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
     fm_im_mesh_clear(&m);
     if (s != FM_OK) {
         fm_improve_result_free(out);
+        return s;
+    }
+    out->stats = stats;
+    if (in->progress)
+        in->progress(in->progress_user, FM_STAGE_IMPROVE, 1);
+    return FM_OK;
+}
+
+void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out)
+{
+    if (!out)
+        return;
+    free(out->kind);
+    free(out->removed);
+    free(out->forced);
+    memset(out, 0, sizeof *out);
+}
+
+fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,
+                             fm_improve_tetmesh_result *out, fm_error *error)
+{
+    fm_error_clear(error);
+    memset(out, 0, sizeof *out);
+    if (!mesh || !region || !*region || !in || !in->kind || in->num_triangles < 0 ||
+        (in->num_triangles && !in->triangles))
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "improvement input missing or with negative counts");
+    fm_status s = check_options(in, error);
+    if (s != FM_OK)
+        return s;
+    fm_improve_input local = *in; /* the points are the mesh's vertices */
+    local.num_points = mesh->num_vertices;
+    in = &local;
+    run_state rs = {in, fm_seconds(), 0};
+    fm_im_mesh m;
+    fm_improve_stats stats;
+    memset(&stats, 0, sizeof stats);
+    s = fm_im_mesh_attach(&m, mesh, *region, in, error);
+    if (s == FM_OK)
+        s = improve_built(&m, in, &rs, &stats, error);
+    if (s == FM_OK) {
+        out->forced = calloc((size_t)fm_im_slots(&m) + 1, 1);
+        if (!out->forced)
+            s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        else
+            fm_im_collect(&m, &stats, 1, NULL, out->forced);
+    }
+    int64_t points = 0;
+    for (int64_t v = 0; v < m.nv && s == FM_OK; v++)
+        points += !m.removed[v];
+    /* the region array may have grown with the mesh; kinds and removals go to the caller */
+    *region = m.reg;
+    out->kind = m.kind;
+    out->removed = m.removed;
+    m.kind = NULL;
+    m.removed = NULL;
+    stats.budget_exhausted = rs.stopped;
+    stats.points = points;
+    stats.tets = m.live;
+    stats.seconds = fm_seconds() - rs.t_start;
+    fm_im_mesh_clear(&m);
+    fm_tetmesh_rebuild_hints(mesh);
+    if (s != FM_OK) {
+        fm_improve_tetmesh_result_free(out);
         return s;
     }
     out->stats = stats;

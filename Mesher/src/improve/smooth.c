@@ -49,8 +49,8 @@ static double tet_quality_at(const star_view *s, int64_t k)
     const double *p[4];
     const int64_t t = s->star[k];
     for (int i = 0; i < 4; i++) {
-        const int64_t w = s->m->tv[4 * t + i];
-        p[i] = w == s->v ? s->x : &s->m->xyz[3 * w];
+        const int64_t w = fm_im_tv(s->m, t)[i];
+        p[i] = w == s->v ? s->x : fm_im_x(s->m, w);
     }
     return fm_tet_min_sine(p);
 }
@@ -61,8 +61,8 @@ static int star_valid_at(const star_view *s)
         const double *p[4];
         const int64_t t = s->star[k];
         for (int i = 0; i < 4; i++) {
-            const int64_t w = s->m->tv[4 * t + i];
-            p[i] = w == s->v ? s->x : &s->m->xyz[3 * w];
+            const int64_t w = fm_im_tv(s->m, t)[i];
+            p[i] = w == s->v ? s->x : fm_im_x(s->m, w);
         }
         if (fm_orient3d(&s->m->pred, p[0], p[1], p[2], p[3]) <= 0)
             return 0;
@@ -81,8 +81,8 @@ static int64_t star_bad_at(const star_view *s, const double *q)
         const double *p[4];
         const int64_t t = s->star[k];
         for (int i = 0; i < 4; i++) {
-            const int64_t w = s->m->tv[4 * t + i];
-            p[i] = w == s->v ? s->x : &s->m->xyz[3 * w];
+            const int64_t w = fm_im_tv(s->m, t)[i];
+            p[i] = w == s->v ? s->x : fm_im_x(s->m, w);
         }
         bad += fm_tet_is_bad_cos(p, s->m->cos_min, s->m->cos_max);
     }
@@ -178,17 +178,17 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
     }
     double *q = m->qbuf, *qt = m->qbuf + n; /* qualities at x, at the trial position */
     double x[3], best[3];
-    memcpy(x, &m->xyz[3 * v], sizeof x);
+    memcpy(x, fm_im_x(m, v), sizeof x);
     memcpy(best, x, sizeof best);
     star_view s = {m, v, n, m->star, x};
     /* the shortest edge at v sets the scale of the gradient step and of the line search */
     double shortest = HUGE_VAL;
     for (int64_t k = 0; k < n; k++)
         for (int i = 0; i < 4; i++) {
-            const int64_t w = m->tv[4 * m->star[k] + i];
+            const int64_t w = fm_im_tv(m, m->star[k])[i];
             if (w == v)
                 continue;
-            const double *p = &m->xyz[3 * w];
+            const double *p = fm_im_x(m, w);
             const double d[3] = {p[0] - x[0], p[1] - x[1], p[2] - x[2]};
             shortest = fmin(shortest, sqrt(dot3(d, d)));
         }
@@ -262,12 +262,12 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
         memcpy(best, x, sizeof best);
     }
     if (!(worst > start + CALL_GAIN * fabs(start) + CALL_GAIN_FLOOR) ||
-        (best[0] == m->xyz[3 * v] && best[1] == m->xyz[3 * v + 1] &&
-         best[2] == m->xyz[3 * v + 2])) {
+        (best[0] == m->k->xyz[3 * v] && best[1] == m->k->xyz[3 * v + 1] &&
+         best[2] == m->k->xyz[3 * v + 2])) {
         m->smooth_tried[v] = m->clock;
         return 0;
     }
-    memcpy(&m->xyz[3 * v], best, sizeof best);
+    memcpy(&m->k->xyz[3 * v], best, sizeof best);
     m->clock++;
     for (int64_t k = 0; k < n; k++)
         fm_im_touch_tet(m, m->star[k]);

@@ -23,11 +23,11 @@ static double angle_at(const fm_im_mesh *m, int64_t t, int64_t a, int64_t b)
 {
     const double *p[4];
     for (int i = 0; i < 4; i++)
-        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
     double ang[6];
     fm_tet_dihedral_angles(p, ang);
     for (int e = 0; e < 6; e++) {
-        const int64_t x = m->tv[4 * t + EDGE[e][0]], y = m->tv[4 * t + EDGE[e][1]];
+        const int64_t x = fm_im_tv(m, t)[EDGE[e][0]], y = fm_im_tv(m, t)[EDGE[e][1]];
         if ((x == a && y == b) || (x == b && y == a))
             return ang[e];
     }
@@ -37,7 +37,7 @@ static double angle_at(const fm_im_mesh *m, int64_t t, int64_t a, int64_t b)
 static int local_index(const fm_im_mesh *m, int64_t t, int64_t v)
 {
     for (int i = 0; i < 4; i++)
-        if (m->tv[4 * t + i] == v)
+        if (fm_im_tv(m, t)[i] == v)
             return i;
     return -1;
 }
@@ -45,23 +45,23 @@ static int local_index(const fm_im_mesh *m, int64_t t, int64_t v)
 /* The wedge angle (degrees) at edge e of t between walls; 360 when no wall bounds it. */
 static double wedge_angle(const fm_im_mesh *m, int64_t t, int e, double first)
 {
-    const int64_t a = m->tv[4 * t + EDGE[e][0]], b = m->tv[4 * t + EDGE[e][1]];
+    const int64_t a = fm_im_tv(m, t)[EDGE[e][0]], b = fm_im_tv(m, t)[EDGE[e][1]];
     double total = first;
     for (int side = 0; side < 2; side++) {
         int64_t cur = t;
-        int64_t c = m->tv[4 * t + EDGE[e][2 + side]], d = m->tv[4 * t + EDGE[e][3 - side]];
+        int64_t c = fm_im_tv(m, t)[EDGE[e][2 + side]], d = fm_im_tv(m, t)[EDGE[e][3 - side]];
         for (int steps = 0;; steps++) {
             const int f = local_index(m, cur, c);
             if (f < 0 || steps > MAX_WEDGE_TETS)
                 return 360;
             if (fm_im_is_wall(m, cur, f))
                 break;
-            const int64_t next = m->tn[4 * cur + f] >> 2;
+            const int64_t next = fm_im_nb(m, 4 * cur + f) >> 2;
             if (next == t)
                 return 360;
             int64_t w = -1;
             for (int i = 0; i < 4; i++) {
-                const int64_t x = m->tv[4 * next + i];
+                const int64_t x = fm_im_tv(m, next)[i];
                 if (x != a && x != b && x != d)
                     w = x;
             }
@@ -78,7 +78,7 @@ int fm_im_is_forced(const fm_im_mesh *m, int64_t t)
 {
     const double *p[4];
     for (int i = 0; i < 4; i++)
-        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
     double ang[6];
     fm_tet_dihedral_angles(p, ang);
     for (int e = 0; e < 6; e++)
@@ -96,13 +96,13 @@ void fm_im_collect(const fm_im_mesh *m, fm_improve_stats *s, int after, uint8_t 
     memset(hmax, 0, FM_HISTOGRAM_BINS * sizeof *hmax);
     int64_t nbad = 0, nforced = 0;
     double lo = 180, hi = 0, sine = HUGE_VAL;
-    for (int64_t t = 0; t < m->nt; t++) {
-        if (m->dead[t])
+    for (int64_t t = 0; t < fm_im_slots(m); t++) {
+        if (!fm_im_live(m, t))
             continue;
         double a, b;
         const double *p[4];
         for (int i = 0; i < 4; i++)
-            p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+            p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
         sine = fmin(sine, fm_tet_quality_range(p, &a, &b));
         const int is_bad = fm_dihedral_is_bad(a, b, m->bad_min, m->bad_max);
         const int is_forced = is_bad && fm_im_is_forced(m, t);

@@ -69,26 +69,26 @@ int64_t fm_im_constrained_input(const fm_im_mesh *m, int64_t a, int64_t b, int64
 
 int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f)
 {
-    const int64_t r = m->tn[4 * t + f];
+    const int64_t r = fm_im_nb(m, 4 * t + f);
     if (r < 0)
         return 1;
     if (m->reg[r >> 2] != m->reg[t])
         return 1;
-    const int32_t *v = &m->tv[4 * t];
+    const int32_t *v = fm_im_tv(m, t);
     return fm_im_is_constrained(m, v[(f + 1) & 3], v[(f + 2) & 3], v[(f + 3) & 3]);
 }
 
 void fm_im_face_out(const fm_im_mesh *m, int64_t t, int f, int64_t out[3])
 {
     for (int i = 0; i < 3; i++)
-        out[i] = m->tv[4 * t + OUT_FACE[f][i]];
+        out[i] = fm_im_tv(m, t)[OUT_FACE[f][i]];
 }
 
 double fm_im_quality(const fm_im_mesh *m, int64_t t)
 {
     const double *p[4];
     for (int i = 0; i < 4; i++)
-        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
     return fm_tet_min_sine(p);
 }
 
@@ -96,7 +96,7 @@ int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_de
 {
     const double *p[4];
     for (int i = 0; i < 4; i++)
-        p[i] = &m->xyz[3 * m->tv[4 * t + i]];
+        p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
     if (!min_deg && !max_deg)
         return fm_tet_is_bad_cos(p, m->cos_min, m->cos_max);
     double lo, hi;
@@ -111,7 +111,7 @@ int fm_im_is_bad(const fm_im_mesh *m, int64_t t, double *min_deg, double *max_de
 void fm_im_touch_tet(fm_im_mesh *m, int64_t t)
 {
     for (int i = 0; i < 4; i++)
-        m->changed[m->tv[4 * t + i]] = m->clock;
+        m->changed[fm_im_tv(m, t)[i]] = m->clock;
     if (m->ndirty == m->dirty_cap) {
         const int64_t cap = m->dirty_cap ? 2 * m->dirty_cap : 1024;
         int64_t *d = realloc(m->dirty, (size_t)cap * sizeof *d);
@@ -137,13 +137,15 @@ static int grow_array(void **a, size_t size, int64_t old, int64_t cap)
     return 1;
 }
 
-/* Bytes of the per-vertex and per-slot arrays and of the constrained-triangle set. */
+/* Bytes of the kernel mesh and of the improvement's per-vertex and per-slot arrays and
+ * constrained-triangle set, at these capacities. */
 uint64_t fm_im_bytes(const fm_im_mesh *m, int64_t vcap, int64_t tcap)
 {
-    const uint64_t per_vertex = 3 * sizeof(double) + 3 + sizeof(uint32_t) + 6 * sizeof(double) +
-                                sizeof(int64_t) + 2 * sizeof(uint64_t);
-    const uint64_t per_slot = 8 * sizeof(int32_t) + sizeof(int32_t) + 1 + sizeof(uint32_t) +
-                              sizeof(uint64_t);
+    const uint64_t per_vertex = 3 * sizeof(double) + sizeof(uint32_t) + /* kernel */
+                                3 + sizeof(uint32_t) + 6 * sizeof(double) + sizeof(int64_t) +
+                                2 * sizeof(uint64_t);
+    const uint64_t per_slot = sizeof(fm_tet) + 1 + /* kernel */
+                              sizeof(int32_t) + sizeof(uint32_t) + sizeof(uint64_t);
     const uint64_t set = m->ckey ? (uint64_t)(m->cmask + 1) * 4 * sizeof(int64_t) : 0;
     return (uint64_t)vcap * per_vertex + (uint64_t)tcap * per_slot + set;
 }
@@ -159,28 +161,53 @@ static int within_limit(fm_im_mesh *m, int64_t vcap, int64_t tcap)
     return 1;
 }
 
+int fm_im_grow_vertices(fm_im_mesh *m, int64_t cap)
+{
+    const int64_t old = m->vcap;
+    if (cap <= old)
+        return 1;
+    if (!grow_array((void **)&m->kind, 1, old, cap) ||
+        !grow_array((void **)&m->mode, 1, old, cap) ||
+        !grow_array((void **)&m->removed, 1, old, cap) ||
+        !grow_array((void **)&m->vmark, sizeof *m->vmark, old, cap) ||
+        !grow_array((void **)&m->geom, 6 * sizeof *m->geom, old, cap) ||
+        !grow_array((void **)&m->vtet, sizeof *m->vtet, old, cap) ||
+        !grow_array((void **)&m->changed, sizeof *m->changed, old, cap) ||
+        !grow_array((void **)&m->smooth_tried, sizeof *m->smooth_tried, old, cap))
+        return 0;
+    m->vcap = cap;
+    return 1;
+}
+
+int fm_im_grow_slots(fm_im_mesh *m, int64_t cap)
+{
+    const int64_t old = m->scap;
+    if (cap <= old)
+        return 1;
+    if (!grow_array((void **)&m->reg, sizeof *m->reg, old, cap) ||
+        !grow_array((void **)&m->stamp, sizeof *m->stamp, old, cap) ||
+        !grow_array((void **)&m->tried, sizeof *m->tried, old, cap))
+        return 0;
+    m->scap = cap;
+    return 1;
+}
+
 int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
 {
     if (m->nv >= INT32_MAX)
         return -1;
     if (m->nv == m->vcap) {
-        const int64_t cap = m->vcap + m->vcap / 2 + 64, old = m->vcap;
-        if (!within_limit(m, cap, m->tcap))
+        const int64_t cap = m->vcap + m->vcap / 2 + 64;
+        if (!within_limit(m, cap, m->scap) || !fm_im_grow_vertices(m, cap))
             return -1;
-        if (!grow_array((void **)&m->xyz, 3 * sizeof *m->xyz, old, cap) ||
-            !grow_array((void **)&m->kind, 1, old, cap) ||
-            !grow_array((void **)&m->mode, 1, old, cap) ||
-            !grow_array((void **)&m->removed, 1, old, cap) ||
-            !grow_array((void **)&m->vmark, sizeof *m->vmark, old, cap) ||
-            !grow_array((void **)&m->geom, 6 * sizeof *m->geom, old, cap) ||
-            !grow_array((void **)&m->vtet, sizeof *m->vtet, old, cap) ||
-            !grow_array((void **)&m->changed, sizeof *m->changed, old, cap) ||
-            !grow_array((void **)&m->smooth_tried, sizeof *m->smooth_tried, old, cap))
-            return -1;
-        m->vcap = cap;
     }
-    const int64_t v = m->nv++;
-    memcpy(&m->xyz[3 * v], x, 3 * sizeof *x);
+    int64_t v;
+    fm_error e;
+    if (fm_tetmesh_add_vertex(m->k, x, &v, &e) != FM_OK) {
+        m->limit_hit |= e.status == FM_ERR_MEMORY_LIMIT;
+        return -1;
+    }
+    m->nv = m->k->num_vertices;
     m->kind[v] = kind;
     m->mode[v] = FM_IM_FREE;
     m->removed[v] = 0;
@@ -192,15 +219,17 @@ int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
 
 void fm_im_pop_vertex(fm_im_mesh *m)
 {
-    if (m->nv > 0 && m->vtet[m->nv - 1] < 0)
+    if (m->nv > 0 && m->vtet[m->nv - 1] < 0) {
         m->nv--;
+        m->k->num_vertices--;
+    }
 }
 
 /* ---------------------------------------------------------------- stars */
 uint32_t fm_im_next_stamp(fm_im_mesh *m)
 {
     if (++m->stamp_now == 0) {
-        memset(m->stamp, 0, (size_t)m->tcap * sizeof *m->stamp);
+        memset(m->stamp, 0, (size_t)m->scap * sizeof *m->stamp);
         m->stamp_now = 1;
     }
     return m->stamp_now;
@@ -223,7 +252,7 @@ static int push_star(fm_im_mesh *m, int64_t *n, int64_t t)
 int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
 {
     const int64_t t0 = m->vtet[v];
-    if (t0 < 0)
+    if (t0 < 0 || !fm_im_live(m, t0))
         return 0;
     const uint32_t s = fm_im_next_stamp(m);
     int64_t n = 0;
@@ -233,10 +262,10 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
     for (int64_t q = 0; q < n; q++) {
         const int64_t t = m->star[q];
         for (int f = 0; f < 4; f++) {
-            if (m->tv[4 * t + f] == v)
+            if (fm_im_tv(m, t)[f] == v)
                 continue; /* the face opposite v does not contain it */
-            const int64_t r = m->tn[4 * t + f];
-            if (r < 0 || m->stamp[r >> 2] == s)
+            const int64_t r = fm_im_nb(m, 4 * t + f);
+            if (r < 0 || m->stamp[r >> 2] == s || m->reg[r >> 2] < 0)
                 continue;
             m->stamp[r >> 2] = s;
             if (!push_star(m, &n, r >> 2))
@@ -269,45 +298,24 @@ static int same_set(const int64_t *a, const int64_t *b)
     return x[0] == y[0] && x[1] == y[1] && x[2] == y[2];
 }
 
+/* A free slot of the kernel mesh (its free list first), with the per-slot arrays grown
+ * to cover it; -1 when out of memory or over the limit. */
 static int64_t new_slot(fm_im_mesh *m)
 {
-    if (m->free_head >= 0) {
-        const int64_t t = m->free_head;
-        m->free_head = m->tn[4 * t];
-        return t;
+    if (m->k->free_head == FM_NOREF && m->k->num_slots == m->k->slot_capacity &&
+        !within_limit(m, m->vcap, (int64_t)m->k->slot_capacity + m->k->slot_capacity / 2 + 64))
+        return -1;
+    uint32_t t;
+    fm_error e;
+    if (fm_tetmesh_new_tet(m->k, &t, &e) != FM_OK) {
+        m->limit_hit |= e.status == FM_ERR_MEMORY_LIMIT;
+        return -1;
     }
-    if (m->nt == m->tcap) {
-        if (m->tcap >= FM_IM_MAX_SLOTS)
-            return -1;
-        int64_t cap = m->tcap + m->tcap / 2 + 16;
-        cap = cap > FM_IM_MAX_SLOTS ? FM_IM_MAX_SLOTS : cap;
-        if (!within_limit(m, m->vcap, cap))
-            return -1;
-        int32_t *tv = realloc(m->tv, (size_t)cap * 4 * sizeof *tv);
-        if (tv)
-            m->tv = tv;
-        int32_t *tn = realloc(m->tn, (size_t)cap * 4 * sizeof *tn);
-        if (tn)
-            m->tn = tn;
-        int32_t *reg = realloc(m->reg, (size_t)cap * sizeof *reg);
-        if (reg)
-            m->reg = reg;
-        uint8_t *dead = realloc(m->dead, (size_t)cap);
-        if (dead)
-            m->dead = dead;
-        uint32_t *stamp = realloc(m->stamp, (size_t)cap * sizeof *stamp);
-        if (stamp) {
-            memset(stamp + m->tcap, 0, (size_t)(cap - m->tcap) * sizeof *stamp);
-            m->stamp = stamp;
-        }
-        uint64_t *tried = realloc(m->tried, (size_t)cap * sizeof *tried);
-        if (tried)
-            m->tried = tried;
-        if (!tv || !tn || !reg || !dead || !stamp || !tried)
-            return -1;
-        m->tcap = cap;
+    if ((int64_t)t >= m->scap && !fm_im_grow_slots(m, (int64_t)m->k->slot_capacity)) {
+        fm_tetmesh_free_tet(m->k, t);
+        return -1;
     }
-    return m->nt++;
+    return t;
 }
 
 typedef struct {
@@ -324,11 +332,13 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
     outer_face outer[4 * FM_IM_MAX_OLD];
     int nouter = 0;
     const int32_t region = m->reg[old[0]];
+    if (region < 0)
+        return 0;
     for (int i = 0; i < nold; i++) {
         if (m->reg[old[i]] != region)
             return 0;
         for (int f = 0; f < 4; f++) {
-            const int64_t r = m->tn[4 * old[i] + f];
+            const int64_t r = fm_im_nb(m, 4 * old[i] + f);
             int inside = 0;
             for (int j = 0; j < nold && r >= 0; j++)
                 inside |= (r >> 2) == old[j];
@@ -415,7 +425,7 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
     for (int k = 0; k < nnew; k++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)
-            p[i] = &m->xyz[3 * nt[k][i]];
+            p[i] = fm_im_x(m, nt[k][i]);
         if (fm_orient3d(&m->pred, p[0], p[1], p[2], p[3]) <= 0)
             return 0;
         const double q = fm_tet_min_sine(p);
@@ -432,7 +442,7 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
     for (int k = 0; k < nnew && !(worst > m->sine_safe); k++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)
-            p[i] = &m->xyz[3 * nt[k][i]];
+            p[i] = fm_im_x(m, nt[k][i]);
         bad_new += fm_tet_is_bad_cos(p, m->cos_min, m->cos_max);
     }
     if (bad_new > bad_old)
@@ -444,32 +454,25 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
     for (int k = 0; k < nnew; k++) {
         id[k] = new_slot(m);
         if (id[k] < 0) {
-            for (int j = 0; j < k; j++) { /* return the slots taken so far */
-                m->dead[id[j]] = 1;
-                m->tv[4 * id[j]] = -1;
-                m->tn[4 * id[j]] = m->free_head;
-                m->free_head = id[j];
-            }
+            for (int j = 0; j < k; j++) /* return the slots taken so far */
+                fm_tetmesh_free_tet(m->k, (uint32_t)id[j]);
             return -1;
         }
-        m->dead[id[k]] = 1; /* not live until linked below */
+        fm_im_tv(m, id[k])[0] = FM_VDEAD; /* not live until linked below */
     }
     for (int i = 0; i < nold; i++) {
         const int64_t t = old[i];
         for (int j = 0; j < 4; j++)
-            if (m->vtet[m->tv[4 * t + j]] == t)
-                m->vtet[m->tv[4 * t + j]] = -1;
-        m->dead[t] = 1;
-        m->tn[4 * t] = m->free_head;
-        m->free_head = t;
+            if (m->vtet[fm_im_tv(m, t)[j]] == t)
+                m->vtet[fm_im_tv(m, t)[j]] = -1;
+        fm_tetmesh_free_tet(m->k, (uint32_t)t);
     }
     for (int k = 0; k < nnew; k++) {
         const int64_t t = id[k];
-        m->dead[t] = 0;
         m->tried[t] = 0;
         m->reg[t] = region;
         for (int i = 0; i < 4; i++) {
-            m->tv[4 * t + i] = nt[k][i];
+            fm_im_tv(m, t)[i] = nt[k][i];
             m->vtet[nt[k][i]] = t;
         }
     }
@@ -477,12 +480,12 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
         for (int f = 0; f < 4; f++) {
             const int64_t me = 4 * id[k] + f, l = link[k][f];
             if (l >= 0) {
-                m->tn[me] = outer[l].across;
+                fm_im_set_nb(m, me, outer[l].across);
                 if (outer[l].across >= 0)
-                    m->tn[outer[l].across] = me;
+                    fm_im_set_nb(m, outer[l].across, me);
             } else {
                 const int64_t other = -(l + 2);
-                m->tn[me] = 4 * id[other >> 2] + (other & 3);
+                fm_im_set_nb(m, me, 4 * id[other >> 2] + (other & 3));
             }
         }
     m->clock++;
@@ -557,8 +560,8 @@ fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input 
     uint8_t *seen = calloc((size_t)m->cmask + 1, 1);
     if (!seen)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    for (int64_t t = 0; t < m->nt; t++)
-        for (int f = 0; f < 4; f++) {
+    for (int64_t t = 0; t < fm_im_slots(m); t++)
+        for (int f = 0; f < 4 && fm_im_live(m, t); f++) {
             int64_t k[3];
             fm_im_face_out(m, t, f, k);
             sort3(k);

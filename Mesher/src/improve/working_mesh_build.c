@@ -17,7 +17,7 @@
  * allocation of the whole pipeline at 10^7 tets. */
 static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
 {
-    const int64_t nv = m->nv, nt = m->nt;
+    const int64_t nv = m->nv, nt = fm_im_slots(m);
     int64_t *start = calloc((size_t)nv + 1, sizeof *start);
     int32_t *inc = malloc((size_t)(nt ? 4 * nt : 1) * sizeof *inc);
     if (!start || !inc) {
@@ -27,23 +27,23 @@ static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
                        "out of memory building the adjacency of %lld tets", (long long)nt);
     }
     for (int64_t k = 0; k < 4 * nt; k++)
-        start[m->tv[k] + 1]++;
+        start[fm_im_tv(m, k >> 2)[k & 3] + 1]++;
     for (int64_t v = 0; v < nv; v++)
         start[v + 1] += start[v];
     for (int64_t k = 0; k < 4 * nt; k++)
-        inc[start[m->tv[k]]++] = (int32_t)(k >> 2);
+        inc[start[fm_im_tv(m, k >> 2)[k & 3]]++] = (int32_t)(k >> 2);
     for (int64_t v = nv; v > 0; v--) /* back to the list starts */
         start[v] = start[v - 1];
     start[0] = 0;
     for (int64_t k = 0; k < 4 * nt; k++)
-        m->tn[k] = -1;
+        fm_im_set_nb(m, k, -1);
     fm_status st = FM_OK;
     for (int64_t t = 0; t < nt && st == FM_OK; t++)
         for (int f = 0; f < 4 && st == FM_OK; f++) {
-            if (m->tn[4 * t + f] >= 0)
+            if (fm_im_nb(m, 4 * t + f) >= 0)
                 continue;
-            const int32_t a = m->tv[4 * t + ((f + 1) & 3)], b = m->tv[4 * t + ((f + 2) & 3)],
-                          c = m->tv[4 * t + ((f + 3) & 3)];
+            const int32_t a = fm_im_tv(m, t)[((f + 1) & 3)], b = fm_im_tv(m, t)[((f + 2) & 3)],
+                          c = fm_im_tv(m, t)[((f + 3) & 3)];
             int64_t partner = -1;
             for (int64_t q = start[a]; q < start[a + 1] && st == FM_OK; q++) {
                 const int64_t u = inc[q];
@@ -51,7 +51,7 @@ static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
                     continue;
                 int hits = 0, g = -1;
                 for (int i = 0; i < 4; i++) {
-                    const int32_t w = m->tv[4 * u + i];
+                    const int32_t w = fm_im_tv(m, u)[i];
                     if (w == a || w == b || w == c)
                         hits++;
                     else
@@ -59,8 +59,8 @@ static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
                 }
                 if (hits != 3)
                     continue;
-                if (partner >= 0 || m->tn[4 * u + g] >= 0) {
-                    const int64_t third = partner >= 0 ? partner >> 2 : m->tn[4 * u + g] >> 2;
+                if (partner >= 0 || fm_im_nb(m, 4 * u + g) >= 0) {
+                    const int64_t third = partner >= 0 ? partner >> 2 : fm_im_nb(m, 4 * u + g) >> 2;
                     st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
                                  "face (%lld, %lld, %lld) is shared by more than two tets "
                                  "(tets %lld, %lld, %lld)",
@@ -71,8 +71,8 @@ static fm_status build_adjacency(fm_im_mesh *m, fm_error *error)
                 partner = 4 * u + g;
             }
             if (st == FM_OK && partner >= 0) {
-                m->tn[4 * t + f] = (int32_t)partner;
-                m->tn[partner] = (int32_t)(4 * t + f);
+                fm_im_set_nb(m, 4 * t + f, partner);
+                fm_im_set_nb(m, partner, 4 * t + f);
             }
         }
     free(start);
@@ -145,7 +145,7 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
             mode = FM_IM_FREE;
         } else if (kind == FM_POINT_FACE && record) {
             const int64_t *c = &in->input_triangle_corners[3 * in->owner[v]];
-            const double *a = &m->xyz[3 * c[0]], *b = &m->xyz[3 * c[1]], *d = &m->xyz[3 * c[2]];
+            const double *a = fm_im_x(m, c[0]), *b = fm_im_x(m, c[1]), *d = fm_im_x(m, c[2]);
             const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
             const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
             double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
@@ -160,7 +160,7 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
             }
         } else if (kind == FM_POINT_EDGE && record) {
             const int64_t *e = &in->input_edge_ends[2 * in->owner[v]];
-            const double *a = &m->xyz[3 * e[0]], *b = &m->xyz[3 * e[1]];
+            const double *a = fm_im_x(m, e[0]), *b = fm_im_x(m, e[1]);
             if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
                 memcpy(g, a, 3 * sizeof *g);
                 memcpy(g + 3, b, 3 * sizeof *g);
@@ -172,8 +172,8 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
     /* walls: a free vertex on a wall is fixed; a constrained one keeps its mode only when
      * the wall is part of its own input triangle (FACE) or of one bounded by its input
      * edge (EDGE) */
-    for (int64_t t = 0; t < m->nt; t++)
-        for (int f = 0; f < 4; f++) {
+    for (int64_t t = 0; t < fm_im_slots(m); t++)
+        for (int f = 0; f < 4 && fm_im_live(m, t); f++) {
             if (!fm_im_is_wall(m, t, f))
                 continue;
             int64_t fv[3];
@@ -194,9 +194,9 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
     int64_t *count = calloc((size_t)(m->nv ? m->nv : 1), sizeof *count);
     if (!count)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    for (int64_t t = 0; t < m->nt; t++)
-        for (int i = 0; i < 4; i++)
-            count[m->tv[4 * t + i]]++;
+    for (int64_t t = 0; t < fm_im_slots(m); t++)
+        for (int i = 0; i < 4 && fm_im_live(m, t); i++)
+            count[fm_im_tv(m, t)[i]]++;
     fm_status st = FM_OK;
     for (int64_t v = 0; v < m->nv; v++) {
         if (m->mode[v] == FM_IM_FIXED)
@@ -215,17 +215,17 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
 
 void fm_im_mesh_clear(fm_im_mesh *m)
 {
-    free(m->xyz);
+    if (m->owns_k) {
+        fm_tetmesh_clear(m->k);
+        free(m->k);
+        free(m->reg);
+    }
     free(m->kind);
     free(m->mode);
     free(m->removed);
     free(m->vmark);
     free(m->geom);
     free(m->vtet);
-    free(m->tv);
-    free(m->tn);
-    free(m->reg);
-    free(m->dead);
     free(m->stamp);
     free(m->changed);
     free(m->tried);
@@ -239,11 +239,11 @@ void fm_im_mesh_clear(fm_im_mesh *m)
     memset(m, 0, sizeof *m);
 }
 
-fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+/* The thresholds and the per-vertex arrays for the m->nv vertices of m->k (kinds from
+ * in->kind), and the per-slot arrays beside the region array m->reg of m->scap slots. */
+static fm_status init_common(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
 {
-    memset(m, 0, sizeof *m);
     fm_predicates_init(&m->pred);
-    m->free_head = -1;
     m->bad_min = in->bad_min_dihedral;
     m->bad_max = in->bad_max_dihedral;
     m->cos_min = cos(in->bad_min_dihedral * (3.14159265358979323846 / 180.0));
@@ -254,77 +254,50 @@ fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *
     m->sine_safe = fmax(sin(in->bad_min_dihedral * (3.14159265358979323846 / 180.0)),
                         sin((180.0 - in->bad_max_dihedral) * (3.14159265358979323846 / 180.0))) +
                    1e-9;
-    m->nv = in->num_points;
-    m->vcap = m->nv;
-    m->nt = in->num_tets;
-    m->live = in->num_tets;
-    if (m->nt > FM_IM_MAX_SLOTS - m->nt / 8 - 16 || m->nv >= INT32_MAX)
-        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
-                       "the improvement takes at most %lld tets and %d points (%lld tets, %lld "
-                       "points given)", (long long)(FM_IM_MAX_SLOTS * 7 / 8), INT32_MAX,
-                       (long long)m->nt, (long long)m->nv);
-    m->tcap = m->nt + m->nt / 8 + 16;
     m->memory_limit = in->memory_limit;
-    if (m->memory_limit && fm_im_bytes(m, m->nv, m->tcap) > m->memory_limit)
+    const int64_t slots = m->scap;
+    if (m->memory_limit && fm_im_bytes(m, m->nv, slots) > m->memory_limit)
         return fm_fail(error, FM_ERR_MEMORY_LIMIT, -1, -1, -1, -1, -1,
-                       "the improvement of %lld tets and %lld points needs %.3g MB, more than "
-                       "the memory limit of %.3g MB", (long long)m->nt, (long long)m->nv,
-                       fm_im_bytes(m, m->nv, m->tcap) / 1e6, m->memory_limit / 1e6);
-    const size_t nv = (size_t)(m->nv ? m->nv : 1), tc = (size_t)m->tcap;
-    m->xyz = malloc(nv * 3 * sizeof *m->xyz);
+                       "the improvement of %lld tet slots and %lld points needs %.3g MB, more "
+                       "than the memory limit of %.3g MB", (long long)slots, (long long)m->nv,
+                       fm_im_bytes(m, m->nv, slots) / 1e6, m->memory_limit / 1e6);
+    const size_t nv = (size_t)(m->nv ? m->nv : 1), tc = (size_t)(slots ? slots : 1);
+    m->vcap = (int64_t)nv;
     m->kind = malloc(nv);
     m->mode = calloc(nv, 1);
     m->removed = calloc(nv, 1);
     m->vmark = calloc(nv, sizeof *m->vmark);
     m->geom = calloc(nv * 6, sizeof *m->geom);
     m->vtet = malloc(nv * sizeof *m->vtet);
-    m->tv = malloc(tc * 4 * sizeof *m->tv);
-    m->tn = malloc(tc * 4 * sizeof *m->tn);
-    m->reg = malloc(tc * sizeof *m->reg);
-    m->dead = calloc(tc, 1);
     m->stamp = calloc(tc, sizeof *m->stamp);
     m->tried = calloc(tc, sizeof *m->tried);
     m->changed = malloc(nv * sizeof *m->changed);
     m->smooth_tried = calloc(nv, sizeof *m->smooth_tried);
-    if (!m->xyz || !m->kind || !m->mode || !m->removed || !m->vmark || !m->geom || !m->vtet || !m->tv || !m->tn || !m->reg ||
-        !m->dead || !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
+    if (!m->kind || !m->mode || !m->removed || !m->vmark || !m->geom || !m->vtet ||
+        !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
-                       "out of memory for the improvement of %lld tets", (long long)m->nt);
-    memcpy(m->xyz, in->xyz, (size_t)m->nv * 3 * sizeof *m->xyz);
+                       "out of memory for the improvement of %lld tet slots", (long long)slots);
     m->clock = 1; /* everything is new: changed (1) after any attempt (0) */
     for (int64_t v = 0; v < m->nv; v++) {
         m->changed[v] = 1;
         m->kind[v] = in->kind ? in->kind[v] : FM_POINT_INPUT;
         m->vtet[v] = -1;
-        for (int k = 0; k < 3; k++)
-            if (!isfinite(m->xyz[3 * v + k]))
-                return fm_fail(error, FM_ERR_NONFINITE, -1, -1, v, -1, -1,
-                               "point %lld has a non-finite coordinate", (long long)v);
     }
-    for (int64_t t = 0; t < m->nt; t++) {
-        m->reg[t] = in->regions ? in->regions[t] : 0;
-        for (int i = 0; i < 4; i++) {
-            const int64_t v = in->tets[4 * t + i];
-            if (v < 0 || v >= m->nv)
-                return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, m->reg[t],
-                               "tet %lld has vertex %lld out of range [0, %lld)", (long long)t,
-                               (long long)v, (long long)m->nv);
-            m->tv[4 * t + i] = v;
-            m->vtet[v] = t;
-        }
-        const double *p[4];
+    m->live = 0;
+    for (int64_t t = 0; t < fm_im_slots(m); t++) {
+        if (!fm_im_live(m, t))
+            continue;
+        m->live++;
         for (int i = 0; i < 4; i++)
-            p[i] = &m->xyz[3 * m->tv[4 * t + i]];
-        if (fm_orient3d(&m->pred, p[0], p[1], p[2], p[3]) <= 0)
-            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
-                           "tet %lld (%lld, %lld, %lld, %lld) of region %d is not positively "
-                           "oriented", (long long)t, (long long)m->tv[4 * t],
-                           (long long)m->tv[4 * t + 1], (long long)m->tv[4 * t + 2],
-                           (long long)m->tv[4 * t + 3], m->reg[t]);
+            m->vtet[fm_im_tv(m, t)[i]] = t;
     }
+    return FM_OK;
+}
+
+/* The constrained set, the record check and the modes. */
+static fm_status finish(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
     fm_status s = check_record(in, error);
-    if (s == FM_OK)
-        s = build_adjacency(m, error);
     if (s == FM_OK)
         s = fm_im_build_constrained(m, in, error);
     if (s == FM_OK)
@@ -332,4 +305,85 @@ fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *
     if (s == FM_OK)
         s = assign_modes(m, in, error);
     return s;
+}
+
+fm_status fm_im_mesh_attach(fm_im_mesh *m, fm_tetmesh *k, int32_t *region,
+                            const fm_improve_input *in, fm_error *error)
+{
+    memset(m, 0, sizeof *m);
+    m->k = k;
+    m->reg = region;
+    m->scap = (int64_t)k->num_slots;
+    m->nv = k->num_vertices;
+    if (m->nv >= INT32_MAX)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "the improvement takes fewer than %d points (%lld given)", INT32_MAX,
+                       (long long)m->nv);
+    for (uint32_t t = 0; t < k->num_slots; t++) /* the closing tets belong to no region */
+        if (!fm_tet_is_dead(k, t) && fm_tet_is_infinite(k, t))
+            region[t] = -1;
+    fm_status s = init_common(m, in, error);
+    return s == FM_OK ? finish(m, in, error) : s;
+}
+
+fm_status fm_im_mesh_build(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+{
+    memset(m, 0, sizeof *m);
+    m->k = malloc(sizeof *m->k);
+    if (!m->k)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    fm_tetmesh_init(m->k);
+    m->owns_k = 1;
+    m->k->memory_limit = in->memory_limit;
+    if (in->num_tets > (int64_t)FM_MAX_TETS / 2 || in->num_points >= INT32_MAX)
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "the improvement takes at most %lld tets and %d points (%lld tets, %lld "
+                       "points given)", (long long)(FM_MAX_TETS / 2), INT32_MAX,
+                       (long long)in->num_tets, (long long)in->num_points);
+    m->nv = in->num_points;
+    const int64_t nt = in->num_tets;
+    m->scap = nt + nt / 8 + 16;
+    m->reg = malloc((size_t)m->scap * sizeof *m->reg);
+    if (!m->reg)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    fm_status s = fm_tetmesh_reserve(m->k, m->nv ? m->nv : 1, m->scap, error);
+    if (s != FM_OK)
+        return s;
+    for (int64_t v = 0; v < m->nv; v++) {
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(in->xyz[3 * v + k]))
+                return fm_fail(error, FM_ERR_NONFINITE, -1, -1, v, -1, -1,
+                               "point %lld has a non-finite coordinate", (long long)v);
+        int64_t index;
+        if ((s = fm_tetmesh_add_vertex(m->k, &in->xyz[3 * v], &index, error)) != FM_OK)
+            return s;
+    }
+    for (int64_t t = 0; t < nt; t++) {
+        uint32_t slot;
+        if ((s = fm_tetmesh_new_tet(m->k, &slot, error)) != FM_OK)
+            return s;
+        m->reg[t] = in->regions ? in->regions[t] : 0;
+        for (int i = 0; i < 4; i++) {
+            const int64_t v = in->tets[4 * t + i];
+            if (v < 0 || v >= m->nv)
+                return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, v, -1, m->reg[t],
+                               "tet %lld has vertex %lld out of range [0, %lld)", (long long)t,
+                               (long long)v, (long long)m->nv);
+            fm_im_tv(m, t)[i] = (int32_t)v;
+        }
+        const int32_t *w = fm_im_tv(m, t);
+        if (fm_orient3d(&m->k->pred, fm_im_x(m, w[0]), fm_im_x(m, w[1]), fm_im_x(m, w[2]),
+                        fm_im_x(m, w[3])) <= 0)
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                           "tet %lld (%lld, %lld, %lld, %lld) of region %d is not positively "
+                           "oriented", (long long)t, (long long)w[0], (long long)w[1],
+                           (long long)w[2], (long long)w[3], m->reg[t]);
+        if (m->reg[t] < 0)
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, m->reg[t],
+                           "tet %lld has the negative region %d", (long long)t, m->reg[t]);
+    }
+    s = build_adjacency(m, error);
+    if (s == FM_OK)
+        s = init_common(m, in, error);
+    return s == FM_OK ? finish(m, in, error) : s;
 }

@@ -117,7 +117,9 @@ void fm_improve_result_free(fm_improve_result *out);
 
 /* In place on a kernel mesh (the pipeline's recovered, classified mesh): region holds one
  * region per slot, -1 outside (exterior tets; infinite tets are set to -1); no tet of
- * region -1 is modified, a face towards one is a wall. Of *in the options, the kinds
+ * region -1 is modified (re-triangulated or relabelled), a face towards one is a wall;
+ * a boundary vertex may slide within its input face, so the orientation of the region -1
+ * tets at it is not kept (the result leaves them out). Of *in the options, the kinds
  * (per vertex of mesh), the record and the constrained triangles are used (xyz, tets,
  * regions and the counts of points and tets are ignored; the mesh's adjacency and
  * orientation are trusted). The mesh keeps its vertex numbering: inserted points are

@@ -26,6 +26,8 @@ struct fm_mesh {
     int64_t num_triangles;
     int64_t *triangles, *triangle_faces;
     int32_t *triangle_fragments, *triangle_positive, *triangle_negative;
+    int64_t *triangle_inputs;     /* per constrained triangle: its input triangle */
+    int64_t *point_edge, *point_face;
     fm_statistics stats;
 };
 
@@ -43,6 +45,9 @@ void fm_mesh_free(fm_mesh *mesh)
     free(mesh->triangle_fragments);
     free(mesh->triangle_positive);
     free(mesh->triangle_negative);
+    free(mesh->triangle_inputs);
+    free(mesh->point_edge);
+    free(mesh->point_face);
     free(mesh);
 }
 
@@ -89,17 +94,131 @@ static int64_t dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_h
     return bad;
 }
 
-/* Copies the classified mesh into the result arrays. */
+/* The per-point constraint of the result from the record: for an EDGE point the ends of
+ * its input edge, for a FACE point its input face, for an EDGE point on a polygon's
+ * diagonal (an edge whose input triangles, two or more, all belong to one face) that
+ * face. point_map (NULL: the identity) takes the record's points to the result's; a
+ * result point that no record point maps to is a point the improvement inserted. */
+static fm_status record_point_constraints(fm_mesh *r, const fm_constraints *con,
+                                          const int64_t *point_map, fm_error *error)
+{
+    const size_t np = (size_t)(r->num_points ? r->num_points : 1);
+    const size_t ne = (size_t)(con->num_edges ? con->num_edges : 1);
+    r->point_edge = malloc(np * 2 * sizeof *r->point_edge);
+    r->point_face = malloc(np * sizeof *r->point_face);
+    int64_t *origin = malloc(np * sizeof *origin), *edge_face = malloc(ne * sizeof *edge_face);
+    int64_t *edge_uses = calloc(ne, sizeof *edge_uses);
+    if (!r->point_edge || !r->point_face || !origin || !edge_face || !edge_uses) {
+        free(origin);
+        free(edge_face);
+        free(edge_uses);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory for the point constraints of %lld points",
+                       (long long)r->num_points);
+    }
+    for (int64_t e = 0; e < con->num_edges; e++)
+        edge_face[e] = -1;
+    for (int64_t t = 0; t < con->num_triangles; t++)
+        for (int k = 0; k < 3; k++) {
+            const int64_t e = con->tri_edges[3 * t + k], f = con->tri_face[t];
+            edge_face[e] = edge_uses[e]++ == 0 || edge_face[e] == f ? f : -2;
+        }
+    for (int64_t e = 0; e < con->num_edges; e++)
+        if (edge_uses[e] < 2 || edge_face[e] < 0)
+            edge_face[e] = -1;
+    for (int64_t p = 0; p < r->num_points; p++)
+        origin[p] = -1;
+    for (int64_t v = 0; v < con->num_vertices; v++) {
+        const int64_t p = point_map ? point_map[v] : v;
+        if (p >= 0 && p < r->num_points)
+            origin[p] = v;
+    }
+    for (int64_t p = 0; p < r->num_points; p++) {
+        const int64_t v = origin[p];
+        const int kind = v >= 0 ? con->kind[v] : FM_POINT_VOLUME;
+        r->point_edge[2 * p] = r->point_edge[2 * p + 1] = -1;
+        r->point_face[p] = -1;
+        if (kind == FM_POINT_FACE) {
+            r->point_face[p] = con->tri_face[con->owner[v]];
+        } else if (kind == FM_POINT_EDGE) {
+            const int64_t e = con->owner[v];
+            for (int k = 0; k < 2; k++) {
+                const int64_t end = con->edge_vertices[2 * e + k];
+                r->point_edge[2 * p + k] = point_map ? point_map[end] : end;
+            }
+            r->point_face[p] = edge_face[e];
+        }
+    }
+    free(origin);
+    free(edge_face);
+    free(edge_uses);
+    return FM_OK;
+}
+
+/* Runs the improvement in place on the classified kernel mesh with the constraint record
+ * of recovery: Steiner points on an input triangle move in its plane, those on an input
+ * edge along it, input points never. Point insertion appends volume points and marks the
+ * free lattice/volume points it swallows in imp->removed; *region grows with the slots. */
+static fm_status improve_result(fm_recovery *rec, const fm_constrained *cons, int32_t **region,
+                                const fm_options *o, fm_statistics *st,
+                                fm_improve_tetmesh_result *imp, fm_error *error)
+{
+    const fm_constraints *con = rec->con;
+    fm_improve_input in;
+    fm_improve_input_default(&in);
+    in.kind = con->kind;
+    in.owner = con->owner;
+    in.num_input_triangles = con->num_triangles;
+    in.input_triangle_corners = con->tri_vertices;
+    in.num_input_edges = con->num_edges;
+    in.input_edge_ends = con->edge_vertices;
+    in.num_triangles = cons->count;
+    in.triangles = cons->vertices;
+    in.triangle_input = cons->triangle;
+    in.bad_min_dihedral = o->bad_min_dihedral;
+    in.bad_max_dihedral = o->bad_max_dihedral;
+    in.seconds_budget = o->improve_seconds;
+    if (o->improve_passes > 0)
+        in.max_passes = o->improve_passes;
+    in.memory_limit = o->memory_limit;
+    in.progress = o->progress;
+    in.progress_user = o->progress_user;
+    fm_status s = fm_improve_tetmesh(rec->mesh, region, &in, imp, error);
+    if (s != FM_OK)
+        return s;
+    const fm_improve_stats *is = &imp->stats;
+    st->bad_before = is->bad_before;
+    st->bad_after = is->bad_after;
+    st->bad_forced = is->forced_after;
+    st->seconds_improve = is->seconds;
+    memcpy(st->min_dihedral_before, is->min_dihedral_hist_before, sizeof st->min_dihedral_before);
+    memcpy(st->min_dihedral_after, is->min_dihedral_hist_after, sizeof st->min_dihedral_after);
+    memcpy(st->max_dihedral_before, is->max_dihedral_hist_before, sizeof st->max_dihedral_before);
+    memcpy(st->max_dihedral_after, is->max_dihedral_hist_after, sizeof st->max_dihedral_after);
+    return FM_OK;
+}
+
+/* Writes the result arrays once, from the classified (and, with imp, improved) kernel
+ * mesh: the points except those the improvement swallowed, in vertex order, the tets of a
+ * region, the constrained triangles renumbered alike, and the per-point constraints. */
 static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm_model *model,
-                             const int32_t *region, fm_mesh *out, fm_error *error)
+                             const int32_t *region, const fm_improve_tetmesh_result *imp,
+                             fm_mesh *out, fm_error *error)
 {
     fm_tetmesh *m = r->mesh;
-    out->num_points = m->num_vertices;
-    out->points = malloc((size_t)(m->num_vertices ? m->num_vertices : 1) * 3 * sizeof(double));
-    out->kinds = malloc((size_t)(m->num_vertices ? m->num_vertices : 1));
+    const size_t nv = (size_t)(m->num_vertices ? m->num_vertices : 1);
+    int64_t *map = malloc(nv * sizeof *map);
+    if (!map)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    int64_t np = 0;
+    for (int64_t v = 0; v < m->num_vertices; v++)
+        map[v] = imp && imp->removed[v] ? -1 : np++;
+    out->num_points = np;
+    out->points = malloc((size_t)(np ? np : 1) * 3 * sizeof(double));
+    out->kinds = malloc((size_t)(np ? np : 1));
     int64_t nt = 0;
     for (uint32_t t = 0; t < m->num_slots; t++)
-        nt += region[t] >= 0 && !fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t);
+        nt += !fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t) && region[t] >= 0;
     out->num_tets = nt;
     out->tets = malloc((size_t)(nt ? nt : 1) * 4 * sizeof *out->tets);
     out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
@@ -111,19 +230,27 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
     out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
     out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
     if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
         !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
-        !out->triangle_positive || !out->triangle_negative)
+        !out->triangle_positive || !out->triangle_negative || !out->triangle_inputs) {
+        free(map);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory writing the result (%lld tets)", (long long)nt);
-    memcpy(out->points, m->xyz, (size_t)m->num_vertices * 3 * sizeof(double));
-    memcpy(out->kinds, r->con->kind, (size_t)m->num_vertices);
+    }
+    for (int64_t v = 0; v < m->num_vertices; v++) {
+        if (map[v] < 0)
+            continue;
+        memcpy(&out->points[3 * map[v]], fm_vertex(m, (int32_t)v), 3 * sizeof(double));
+        out->kinds[map[v]] = imp ? imp->kind[v] : r->con->kind[v];
+    }
     int64_t k = 0;
     for (uint32_t t = 0; t < m->num_slots; t++) {
-        if (region[t] < 0 || fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t))
+        if (fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t) || region[t] < 0)
             continue;
         for (int i = 0; i < 4; i++)
-            out->tets[4 * k + i] = m->tets[t].v[i];
+            out->tets[4 * k + i] = map[m->tets[t].v[i]];
+        out->tet_forced[k] = imp ? imp->forced[t] : 0;
         out->tet_regions[k++] = region[t];
     }
     for (int64_t i = 0; i < nc; i++) {
@@ -138,124 +265,18 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
         int o = fm_orient2d_axis(&m->pred, fm_vertex(m, (int32_t)v[0]),
                                  fm_vertex(m, (int32_t)v[1]), fm_vertex(m, (int32_t)v[2]), axis);
         int64_t *w = &out->triangles[3 * i];
-        w[0] = v[0];
-        w[1] = o * ref > 0 ? v[1] : v[2];
-        w[2] = o * ref > 0 ? v[2] : v[1];
+        w[0] = map[v[0]];
+        w[1] = map[o * ref > 0 ? v[1] : v[2]];
+        w[2] = map[o * ref > 0 ? v[2] : v[1]];
         out->triangle_faces[i] = face;
+        out->triangle_inputs[i] = tri;
         out->triangle_fragments[i] = model->fragment[face];
         out->triangle_positive[i] = model->region_positive[face];
         out->triangle_negative[i] = model->region_negative[face];
     }
-    return FM_OK;
-}
-
-/* The improvement has copied the mesh: the result's points and tets go (they are replaced
- * by the improved ones), the constrained triangles stay. */
-static void drop_result_mesh(void *user)
-{
-    fm_mesh *r = user;
-    free(r->points);
-    free(r->kinds);
-    free(r->tets);
-    free(r->tet_regions);
-    free(r->tet_forced);
-    r->points = NULL;
-    r->kinds = NULL;
-    r->tets = NULL;
-    r->tet_regions = NULL;
-    r->tet_forced = NULL;
-}
-
-/* Runs the improvement on the result arrays: Steiner points on an input triangle move in
- * its plane, those on an input edge along it, input points never. The result's points,
- * tets and regions are replaced by the improved ones (point insertion adds volume points
- * and may remove free lattice/volume points); the constrained triangles stay, renumbered. */
-static fm_status improve_result(fm_mesh *r, const fm_constraints *con, const fm_options *o,
-                                fm_statistics *st, fm_error *error)
-{
-    double *geometry = malloc((size_t)(r->num_points ? r->num_points : 1) * 9 * sizeof *geometry);
-    if (!geometry)
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    memset(geometry, 0, (size_t)r->num_points * 9 * sizeof *geometry);
-    for (int64_t v = 0; v < r->num_points; v++) {
-        const int64_t *ids = NULL;
-        int n = 0;
-        if (r->kinds[v] == FM_POINT_EDGE) {
-            ids = &con->edge_vertices[2 * con->owner[v]];
-            n = 2;
-        } else if (r->kinds[v] == FM_POINT_FACE) {
-            ids = &con->tri_vertices[3 * con->owner[v]];
-            n = 3;
-        }
-        for (int k = 0; k < n; k++)
-            memcpy(&geometry[9 * v + 3 * k], &r->points[3 * ids[k]], 3 * sizeof(double));
-    }
-    fm_improve_input in;
-    fm_improve_input_default(&in);
-    in.num_points = r->num_points;
-    in.xyz = r->points;
-    in.kind = r->kinds;
-    in.constraint_geometry = geometry;
-    in.num_tets = r->num_tets;
-    in.tets = r->tets;
-    in.regions = r->tet_regions;
-    in.num_triangles = r->num_triangles;
-    in.triangles = r->triangles;
-    in.bad_min_dihedral = o->bad_min_dihedral;
-    in.bad_max_dihedral = o->bad_max_dihedral;
-    in.seconds_budget = o->improve_seconds;
-    if (o->improve_passes > 0)
-        in.max_passes = o->improve_passes;
-    in.progress = o->progress;
-    in.progress_user = o->progress_user;
-    in.input_consumed = drop_result_mesh;
-    in.input_consumed_user = r;
-    fm_improve_result out;
-    memset(&out, 0, sizeof out);
-    fm_status s = fm_improve(&in, &out, error);
-    free(geometry);
-    if (s != FM_OK) {
-        fm_improve_result_free(&out);
-        return s;
-    }
-    for (int64_t i = 0; i < 3 * r->num_triangles; i++) {
-        const int64_t v = out.point_map[r->triangles[i]];
-        if (v < 0) { /* cannot happen: a wall vertex never moves or disappears */
-            fm_improve_result_free(&out);
-            return fm_fail(error, FM_ERR_INTERNAL, -1, -1, r->triangles[i], -1, -1,
-                           "the improvement removed point %lld of a constrained triangle",
-                           (long long)r->triangles[i]);
-        }
-        r->triangles[i] = v;
-    }
-    free(r->points);
-    free(r->kinds);
-    free(r->tets);
-    free(r->tet_regions);
-    free(r->tet_forced);
-    r->num_points = out.num_points;
-    r->points = out.xyz;
-    r->kinds = out.kind;
-    r->num_tets = out.num_tets;
-    r->tets = out.tets;
-    r->tet_regions = out.regions;
-    r->tet_forced = out.forced;
-    out.xyz = NULL;
-    out.kind = NULL;
-    out.tets = NULL;
-    out.regions = NULL;
-    out.forced = NULL;
-    const fm_improve_stats *is = &out.stats;
-    st->bad_before = is->bad_before;
-    st->bad_after = is->bad_after;
-    st->bad_forced = is->forced_after;
-    st->seconds_improve = is->seconds;
-    memcpy(st->min_dihedral_before, is->min_dihedral_hist_before, sizeof st->min_dihedral_before);
-    memcpy(st->min_dihedral_after, is->min_dihedral_hist_after, sizeof st->min_dihedral_after);
-    memcpy(st->max_dihedral_before, is->max_dihedral_hist_before, sizeof st->max_dihedral_before);
-    memcpy(st->max_dihedral_after, is->max_dihedral_hist_after, sizeof st->max_dihedral_after);
-    fm_improve_result_free(&out);
-    return FM_OK;
+    fm_status s = record_point_constraints(out, r->con, map, error);
+    free(map);
+    return s;
 }
 
 /* The region on each side of every constrained triangle, as classification found them. */
@@ -327,6 +348,7 @@ typedef struct build {
     fm_constraints con;        /* borrows tris; kept to the end for the improvement */
     fm_recovery rec;
     fm_classification cls;
+    fm_improve_tetmesh_result improved;
     fm_mesh *result;
 } build;
 
@@ -432,30 +454,40 @@ static void release_recovery(build *b)
     fm_recovery_free(&b->rec);
 }
 
-/* Classification, and the result arrays made from the classified mesh. */
+/* Classification: every tet slot's region, the constrained triangles and their sides. */
 static fm_status stage_classify(build *b, fm_error *error)
 {
     fm_status s = fm_classify(&b->rec, b->model, b->options, &b->cls, &b->st, error);
-    if (s != FM_OK)
-        return s;
+    b->st.predicates = b->mesh.pred.counts;
+    /* nothing after this inserts with the Delaunay kernel or reads the lattice points: their
+     * memory goes before the improvement grows the mesh */
+    fm_dt_clear(&b->dt);
+    free(b->lattice_xyz);
+    b->lattice_xyz = NULL;
+    return s;
+}
+
+/* The improvement, in place on the classified kernel mesh (it may grow cls.region). */
+static fm_status stage_improve(build *b, fm_error *error)
+{
+    return improve_result(&b->rec, &b->cls.triangles, &b->cls.region, b->options, &b->st,
+                          &b->improved, error);
+}
+
+/* The result arrays, written once from the classified (and improved) kernel mesh; then
+ * everything but the result goes. */
+static fm_status make_output(build *b, fm_error *error)
+{
     b->result = calloc(1, sizeof *b->result);
     if (!b->result)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    s = make_result(&b->rec, &b->cls.triangles, b->model, b->cls.region, b->result, error);
-    if (s != FM_OK)
-        return s;
-    copy_sides(&b->cls, b->result);
-    b->st.predicates = b->mesh.pred.counts;
-    /* The result holds the mesh now: the Delaunay-stage mesh and its helpers go before the
-     * improvement makes its own copy (at 10^7 tets they were 37 of 270 bytes per tet of the
-     * peak). */
+    fm_status s = make_result(&b->rec, &b->cls.triangles, b->model, b->cls.region,
+                              b->options->improve ? &b->improved : NULL, b->result, error);
+    if (s == FM_OK)
+        copy_sides(&b->cls, b->result);
+    fm_improve_tetmesh_result_free(&b->improved);
     release_recovery(b);
-    return FM_OK;
-}
-
-static fm_status stage_improve(build *b, fm_error *error)
-{
-    return improve_result(b->result, &b->con, b->options, &b->st, error);
+    return s;
 }
 
 static int improves(const fm_options *options) { return options->improve; }
@@ -546,6 +578,8 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         if (STAGES[i].seconds != SELF_TIMED)
             *(double *)((char *)&b.st + STAGES[i].seconds) = fm_seconds() - t0;
     }
+    if (s == FM_OK)
+        s = make_output(&b, error);
     if (s == FM_OK) {
         finish_statistics(&b);
         b.st.seconds_total = fm_seconds() - t_start;
@@ -555,6 +589,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         fm_mesh_free(b.result);
         b.result = NULL;
     }
+    fm_improve_tetmesh_result_free(&b.improved);
     release_recovery(&b);
     fm_constraints_clear(&b.con);
     fm_model_triangles_free(&b.tris);
@@ -569,6 +604,8 @@ int64_t fm_mesh_num_tets(const fm_mesh *m) { return m ? m->num_tets : 0; }
 const int64_t *fm_mesh_tets(const fm_mesh *m) { return m ? m->tets : NULL; }
 const int32_t *fm_mesh_tet_regions(const fm_mesh *m) { return m ? m->tet_regions : NULL; }
 const uint8_t *fm_mesh_tet_forced(const fm_mesh *m) { return m ? m->tet_forced : NULL; }
+const int64_t *fm_mesh_point_edge(const fm_mesh *m) { return m ? m->point_edge : NULL; }
+const int64_t *fm_mesh_point_face(const fm_mesh *m) { return m ? m->point_face : NULL; }
 int64_t fm_mesh_num_triangles(const fm_mesh *m) { return m ? m->num_triangles : 0; }
 const int64_t *fm_mesh_triangles(const fm_mesh *m) { return m ? m->triangles : NULL; }
 const int64_t *fm_mesh_triangle_faces(const fm_mesh *m) { return m ? m->triangle_faces : NULL; }

@@ -1,9 +1,10 @@
 /*
  * improve.h -- mesh improvement on the smallest sine of the dihedral angles (issue 6).
  *
- * A self-contained stage on plain arrays: the caller hands over a classified constrained
- * mesh (points, tets with regions, constrained triangles) and gets back new arrays. The
- * stage climbs hills: every change it accepts raises the worst smallest-sine quality of
+ * The stage works in place on the kernel's tet mesh (fm_improve_tetmesh: the pipeline's
+ * recovered, classified mesh, with the constraint record of recovery), or on plain
+ * arrays (fm_improve, which builds a kernel mesh from them and returns new arrays). It
+ * climbs hills: every change it accepts raises the worst smallest-sine quality of
  * the tets it touches, so the mesh never gets worse. It never removes, crosses or moves
  * a vertex off a constrained triangle, never changes the boundary or a region's volume
  * (except by peel-off, which is off unless asked for), and keeps every tet positively
@@ -22,24 +23,36 @@
 #include <stdint.h>
 
 #include "fragmesh.h"
+#include "kernel/mesh.h"
 
 typedef struct fm_improve_input {
     int64_t num_points;
     const double *xyz;           /* 3 per point */
     const uint8_t *kind;         /* fm_point_kind per point; NULL: every point is fixed */
-    /* 9 doubles per point, points a, b, c: FM_POINT_FACE -> the plane through a, b, c
-     * (not collinear), FM_POINT_EDGE -> the line through a and b (c unused); ignored for
-     * other kinds. NULL: FACE and EDGE points are fixed. A FACE/EDGE point moves only when
-     * every wall face around it (constrained triangle or boundary) lies in its plane /
-     * contains its line; an INPUT point never moves; a VOLUME/LATTICE point moves only
-     * when no wall face touches it. */
-    const double *constraint_geometry;
+    /* The constraint record, as recovery made it (membership is never re-decided from
+     * coordinates). owner: per point, the input edge an FM_POINT_EDGE point lies on or the
+     * input triangle an FM_POINT_FACE point lies in (ignored for other kinds). The input
+     * triangles' corners and the input edges' ends are FM_POINT_INPUT points (they never
+     * move), so a plane or line through them is exact input geometry. NULL owner or NULL
+     * triangle_input: every FACE and EDGE point is fixed.
+     * A FACE point of input triangle T moves in the plane through T's corners iff every
+     * wall face at it is a constrained triangle of T; an EDGE point of input edge e moves
+     * along the line through e's ends iff every wall face at it is a constrained triangle
+     * of an input triangle that has e as an edge; an INPUT point never moves; a
+     * VOLUME/LATTICE point moves only when no wall face touches it. */
+    const int64_t *owner;
+    int64_t num_input_triangles;
+    const int64_t *input_triangle_corners;  /* 3 per input triangle: point indices */
+    int64_t num_input_edges;
+    const int64_t *input_edge_ends;         /* 2 per input edge: point indices */
     int64_t num_tets;
     const int64_t *tets;         /* 4 per tet, positively oriented */
     const int32_t *regions;      /* per tet; NULL: all in region 0 */
     int64_t num_triangles;
     const int64_t *triangles;    /* 3 per constrained triangle (any order); each must be a
                                     face of the mesh */
+    const int64_t *triangle_input; /* per constrained triangle: the input triangle it is
+                                      part of (see owner) */
     double bad_min_dihedral;     /* degrees (default 10) */
     double bad_max_dihedral;     /* degrees (default 165) */
     double seconds_budget;       /* <= 0: no time limit */
@@ -50,12 +63,11 @@ typedef struct fm_improve_input {
                                     17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
+    uint64_t memory_limit;       /* bytes of the kernel mesh and the improvement's arrays
+                                    beside it, as they grow; 0: none; exceeding it is
+                                    FM_ERR_MEMORY_LIMIT */
     fm_progress_fn progress;     /* stage FM_STAGE_IMPROVE; may be NULL */
     void *progress_user;
-    /* Called (if not NULL) once the stage has its own copy of the mesh: from then on it
-     * reads none of the input arrays, so the caller may free them (peak memory). */
-    void (*input_consumed)(void *user);
-    void *input_consumed_user;
 } fm_improve_input;
 
 typedef struct fm_improve_stats {
@@ -98,10 +110,31 @@ void fm_improve_input_default(fm_improve_input *in);
  * fm_improve_result_free; *out is zeroed first and left empty on failure). The input
  * arrays are not modified. FM_ERR_ARGUMENT for inconsistent input (a tet with an index out
  * of range, a negatively oriented tet, a face shared by more than two tets, a constrained
- * triangle that is not a mesh face), FM_ERR_MEMORY, FM_ERR_ABORTED when the progress
+ * triangle that is not a mesh face), FM_ERR_MEMORY, FM_ERR_MEMORY_LIMIT, FM_ERR_ABORTED when the progress
  * callback asks to stop. */
 fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error);
 void fm_improve_result_free(fm_improve_result *out);
+
+/* In place on a kernel mesh (the pipeline's recovered, classified mesh): region holds one
+ * region per slot, -1 outside (exterior tets; infinite tets are set to -1); no tet of
+ * region -1 is modified (re-triangulated or relabelled), a face towards one is a wall;
+ * a boundary vertex may slide within its input face, so the orientation of the region -1
+ * tets at it is not kept (the result leaves them out). Of *in the options, the kinds
+ * (per vertex of mesh), the record and the constrained triangles are used (xyz, tets,
+ * regions and the counts of points and tets are ignored; the mesh's adjacency and
+ * orientation are trusted). The mesh keeps its vertex numbering: inserted points are
+ * appended, swallowed ones stay as unused vertices marked in out->removed; *region may be
+ * reallocated (it is valid on return, also on failure) and covers every slot.
+ * out->forced is per slot. The vertex hints of the mesh are rebuilt. */
+typedef struct fm_improve_tetmesh_result {
+    uint8_t *kind;               /* per vertex after: inserted points FM_POINT_VOLUME */
+    uint8_t *removed;            /* per vertex: 1 when point insertion swallowed it */
+    uint8_t *forced;             /* per slot: 1 when bad and forced by the walls */
+    fm_improve_stats stats;
+} fm_improve_tetmesh_result;
+fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,
+                             fm_improve_tetmesh_result *out, fm_error *error);
+void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out);
 
 /* ---- quality of one tet (quality.c); p[i] points to the coordinates of vertex i ---- */
 /* The six dihedral angles in degrees, at edges (0,1) (0,2) (0,3) (1,2) (1,3) (2,3).

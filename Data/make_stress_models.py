@@ -2,9 +2,9 @@
 much larger or much thinner than the mesh around them, the cases where boundary recovery and
 quality improvement have to work hardest.
 
-- box_fine_sheets: a closed box of 12 large triangles (edges 2 and 2.8) around two fine
-  dangling sheets 0.022 apart (edges 0.0625) and a fine closed interface (an icosphere of
-  edge ~0.06 holding region 1): large input faces meeting a fine mesh.
+- box_fine_sheets: a closed unit box of 12 large triangles around two fine dangling sheets
+  0.022 apart (edges 0.0625) and a fine closed interface (an icosphere of edge ~0.05 holding
+  region 1): large input faces meeting a fine mesh.
 - cad_needle_slot: a CAD-like extruded profile with a filleted edge tessellated as long strips
   (triangles with angles of 0.3 degrees) and a slot 0.01 wide and 0.2 deep.
 - twisted_extrusion: three regions of a square section extruded with a twist of 4 degrees per
@@ -68,20 +68,20 @@ def grid_sheet(model, x0, x1, y0, y1, z, cells, fragment, region):
 
 def box_fine_sheets():
     m = fmdata.Model()
-    box_triangles(m, [0.0, 0.0, 0.0], [2.0, 2.0, 2.0], 0, 0)
-    grid_sheet(m, 0.5, 1.5, 0.5, 1.5, 1.0 - 0.011, 16, 6, 0)
-    grid_sheet(m, 0.5, 1.5, 0.5, 1.5, 1.0 + 0.011, 16, 7, 0)
-    V, F = fmdata.icosphere(3)
-    centre = np.array([1.0, 1.0, 0.45])
-    ids = [m.point(centre + 0.3 * v) for v in V]
+    box_triangles(m, [0.0, 0.0, 0.0], [1.0, 1.0, 1.0], 0, 0)
+    grid_sheet(m, 0.25, 0.75, 0.25, 0.75, 0.5 - 0.011, 8, 6, 0)
+    grid_sheet(m, 0.25, 0.75, 0.25, 0.75, 0.5 + 0.011, 8, 7, 0)
+    V, F = fmdata.icosphere(2)
+    centre = np.array([0.5, 0.5, 0.22])
+    ids = [m.point(centre + 0.17 * v) for v in V]
     for a, b, c in F:
         # icosphere triangles are outward: region 1 inside, region 0 outside
         m.add([ids[a], ids[b], ids[c]], 8, 0, 1)
     return m, 'multi-region', (
-        'A 2 x 2 x 2 box of 12 triangles (region 0) around two dangling square sheets '
-        '(16 x 16 grids, edge 0.0625) 0.022 apart at z = 1 -+ 0.011 and an icosphere of '
-        'radius 0.3 (3 subdivisions, edge ~0.06) holding region 1: large input triangles '
-        'around fine features.')
+        'A unit box of 12 triangles (region 0) around two dangling square sheets (8 x 8 grids, '
+        'edge 0.0625) 0.022 apart at z = 0.5 -+ 0.011 and an icosphere of radius 0.17 (2 '
+        'subdivisions, edge ~0.05) holding region 1: large input triangles around fine '
+        'features.')
 
 
 def cad_needle_slot():

@@ -21,6 +21,11 @@ constexpr const char* MinDihedralAngleName = "MinDihedralAngle";
 // Tet output, point data.
 constexpr const char* InputVertexIdName = "InputVertexId";
 constexpr const char* PointKindName = "PointKind";
+// Tet output, point data: the input edge (its two input point ids) and the input face (its
+// input cell id) a boundary Steiner point was created on, -1 where none; a solver can snap or
+// identify boundary nodes by them.
+constexpr const char* ConstraintEdgeName = "ConstraintEdge";
+constexpr const char* ConstraintFaceName = "ConstraintFace";
 // Field data of the tet output: the core's status of the run (0 = ok) and its message.
 constexpr const char* StatusName = "FragmeshStatus";
 constexpr const char* StatusMessageName = "FragmeshMessage";

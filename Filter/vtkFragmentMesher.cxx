@@ -518,6 +518,33 @@ void vtkFragmentMesher::Internals::ConvertTets(
     output->GetPointData()->AddArray(
       MakeArray<vtkUnsignedCharArray>(fragmesh::PointKindName, kinds, np, 1));
   }
+  const int64_t* pointEdge = fm_mesh_point_edge(mesh);
+  const int64_t* pointFace = fm_mesh_point_face(mesh);
+  if (pointEdge && pointFace)
+  {
+    vtkNew<vtkIdTypeArray> edge;
+    edge->SetName(fragmesh::ConstraintEdgeName);
+    edge->SetNumberOfComponents(2);
+    edge->SetNumberOfTuples(np);
+    vtkNew<vtkIdTypeArray> face;
+    face->SetName(fragmesh::ConstraintFaceName);
+    face->SetNumberOfValues(np);
+    const auto toInput = [&model](int64_t v) -> vtkIdType {
+      return v >= 0 && v < static_cast<int64_t>(model.VertexToInput.size())
+        ? model.VertexToInput[v]
+        : -1;
+    };
+    for (vtkIdType i = 0; i < np; ++i)
+    {
+      edge->SetTypedComponent(i, 0, toInput(pointEdge[2 * i]));
+      edge->SetTypedComponent(i, 1, toInput(pointEdge[2 * i + 1]));
+      const int64_t f = pointFace[i];
+      face->SetValue(i,
+        f >= 0 && f < static_cast<int64_t>(model.FaceToInput.size()) ? model.FaceToInput[f] : -1);
+    }
+    output->GetPointData()->AddArray(edge);
+    output->GetPointData()->AddArray(face);
+  }
 
   output->GetCellData()->AddArray(
     MakeArray<vtkTypeInt32Array>(fragmesh::RegionIdName, fm_mesh_tet_regions(mesh), nt, 1));

@@ -71,6 +71,13 @@ def cell_array(dataset, name):
     return None if a is None else vtk_to_numpy(a)
 
 
+def point_array(dataset, name):
+    """A point-data array as numpy (tuples as rows), None when absent."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    a = dataset.GetPointData().GetArray(name)
+    return None if a is None else vtk_to_numpy(a)
+
+
 def cells(dataset, size):
     """Connectivity of a data set whose cells all have `size` points, as an (n, size) array."""
     from vtkmodules.util.numpy_support import vtk_to_numpy

@@ -65,6 +65,36 @@ for name, path, sidecar in models:
           "%s: no MinDihedralAngle" % name)
     vid = mesh.GetPointData().GetArray("InputVertexId")
     check(vid is not None, "%s: no InputVertexId" % name)
+    # Boundary Steiner points carry the input edge / face they were created on, and lie on
+    # it up to the rounding of their coordinates.
+    kind = fmtest.point_array(mesh, "PointKind")
+    cedge = fmtest.point_array(mesh, "ConstraintEdge")
+    cface = fmtest.point_array(mesh, "ConstraintFace")
+    check(kind is not None and cedge is not None and cface is not None,
+          "%s: no PointKind / ConstraintEdge / ConstraintFace point arrays" % name)
+    if kind is not None and cedge is not None and cface is not None:
+        P, Q = fmtest.vtk_points(mesh), fmtest.vtk_points(model)
+        scale = np.abs(Q).max()
+        polys = fmtest.cells(model, 3)
+        for v in np.nonzero(kind == 2)[0]:  # FM_POINT_EDGE
+            a, b = cedge[v]
+            if not check(a >= 0 and b >= 0, "%s: edge point %d has no input edge" % (name, v)):
+                break
+            d, t = P[v] - Q[a], np.dot(P[v] - Q[a], Q[b] - Q[a]) / np.dot(Q[b] - Q[a], Q[b] - Q[a])
+            off = np.linalg.norm(d - t * (Q[b] - Q[a]))
+            check(0 < t < 1 and off <= 1e-14 * scale,
+                  "%s: edge point %d at t=%g, %g off input edge %d-%d" % (name, v, t, off, a, b))
+        for v in np.nonzero(kind == 3)[0]:  # FM_POINT_FACE
+            f = cface[v]
+            if not check(f >= 0, "%s: face point %d has no input face" % (name, v)):
+                break
+            A, B, C = Q[polys[f]]
+            n = np.cross(B - A, C - A)
+            off = abs(np.dot(P[v] - A, n)) / np.linalg.norm(n)
+            check(off <= 1e-14 * scale, "%s: face point %d %g off input face %d" % (name, v, off, f))
+        others = (kind != 2) & (kind != 3)
+        check((cedge[others] == -1).all() and (cface[others] == -1).all(),
+              "%s: points not on a boundary carry a constraint" % name)
     tets_fd = mesh.GetFieldData().GetArray("Tets")
     check(tets_fd is not None and tets_fd.GetTuple1(0) == mesh.GetNumberOfCells(),
           "%s: field data Tets does not match" % name)

@@ -13,6 +13,7 @@ set(FRAGMESH_CORE_SOURCES
   src/kernel/hilbert.c
   src/kernel/intersect.c
   src/kernel/delaunay.c
+  src/kernel/delaunay_api.c
   src/model/model.c
   src/model/prepare.c
   src/model/validate.c

@@ -76,6 +76,12 @@ void fm_dt_clear(fm_dt *dt);
 fm_status fm_dt_build(fm_dt *dt, int64_t n, uint64_t seed, int renumber, fm_progress_fn progress,
                       void *progress_user, int32_t *dup_of, fm_error *error);
 
+/* Inserts the mesh's vertices 0..n-1 (already stored in insertion order) into an empty
+ * triangulation. A duplicate v of vertex w is recorded as dup_of[v] = w, or with ids as
+ * dup_of[ids[v]] = ids[w]; the other entries of dup_of are left alone. */
+fm_status fm_dt_insert_points(fm_dt *dt, int64_t n, fm_progress_fn progress, void *progress_user,
+                              int32_t *dup_of, const int32_t *ids, fm_error *error);
+
 /* Inserts vertex v (stored in the mesh, not yet in the triangulation). *duplicate is set
  * to the vertex v coincides with (then nothing is inserted), or -1. */
 fm_status fm_dt_insert(fm_dt *dt, int32_t v, int32_t *duplicate, fm_error *error);

@@ -25,6 +25,15 @@
 #include "recover/recover.h"
 #include "recover/retri.h"
 
+/* A triangle left to refinement alone gets up to this many Steiner points in one face
+ * pass while it has at most FM_REFINE_BATCH_OWN vertices (corners, edge chains, points
+ * inside; see fm_recover_faces_pass), then one per pass: a triangle that refinement does
+ * not converge on (a pinch) reaches the bound on rounds with at most about
+ * FM_REFINE_BATCH_OWN more points than at one per pass, and each pass costs the more,
+ * the more points it has. */
+#define FM_REFINE_PER_PASS 8
+#define FM_REFINE_BATCH_OWN 64
+
 typedef struct {
     int64_t v;
     int edges; /* bit k: the vertex lies on edge k of the input triangle */
@@ -528,7 +537,8 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
         size_t n = (size_t)(r->con->num_triangles ? r->con->num_triangles : 1);
         r->refine_mark = calloc(n, 1);
         r->steiner_tries = calloc(n, 1);
-        if (!r->refine_mark || !r->steiner_tries)
+        r->retri_sig = calloc(n, sizeof *r->retri_sig);
+        if (!r->refine_mark || !r->steiner_tries || !r->retri_sig)
             return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
     cover_scratch s = {0};
@@ -559,10 +569,13 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
         if (r->local_steiner && !r->refine_mark[t] &&
             r->steiner_tries[t] < FM_LOCAL_STEINER_TRIES && !fm_triangle_is_plain(r, t)) {
             int defer;
+            uint64_t sig = r->retri_sig[t];
             st = fm_retriangulate_face(r, t, 0, &defer, error);
             if (st != FM_OK)
                 break;
-            r->steiner_tries[t]++;
+            /* a success with the signature unchanged reused the last filling */
+            if (!defer || r->retri_sig[t] != sig)
+                r->steiner_tries[t]++;
             if (defer) {
                 if (!push_deferred(r, t)) {
                     st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
@@ -571,9 +584,27 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
                 continue;
             }
         }
-        int64_t before = r->mesh->num_vertices;
+        int64_t before = r->mesh->num_vertices, inside = r->steiner[FM_POINT_FACE];
         r->last_refined = t;
         st = refine_triangle(r, &s, t, error);
+        /* A triangle left to refinement alone whose last point went inside it gets its
+         * next points in this pass (a bounded number), until it is covered, instead of
+         * one per round: each round is a pass over every triangle. A split of its
+         * boundary changes its neighbours' edges and waits for the edge passes. */
+        for (int k = 1; k < FM_REFINE_PER_PASS && st == FM_OK &&
+                        r->steiner[FM_POINT_FACE] > inside &&
+                        !(r->local_steiner && !r->refine_mark[t] &&
+                          r->steiner_tries[t] < FM_LOCAL_STEINER_TRIES);
+             k++) {
+            inside = r->steiner[FM_POINT_FACE];
+            if (!gather(r, &s, t) || !collect(r, &s)) {
+                st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                break;
+            }
+            if (s.set_len > FM_REFINE_BATCH_OWN || tiles(&s))
+                break;
+            st = refine_triangle(r, &s, t, error);
+        }
         *insertions += r->mesh->num_vertices - before;
         if (st == FM_OK && r->progress && (t & 0xFFF) == 0 &&
             r->progress(r->progress_user, FM_STAGE_FACES,

@@ -48,11 +48,14 @@ struct fm_retri_index;
 /* From this recovery round on (fm_recovery.local_steiner), triangles that carry Steiner
  * points may be recovered by local re-triangulation instead of more refinement. */
 #define FM_LOCAL_STEINER_ROUND 0
-/* A triangle with Steiner points is dry-run at most this many times (once per face pass
- * in which it is missing), then left to refinement: each dry run costs a cavity analysis
- * and a filling (cubic in the cavity, in exact arithmetic), and a triangle deferred while
- * refinement elsewhere goes on (Phase B only runs once nothing is inserted) would pay it
- * every round up to the bound on rounds (a fuzz model near a pinch took minutes). */
+/* A triangle with Steiner points has its cavity filled by dry runs at most this many
+ * times (at most once per face pass in which it is missing), then it is left to
+ * refinement: a filling is cubic in the cavity, in exact arithmetic, and a triangle
+ * deferred while refinement elsewhere goes on (Phase B only runs once nothing is
+ * inserted) would pay it every round up to the bound on rounds (a fuzz model near a pinch
+ * took minutes). A dry run that finds the cavity its last successful one filled (same
+ * subfaces, boundary faces and vertex sides: the filling would be the same) answers from
+ * that and is not counted, so a triangle that stays fillable stays deferred. */
 #define FM_LOCAL_STEINER_TRIES 16
 
 typedef struct fm_recovery {
@@ -72,7 +75,10 @@ typedef struct fm_recovery {
     /* local re-triangulation (retri.c) */
     int64_t retri_stats[FM_RETRI_STATS];
     uint8_t *refine_mark;     /* per input triangle: 1 = recover by refinement only */
-    uint8_t *steiner_tries;   /* per input triangle: failed dry runs with Steiner points */
+    uint8_t *steiner_tries;   /* per input triangle: dry runs with Steiner points that
+                               * filled its cavity, failed or not (see retri_sig) */
+    uint64_t *retri_sig;      /* per input triangle: the signature of the cavity its last
+                               * successful dry run filled, 0: none (retri.c) */
     int64_t *deferred;        /* triangles the last face pass left to Phase B */
     int64_t num_deferred, deferred_cap;
     struct fm_retri_index *retri_index;

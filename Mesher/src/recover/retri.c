@@ -1205,6 +1205,38 @@ static fm_status replace_cavity(rt *s, fm_error *error)
     return FM_OK;
 }
 
+/* FNV-1a over what the filling of the parts reads (the subfaces and whether they exist,
+ * the boundary faces with their sides, the vertices with their sides, in the order the
+ * filling sees them): two cavities of a triangle with the same signature are filled the
+ * same way (the coordinates of a vertex never change). Never 0, which means "none". A
+ * collision could only defer a triangle whose re-triangulation fails, which Phase B
+ * detects and undoes like any failure. */
+static uint64_t cavity_signature(const rt *s)
+{
+    uint64_t h = 0xcbf29ce484222325u;
+#define MIX(x) (h = (h ^ (uint64_t)(uint32_t)(x)) * 0x100000001b3u)
+    MIX(s->t);
+    MIX(s->nsub);
+    for (int64_t f = 0; f < s->nsub; f++) {
+        for (int q = 0; q < 3; q++)
+            MIX(s->sub[f].v[q]);
+        MIX(s->sub[f].exists);
+    }
+    MIX(s->nbfaces);
+    for (int64_t f = 0; f < s->nbfaces; f++) {
+        for (int q = 0; q < 3; q++)
+            MIX(s->bfaces[f].v[q]);
+        MIX(s->bfaces[f].side);
+    }
+    MIX(s->nverts);
+    for (int64_t i = 0; i < s->nverts; i++) {
+        MIX(s->verts[i].v);
+        MIX(s->verts[i].s);
+    }
+#undef MIX
+    return h ? h : 1;
+}
+
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error)
 {
@@ -1247,12 +1279,17 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
         s.m->tet_mark[s.tested[i]] = 0;
     if (x == 0 && s.steiner)
         x = check_subfaces(&s);
-    if (x == 0)
+    /* a dry run on the cavity of the last successful one: the same answer, no filling */
+    uint64_t sig = x == 0 && !apply && r->retri_sig ? cavity_signature(&s) : 0;
+    int reused = sig != 0 && r->retri_sig[t] == sig;
+    if (x == 0 && !reused)
         x = fill_part(&s, 1);
-    if (x == 0)
+    if (x == 0 && !reused)
         x = fill_part(&s, -1);
-    if (x == 0)
+    if (x == 0 && !reused)
         x = pair_faces(&s);
+    if (sig && x != RT_OOM)
+        r->retri_sig[t] = x == 0 ? sig : 0;
     fm_status st = FM_OK;
     if (x == RT_OOM)
         st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
@@ -1409,6 +1446,8 @@ void fm_recovery_free_local(fm_recovery *r)
     free(r->refine_mark);
     free(r->steiner_tries);
     r->steiner_tries = NULL;
+    free(r->retri_sig);
+    r->retri_sig = NULL;
     free(r->deferred);
     index_free(r->retri_index);
     free(r->side_stamp);

@@ -32,6 +32,8 @@
  * be chosen, a crossed tet is infinite, a foreign mesh vertex lies on the open triangle,
  * the cavity holds a recovered constraint (a mesh triangle on another input triangle, a
  * mesh edge on an input edge) or a vertex of its own, or a part cannot be filled.
+ * A dry run (apply 0) records the signature of a cavity it filled in r->retri_sig (when
+ * allocated) and answers 1 without filling again when the cavity has it.
  * Fails only on allocation failure. */
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error);

@@ -3,7 +3,6 @@
  * classification, improvement; each one entry point in its folder), the timing, progress
  * and abort plumbing between them, and the result arrays.
  */
-#include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +12,7 @@
 #include "improve/improve.h"
 #include "model/lattice.h"
 #include "model/model.h"
+#include "model/validate.h"
 #include "recover/classify.h"
 
 struct fm_mesh {
@@ -51,8 +51,10 @@ void fm_mesh_free(fm_mesh *mesh)
     free(mesh);
 }
 
-/* The dihedral-angle histograms of the result (10-degree bins). */
-static int64_t dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_hist,
+/* The dihedral-angle histograms of the result and its bad-tet count, measured by the
+ * improvement's own quality function, so that a count does not depend on whether the
+ * improvement ran. */
+static int64_t dihedral_histograms(const fm_mesh *r, int64_t *min_hist, int64_t *max_hist,
                                    double bad_min, double bad_max)
 {
     int64_t bad = 0;
@@ -60,36 +62,10 @@ static int64_t dihedral_histograms(fm_mesh *r, int64_t *min_hist, int64_t *max_h
         const double *p[4];
         for (int i = 0; i < 4; i++)
             p[i] = &r->points[3 * r->tets[4 * t + i]];
-        double lo = 180, hi = 0;
-        /* the dihedral angle at edge (i, j) between faces opposite k and l */
-        static const int E[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
-                                    {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
-        for (int e = 0; e < 6; e++) {
-            const double *a = p[E[e][0]], *b = p[E[e][1]], *c = p[E[e][2]], *d = p[E[e][3]];
-            double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-            double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-            double n1[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                            u[0] * v[1] - u[1] * v[0]};
-            double n2[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                            u[0] * w[1] - u[1] * w[0]};
-            double l = sqrt((n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]) *
-                            (n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2]));
-            double cosang = l > 0 ? (n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]) / l : 1;
-            if (cosang > 1)
-                cosang = 1;
-            if (cosang < -1)
-                cosang = -1;
-            double ang = acos(cosang) * (180.0 / 3.14159265358979323846);
-            if (ang < lo)
-                lo = ang;
-            if (ang > hi)
-                hi = ang;
-        }
-        bad += lo < bad_min || hi > bad_max;
-        int bl = (int)(lo / 10), bh = (int)(hi / 10);
-        min_hist[bl < 0 ? 0 : (bl >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bl)]++;
-        max_hist[bh < 0 ? 0 : (bh >= FM_HISTOGRAM_BINS ? FM_HISTOGRAM_BINS - 1 : bh)]++;
+        double lo, hi;
+        fm_tet_dihedral_range(p, &lo, &hi);
+        bad += fm_dihedral_is_bad(lo, hi, bad_min, bad_max);
+        fm_dihedral_histogram_add(lo, hi, min_hist, max_hist);
     }
     return bad;
 }
@@ -352,23 +328,25 @@ typedef struct build {
     fm_mesh *result;
 } build;
 
+/* The model checks, with the build's predicates (so the statistics count every predicate
+ * of the build); their by-product, the model's faces cut into triangles, is the one
+ * triangulation the later stages use. */
 static fm_status stage_validate(build *b, fm_error *error)
 {
-    return fm_model_validate(b->model, error);
+    return fm_model_check(b->model, &b->mesh.pred, &b->tris, error);
 }
 
-/* The point set: the model's faces cut into triangles (the lattice guard and recovery
- * use them) and the lattice points. */
+/* The point set: the lattice points (the model's triangles from stage_validate guard
+ * them). */
 static fm_status stage_points(build *b, fm_error *error)
 {
     const fm_model *model = b->model;
     const fm_options *options = b->options;
-    fm_status s = fm_model_triangulate(model, &b->mesh.pred, &b->tris, error);
-    if (s != FM_OK || options->lattice == FM_LATTICE_NONE)
-        return s;
+    if (options->lattice == FM_LATTICE_NONE)
+        return FM_OK;
     fm_lattice_stats ls;
     memset(&ls, 0, sizeof ls);
-    s = fm_lattice_generate(model, &b->tris, options, &b->mesh.pred, &b->lattice_xyz,
+    fm_status s = fm_lattice_generate(model, &b->tris, options, &b->mesh.pred, &b->lattice_xyz,
                             &b->num_lattice, &ls, error);
     if (s != FM_OK)
         return s;

@@ -12,14 +12,10 @@
 #include <math.h>
 
 #include "improve/improve.h"
+#include "kernel/tet.h"
 
 #define DEGREES_PER_RADIAN (180.0 / 3.14159265358979323846)
 
-static const int EDGE[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
-                               {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
-/* Face k (opposite vertex k) in an order whose right-hand normal points out of a
- * positively oriented tet. */
-static const int OUT_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 typedef struct {
     double n[4][3];   /* outward area vectors */
@@ -30,7 +26,7 @@ typedef struct {
 static void frame(const double *const p[4], tet_frame *f)
 {
     for (int k = 0; k < 4; k++) {
-        const double *a = p[OUT_FACE[k][0]], *b = p[OUT_FACE[k][1]], *c = p[OUT_FACE[k][2]];
+        const double *a = p[fm_tet_out_face[k][0]], *b = p[fm_tet_out_face[k][1]], *c = p[fm_tet_out_face[k][2]];
         const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
         f->n[k][0] = u[1] * v[2] - u[2] * v[1];
@@ -56,7 +52,7 @@ int fm_tet_dihedral_angles(const double *const p[4], double angles[6])
     frame(p, &f);
     int ok = 1;
     for (int e = 0; e < 6; e++) {
-        const int i = EDGE[e][0], j = EDGE[e][1], k = EDGE[e][2], l = EDGE[e][3];
+        const int i = fm_tet_edge[e][0], j = fm_tet_edge[e][1], k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
         if (f.len[k] == 0 || f.len[l] == 0) {
             angles[e] = 0;
             ok = 0;
@@ -76,7 +72,7 @@ double fm_tet_min_sine(const double *const p[4])
     frame(p, &f);
     double best = HUGE_VAL;
     for (int e = 0; e < 6; e++) {
-        const int i = EDGE[e][0], j = EDGE[e][1], k = EDGE[e][2], l = EDGE[e][3];
+        const int i = fm_tet_edge[e][0], j = fm_tet_edge[e][1], k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
         const double den = f.len[k] * f.len[l];
         if (den == 0)
             return f.det < 0 ? -1.0 : 0.0;
@@ -95,7 +91,7 @@ double fm_tet_quality_range(const double *const p[4], double *min_deg, double *m
     frame(p, &f);
     double cmax = -HUGE_VAL, cmin = HUGE_VAL, sine = HUGE_VAL;
     for (int e = 0; e < 6; e++) {
-        const int i = EDGE[e][0], j = EDGE[e][1], k = EDGE[e][2], l = EDGE[e][3];
+        const int i = fm_tet_edge[e][0], j = fm_tet_edge[e][1], k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
         const double den = f.len[k] * f.len[l];
         /* the smallest sine exactly as fm_tet_min_sine computes it */
         if (den == 0)
@@ -104,7 +100,7 @@ double fm_tet_quality_range(const double *const p[4], double *min_deg, double *m
             sine = fmin(sine, f.det * edge_length(p[i], p[j]) / den);
     }
     for (int e = 0; e < 6; e++) {
-        const int k = EDGE[e][2], l = EDGE[e][3];
+        const int k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
         const double den = f.len[k] * f.len[l];
         if (den == 0 || f.det == 0) { /* degenerate: as fm_tet_dihedral_angles, angle 0 */
             cmax = 1;
@@ -153,7 +149,7 @@ int fm_tet_is_bad_cos(const double *const p[4], double cos_min, double cos_max)
     if (!(f.det > 0))
         return 1;
     for (int e = 0; e < 6; e++) {
-        const int k = EDGE[e][2], l = EDGE[e][3];
+        const int k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
         const double den = f.len[k] * f.len[l];
         if (den == 0)
             return 1;

@@ -10,23 +10,24 @@
 
 #include "common.h"
 #include "improve/improve_mesh.h"
+#include "kernel/tet.h"
 
-
-/* The first smoothing round visits the vertices of tets whose smallest sine is below this
- * (about 17.5 degrees, just above the 15 degrees that the default thresholds make safe):
- * it lifts the bad and near-bad tets and skips the bulk of a lattice mesh, whose
- * smoothing cost as much as the whole generation for no change in the bad tets
- * (measured: polyhedral_complex, elephant with the hexagonal lattice; 0.5 doubled the
- * improvement's instructions, 0 left the same zero bad tets). */
+/* The first smoothing round visits only the vertices of tets whose smallest sine is below
+ * this (about 17.5 degrees, just above the 15 degrees that the default thresholds make
+ * safe): it lifts the bad and near-bad tets and leaves alone the near-regular bulk of a
+ * lattice mesh, where smoothing costs time and removes no bad tet. */
 #define SMOOTH_WORTH 0.3
 
 void fm_improve_input_default(fm_improve_input *in)
 {
     memset(in, 0, sizeof *in);
-    in->bad_min_dihedral = 10.0;
-    in->bad_max_dihedral = 165.0;
-    in->seconds_budget = 0.0;
-    in->max_passes = 20;
+    /* the thresholds and bounds are the library's defaults (fm_options_default) */
+    fm_options o;
+    fm_options_default(&o);
+    in->bad_min_dihedral = o.bad_min_dihedral;
+    in->bad_max_dihedral = o.bad_max_dihedral;
+    in->seconds_budget = o.improve_seconds;
+    in->max_passes = o.improve_passes;
     in->smooth = 1;
     in->flip = 1;
     in->insert = 1;
@@ -79,16 +80,15 @@ static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
                 return r;
             }
     }
-    static const int E[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
     if (in->flip) {
         for (int e = 0; e < 6; e++)
-            if ((r = fm_im_flip32(m, t, E[e][0], E[e][1])) != 0) {
+            if ((r = fm_im_flip32(m, t, fm_tet_edge[e][0], fm_tet_edge[e][1])) != 0) {
                 if (r > 0)
                     m->stats->flips32++;
                 return r;
             }
         for (int e = 0; e < 6; e++)
-            if ((r = fm_im_flip44(m, t, E[e][0], E[e][1])) != 0) {
+            if ((r = fm_im_flip44(m, t, fm_tet_edge[e][0], fm_tet_edge[e][1])) != 0) {
                 if (r > 0)
                     m->stats->flips44++;
                 return r;

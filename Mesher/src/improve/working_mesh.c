@@ -10,27 +10,7 @@
 
 #include "common.h"
 #include "improve/improve_mesh.h"
-
-/* Face k of a tet in an order whose right-hand normal points out (see quality.c). */
-static const int OUT_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-
-/* ---------------------------------------------------------------- triple hashing */
-static void sort3(int64_t *v)
-{
-    int64_t t;
-    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
-    if (v[1] > v[2]) { t = v[1]; v[1] = v[2]; v[2] = t; }
-    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
-}
-
-static uint64_t hash3(const int64_t *v)
-{
-    uint64_t h = (uint64_t)v[0] * 0x9E3779B97F4A7C15u;
-    h ^= (uint64_t)v[1] + 0xC2B2AE3D27D4EB4Fu + (h << 6) + (h >> 2);
-    h ^= (uint64_t)v[2] + 0x165667B19E3779F9u + (h << 6) + (h >> 2);
-    h ^= h >> 31;
-    return h * 0xBF58476D1CE4E5B9u;
-}
+#include "kernel/tet.h"
 
 static int64_t table_size(int64_t n)
 {
@@ -46,8 +26,8 @@ static int64_t constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64
     if (!m->ckey)
         return -1;
     int64_t k[3] = {a, b, c};
-    sort3(k);
-    for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+    fm_sort3(k);
+    for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
         const int64_t *e = &m->ckey[3 * s];
         if (e[0] < 0)
             return -1;
@@ -81,7 +61,7 @@ int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f)
 void fm_im_face_out(const fm_im_mesh *m, int64_t t, int f, int64_t out[3])
 {
     for (int i = 0; i < 3; i++)
-        out[i] = fm_im_tv(m, t)[OUT_FACE[f][i]];
+        out[i] = fm_im_tv(m, t)[fm_tet_out_face[f][i]];
 }
 
 double fm_im_quality(const fm_im_mesh *m, int64_t t)
@@ -293,8 +273,8 @@ static int reverse_cycle(const int64_t *a, const int64_t *b)
 static int same_set(const int64_t *a, const int64_t *b)
 {
     int64_t x[3] = {a[0], a[1], a[2]}, y[3] = {b[0], b[1], b[2]};
-    sort3(x);
-    sort3(y);
+    fm_sort3(x);
+    fm_sort3(y);
     return x[0] == y[0] && x[1] == y[1] && x[2] == y[2];
 }
 
@@ -392,7 +372,7 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
                 continue;
             int64_t fv[3];
             for (int i = 0; i < 3; i++)
-                fv[i] = nt[k][OUT_FACE[f][i]];
+                fv[i] = nt[k][fm_tet_out_face[f][i]];
             int matched = 0;
             for (int o = 0; o < nouter && !matched; o++)
                 if (same_set(fv, outer[o].v)) {
@@ -406,7 +386,7 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
                 for (int f2 = 0; f2 < 4 && !matched; f2++) {
                     int64_t gv[3];
                     for (int i = 0; i < 3; i++)
-                        gv[i] = nt[k2][OUT_FACE[f2][i]];
+                        gv[i] = nt[k2][fm_tet_out_face[f2][i]];
                     if (!same_set(fv, gv))
                         continue;
                     if (link[k2][f2] != -1 || !reverse_cycle(fv, gv))
@@ -516,7 +496,7 @@ fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_
         m->ckey[s] = -1;
     for (int64_t i = 0; i < in->num_triangles; i++) {
         int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
-        sort3(k);
+        fm_sort3(k);
         if (k[0] < 0 || k[2] >= m->nv || k[0] == k[1] || k[1] == k[2])
             return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                            "constrained triangle %lld (%lld, %lld, %lld) has a vertex out of "
@@ -531,7 +511,7 @@ fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_
                            (long long)in->triangles[3 * i], (long long)in->triangles[3 * i + 1],
                            (long long)in->triangles[3 * i + 2], (long long)input,
                            (long long)in->num_input_triangles);
-        for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+        for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
             int64_t *e = &m->ckey[3 * s];
             if (e[0] < 0) {
                 e[0] = k[0];
@@ -564,8 +544,8 @@ fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input 
         for (int f = 0; f < 4 && fm_im_live(m, t); f++) {
             int64_t k[3];
             fm_im_face_out(m, t, f, k);
-            sort3(k);
-            for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+            fm_sort3(k);
+            for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
                 const int64_t *e = &m->ckey[3 * s];
                 if (e[0] < 0)
                     break;
@@ -578,8 +558,8 @@ fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input 
     fm_status st = FM_OK;
     for (int64_t i = 0; i < in->num_triangles && st == FM_OK; i++) {
         int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
-        sort3(k);
-        for (uint64_t s = hash3(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+        fm_sort3(k);
+        for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
             const int64_t *e = &m->ckey[3 * s];
             if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
                 if (!seen[s])

@@ -9,6 +9,7 @@
 #include "common.h"
 #include "kernel/delaunay.h"
 #include "kernel/hilbert.h"
+#include "kernel/tet.h"
 
 /* The insertion is mostly double arithmetic in two-operand SSE2 form, where a quarter of
  * the instructions are register copies; on x86-64 Linux it is also compiled for AVX2
@@ -380,14 +381,13 @@ static inline uint64_t edge_hash(uint64_t key)
     return key ^ (key >> 32);
 }
 
-/* The boundary triangle of a new tet whose apex (the new point) is at position a, as the
- * positions (x, y, z) taken so that (x, y, z, a) is an even permutation of (0, 1, 2, 3).
+/* The boundary triangle of a new tet whose apex (the new point) is at position a is
+ * fm_tet_out_face[a] (kernel/tet.h): the positions (x, y, z) taken so that (x, y, z, a) is an even permutation of (0, 1, 2, 3).
  * Face x of the tet holds the apex and the boundary edge y -> z, face y the edge z -> x,
  * face z the edge x -> y. The tet (v[y], v[z], apex, v[x]) is then positively oriented
  * (an even permutation of the tet), and the new tet on the other side of face x, whose
  * opposite vertex is on the other side, sees the same edge as z -> y: a directed
  * boundary edge names one face of one new tet. */
-static const int8_t face_cycle[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 /* Fallback of link_by_table for cavities with too many boundary vertices for the
  * directed-edge table: a hash of undirected edges, each shared by exactly two new tets.
@@ -417,7 +417,7 @@ static int link_by_hash(fm_dt *dt, fm_tetmesh *m)
     const uint32_t stamp = dt->edge_stamp;
     for (size_t n = 0; n < nb; n++) {
         const fm_bface *b = &dt->bfaces[n];
-        const int8_t *cyc = face_cycle[b->face];
+        const int *cyc = fm_tet_out_face[b->face];
         for (int q = 0; q < 3; q++) {
             const int j = cyc[q];
             uint64_t key = edge_key(b->v[cyc[(q + 1) % 3]], b->v[cyc[(q + 2) % 3]]);
@@ -444,7 +444,7 @@ static int link_by_hash(fm_dt *dt, fm_tetmesh *m)
 /* The index of the directed boundary edge i -> j (local numbers) in the edge table. */
 static inline uint32_t edge_slot(uint32_t i, uint32_t j) { return (i << FM_DT_TABLE_SHIFT) | j; }
 
-/* Links the faces of the new tets that contain the new point (see face_cycle). With the
+/* Links the faces of the new tets that contain the new point (see fm_tet_out_face). With the
  * boundary vertices numbered 0..V-1 (V <= FM_DT_TABLE_SIDE), the creation of the new tets
  * has filled the table indexed by directed edge; each new tet reads its neighbours at the
  * reversed edges. No hashing, no clearing: the cavity boundary is a closed surface, so
@@ -455,7 +455,7 @@ static void link_by_table(fm_dt *dt, fm_tetmesh *m)
     const fm_bface *bf = dt->bfaces;
     fm_tet *tets = m->tets;
     for (size_t n = 0, nb = dt->bface_len; n < nb; n++) {
-        const int8_t *cyc = face_cycle[bf[n].face];
+        const int *cyc = fm_tet_out_face[bf[n].face];
         const uint32_t x = bf[n].local[0], y = bf[n].local[1], z = bf[n].local[2];
         fm_ref *nbr = tets[bf[n].tet].n;
         nbr[cyc[0]] = table[edge_slot(z, y)];
@@ -632,7 +632,7 @@ FM_HOT fm_status fm_dt_insert(fm_dt *dt, int32_t pid, int32_t *duplicate, fm_err
         nt->n[b->face] = b->outer;
         m->tets[fm_ref_tet(b->outer)].n[fm_ref_face(b->outer)] = fm_make_ref(t, b->face);
         b->tet = t;
-        const int8_t *cyc = face_cycle[b->face];
+        const int *cyc = fm_tet_out_face[b->face];
         const uint32_t x = local_number(vlocal, lv, &nloc, b->v[cyc[0]]);
         const uint32_t y = local_number(vlocal, lv, &nloc, b->v[cyc[1]]);
         const uint32_t z = local_number(vlocal, lv, &nloc, b->v[cyc[2]]);

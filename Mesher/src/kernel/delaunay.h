@@ -19,8 +19,8 @@ typedef struct fm_bface {
     int32_t v[4];   /* the new tet's vertices: the cavity tet's with the point at `face` */
     fm_ref outer;   /* the reference across the boundary face, outside the cavity */
     uint32_t tet;   /* the new tet */
-    /* The numbers in this cavity of the boundary vertices, in the order of delaunay.c's
-     * face_cycle[face]. */
+    /* The numbers in this cavity of the boundary vertices, in the order of
+     * fm_tet_out_face[face] (kernel/tet.h). */
     uint16_t local[3];
     int32_t face;
 } fm_bface;

@@ -5,7 +5,10 @@
 
 #include "kernel/topology.h"
 
+const int fm_tet_out_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 const int fm_inward_face[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+const int fm_tet_edge[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                               {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
 
 int64_t fm_vertex_star(fm_tetmesh *m, int32_t v, uint32_t **star, int64_t *capacity)
 {

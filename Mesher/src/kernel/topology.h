@@ -8,10 +8,7 @@
 #include <stdint.h>
 
 #include "kernel/mesh.h"
-
-/* The faces of a tet, ordered so that each face's right-hand normal points into the
- * tet: face i (opposite vertex i) is (v[F[i][0]], v[F[i][1]], v[F[i][2]]). */
-extern const int fm_inward_face[4][3];
+#include "kernel/tet.h"
 
 /* Collects the tets incident to vertex v into *star (grown as needed); returns how many
  * there are (0 when no live tet has v), or -1 on allocation failure. Uses and clears the

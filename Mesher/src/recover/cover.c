@@ -50,13 +50,6 @@ const fm_cover_member *fm_cover_find_member(const fm_cover_scratch *s, int64_t v
     return bsearch(&key, s->set, (size_t)s->set_len, sizeof key, cmp_member);
 }
 
-static void sort3(int64_t *v)
-{
-    if (v[0] > v[1]) { int64_t t = v[0]; v[0] = v[1]; v[1] = t; }
-    if (v[1] > v[2]) { int64_t t = v[1]; v[1] = v[2]; v[2] = t; }
-    if (v[0] > v[1]) { int64_t t = v[0]; v[0] = v[1]; v[1] = t; }
-}
-
 /* Gathers the vertex set and boundary subsegments of triangle t. 0 on OOM. */
 int fm_cover_gather(fm_recovery *r, fm_cover_scratch *s, int64_t t)
 {
@@ -142,7 +135,7 @@ int fm_cover_collect(fm_recovery *r, fm_cover_scratch *s)
                 o[0] = tv[a];
                 o[1] = tv[b];
                 o[2] = tv[d];
-                sort3(o);
+                fm_sort3(o);
             }
         }
     }
@@ -235,7 +228,7 @@ int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *cap
         if (!reserve((void **)out, capacity, 3, sizeof **out))
             return -2;
         int64_t w[3] = {v[0], v[1], v[2]};
-        sort3(w);
+        fm_sort3(w);
         memcpy(*out, w, sizeof w);
         return 1;
     }

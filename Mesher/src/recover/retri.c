@@ -79,18 +79,11 @@ static void rt_free(rt *s)
     free(s->seeds);
 }
 
-static void sort3i(int32_t *v)
-{
-    if (v[0] > v[1]) { int32_t t = v[0]; v[0] = v[1]; v[1] = t; }
-    if (v[1] > v[2]) { int32_t t = v[1]; v[1] = v[2]; v[2] = t; }
-    if (v[0] > v[1]) { int32_t t = v[0]; v[0] = v[1]; v[1] = t; }
-}
-
 static int same_set(const int32_t *x, const int32_t *y)
 {
     int32_t p[3] = {x[0], x[1], x[2]}, q[3] = {y[0], y[1], y[2]};
-    sort3i(p);
-    sort3i(q);
+    fm_sort3_i32(p);
+    fm_sort3_i32(q);
     return p[0] == q[0] && p[1] == q[1] && p[2] == q[2];
 }
 
@@ -300,7 +293,7 @@ static int pair_faces(rt *s)
             rt_slot *sl = &s->slots[s->nslots++];
             for (int q = 0; q < 3; q++)
                 sl->v[q] = s->tets[k].v[fm_inward_face[f][q]];
-            sort3i(sl->v);
+            fm_sort3_i32(sl->v);
             sl->who = 4 * k + f;
         }
     for (int64_t b = 0; b < s->nbfaces; b++) {
@@ -308,7 +301,7 @@ static int pair_faces(rt *s)
             return RT_OOM;
         rt_slot *sl = &s->slots[s->nslots++];
         memcpy(sl->v, s->bfaces[b].v, sizeof sl->v);
-        sort3i(sl->v);
+        fm_sort3_i32(sl->v);
         sl->who = -1 - b;
     }
     qsort(s->slots, (size_t)s->nslots, sizeof *s->slots, cmp_slot);

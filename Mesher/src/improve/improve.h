@@ -1,5 +1,5 @@
 /*
- * improve.h -- mesh improvement on the smallest sine of the dihedral angles (issue 6).
+ * improve.h -- mesh improvement on the smallest sine of the dihedral angles.
  *
  * The stage works in place on the kernel's tet mesh (fm_improve_tetmesh: the pipeline's
  * recovered, classified mesh, with the constraint record of recovery), or on plain

@@ -21,9 +21,9 @@
 
 /* Tets whose quality is within this much (in sine) of the worst form the active set. */
 #define ACTIVE_BAND 1e-3
-/* Ascent steps per call and halvings per line search: 4 and 6 reach the same bad-tet
- * counts on the shared models as 8 and 10 did, at half the improvement's instructions
- * (layers_fault, hexagonal lattice: 2.75 G -> 1.38 G). */
+/* Ascent steps per call and halvings per line search: a vertex is smoothed again whenever
+ * a tet at it changes, so short climbs reach the bad-tet counts of longer ones (8 and 10)
+ * on the shared models at about half the improvement's cost. */
 #define MAX_STEPS 4
 #define MAX_HALVINGS 6
 /* Finite-difference step, relative to the shortest edge at the vertex. */

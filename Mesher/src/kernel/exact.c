@@ -19,10 +19,9 @@
  * products are then exact.
  *
  * Why insphere has no stage 1: an expansion evaluation of it (same scheme: xy-minors,
- * 3x3 minors, lifts, lift x minor products) was measured slower than the GMP code below
- * on the exact zeros of cospherical lattices (about 1000 ns against 700 ns a call), the
- * case the exact path exists for: its many tiny expansion operations cost more than
- * GMP's few calls on 5-limb integers.
+ * 3x3 minors, lifts, lift x minor products) is slower than the GMP code below on the
+ * exact zeros of cospherical lattices, the case the exact path exists for: its many tiny
+ * expansion operations cost more than GMP's few calls on 5-limb integers.
  */
 #include <gmp.h>
 #include <math.h>

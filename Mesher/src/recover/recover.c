@@ -10,12 +10,12 @@
 #include "recover/cover.h"
 #include "recover/retri.h"
 
-/* The bound on recovery rounds (edge passes then one face pass; see fm_recover). Every
- * shared model needs at most 5 rounds (each refines every missing triangle once), the
- * slowest valid model the fuzzer made 382; rounds beyond this bound mean refinement that
- * does not converge (two faces at a sharp fold or pinch ping-pong their points towards a
- * common vertex), which would otherwise run up to the Steiner-point bound, a full pass per
- * round. */
+/* The bound on recovery rounds (edge passes then one face pass; see fm_recover). Valid
+ * models need a handful of rounds (each refines every missing triangle once), and the
+ * hardest valid regression inputs a few hundred; rounds beyond this bound mean refinement
+ * that does not converge (two faces at a sharp fold or pinch ping-pong their points
+ * towards a common vertex), which would otherwise run up to the Steiner-point bound, a
+ * full pass per round. */
 #define FM_MAX_RECOVERY_ROUNDS 512
 
 void fm_recovery_init(fm_recovery *r, fm_tetmesh *mesh, fm_dt *dt, fm_constraints *con)

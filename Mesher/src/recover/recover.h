@@ -40,8 +40,8 @@ struct fm_retri_index;
  * the largest coordinate magnitude M of the subsegment's ends: once the subsegment is
  * within a few thousand ulps of M, split points no longer lie on it to any useful accuracy,
  * and two nearly touching input edges then encroach on each other's rounded points without
- * end (a fuzz model with a vertex 1e-300 from an edge near x = 6 was split into thousands
- * of 1e-22 pieces for minutes). A subsegment whose largest coordinate difference is below
+ * end (a vertex 1e-300 from an edge near x = 6 would be split into ever smaller pieces
+ * far below the rounding of the split points). A subsegment whose largest coordinate difference is below
  * 2^-44 M (a split point would be off by up to ~2^-9 of its length) is not split: the
  * model is refused with the place named. M is local, so models of size 1e-300 (or with a
  * far-away vertex) are not affected elsewhere. */
@@ -51,7 +51,8 @@ struct fm_retri_index;
  * in which it is missing), then left to refinement: each dry run costs a cavity analysis
  * and a filling (cubic in the cavity, in exact arithmetic), and a triangle deferred while
  * refinement elsewhere goes on (Phase B only runs once nothing is inserted) would pay it
- * every round up to the bound on rounds (a fuzz model near a pinch took minutes). */
+ * every round up to the bound on rounds; this bound keeps the dry runs of one triangle
+ * a constant factor of its cost. */
 #define FM_LOCAL_STEINER_TRIES 16
 
 typedef struct fm_recovery {

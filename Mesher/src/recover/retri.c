@@ -93,12 +93,12 @@ static int same_set(const int32_t *x, const int32_t *y)
 
 /* The gift-wrapping tests each candidate tet against every cavity vertex and front face,
  * so one attempt costs up to (front faces) x (vertices) x (vertices + 18 front faces)
- * predicates; s->work adds (vertices + 18 front faces) per tested tet. Measured maxima:
- * 796 over the shared models (lattice none, hexagonal, adaptive), 206,563 over the fuzz
- * regressions (c660ea3e6f79); a fuzz model with a chain of Steiner points at 1e-13 spent
- * 0.8 s per attempt in exact arithmetic (4e6 and more), 16 attempts before edge stitching
- * refused it, beyond libFuzzer's 30 s under ASan. An attempt over this budget is refused
- * (the triangle is refined instead, as for any refused attempt). */
+ * predicates; s->work adds (vertices + 18 front faces) per tested tet. The budget lies far
+ * above what valid cavities need (well under 10^4 on the shared models, a few 10^5 on the
+ * hardest regression inputs) and bounds an attempt on a degenerate cavity (a chain of
+ * Steiner points nearly on a line, every predicate exact) to a fraction of a second. An
+ * attempt over this budget is refused (the triangle is refined instead, as for any
+ * refused attempt), so the bound never changes a mesh that succeeds within it. */
 #define RT_WORK_MAX 1000000
 
 static int bad_contact(fm_seg_tri st)

@@ -1,8 +1,10 @@
 /*
- * api.c -- status and stage names, the default options, error reporting and timing.
+ * api.c -- status and stage names, the default options, error reporting, the growable
+ * array and timing.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -111,4 +113,24 @@ double fm_cpu_seconds(void)
     struct timespec ts;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int fm_grow(void **array, int64_t *cap, int64_t need, size_t elem)
+{
+    if (need <= *cap)
+        return 1;
+    int64_t c = *cap > 16 ? *cap : 16;
+    while (c < need) {
+        if (c > INT64_MAX / 2)
+            return 0;
+        c *= 2;
+    }
+    if ((uint64_t)c > SIZE_MAX / elem)
+        return 0;
+    void *q = realloc(*array, (size_t)c * elem);
+    if (!q)
+        return 0;
+    *array = q;
+    *cap = c;
+    return 1;
 }

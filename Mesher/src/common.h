@@ -1,10 +1,12 @@
 /*
- * common.h -- what every module of the core shares: error reporting and timing.
+ * common.h -- what every module of the core shares: error reporting, the growable
+ * array and timing.
  */
 #ifndef FM_COMMON_H
 #define FM_COMMON_H
 
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "fragmesh.h"
@@ -30,6 +32,11 @@ static inline int fm_report(const fm_options *options, fm_stage stage, double fr
                ? options->progress(options->progress_user, stage, fraction)
                : 0;
 }
+
+/* Grows *array (of elem-byte items, capacity *cap) so that it holds at least need items,
+ * doubling from at least 16 so that appends are amortised O(1); 1 on success, 0 when out
+ * of memory or when the size would overflow (the array and *cap are then unchanged). */
+int fm_grow(void **array, int64_t *cap, int64_t need, size_t elem);
 
 /* Monotonic wall-clock seconds. */
 double fm_seconds(void);

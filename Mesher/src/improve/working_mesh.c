@@ -217,14 +217,8 @@ uint32_t fm_im_next_stamp(fm_im_mesh *m)
 
 static int push_star(fm_im_mesh *m, int64_t *n, int64_t t)
 {
-    if (*n == m->star_cap) {
-        int64_t cap = m->star_cap ? 2 * m->star_cap : 64;
-        int64_t *s = realloc(m->star, (size_t)cap * sizeof *s);
-        if (!s)
-            return 0;
-        m->star = s;
-        m->star_cap = cap;
-    }
+    if (!fm_grow((void **)&m->star, &m->star_cap, *n + 1, sizeof *m->star))
+        return 0;
     m->star[(*n)++] = t;
     return 1;
 }

@@ -10,28 +10,6 @@
  * Builder
  * ---------------------------------------------------------------------------------- */
 
-/* Grows *array (of elem-byte items, capacity *cap) so that it holds at least need items.
- * Doubling keeps appends amortised O(1); the overflow guards keep sizes in range. */
-static int grow(void **array, int64_t *cap, int64_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    int64_t c = *cap > 0 ? *cap : 16;
-    while (c < need) {
-        if (c > INT64_MAX / 2)
-            return 0;
-        c *= 2;
-    }
-    if ((uint64_t)c > SIZE_MAX / elem)
-        return 0;
-    void *q = realloc(*array, (size_t)c * elem);
-    if (!q)
-        return 0;
-    *array = q;
-    *cap = c;
-    return 1;
-}
-
 fm_status fm_model_create(fm_model **out)
 {
     if (!out)
@@ -72,7 +50,7 @@ fm_status fm_model_add_vertices(fm_model *m, const double *xyz, int64_t n)
     if (n > INT64_MAX / 3 - m->num_vertices)
         return FM_ERR_MEMORY;
     int64_t cap3 = 3 * m->cap_vertices;
-    if (!grow((void **)&m->xyz, &cap3, 3 * (m->num_vertices + n), sizeof(double)))
+    if (!fm_grow((void **)&m->xyz, &cap3, 3 * (m->num_vertices + n), sizeof(double)))
         return FM_ERR_MEMORY;
     m->cap_vertices = cap3 / 3;
     memcpy(m->xyz + 3 * m->num_vertices, xyz, (size_t)(3 * n) * sizeof(double));
@@ -90,20 +68,20 @@ fm_status fm_model_add_face(fm_model *m, const int64_t *vertices, int count, int
     /* The four per-face arrays share one capacity: grow each to the same size. */
     if (nf + 1 > cap) {
         int64_t c = cap;
-        if (!grow((void **)&m->fragment, &c, nf + 1, sizeof(int32_t)))
+        if (!fm_grow((void **)&m->fragment, &c, nf + 1, sizeof(int32_t)))
             return FM_ERR_MEMORY;
         c = cap;
-        if (!grow((void **)&m->region_positive, &c, nf + 1, sizeof(int32_t)))
+        if (!fm_grow((void **)&m->region_positive, &c, nf + 1, sizeof(int32_t)))
             return FM_ERR_MEMORY;
         c = cap;
-        if (!grow((void **)&m->region_negative, &c, nf + 1, sizeof(int32_t)))
+        if (!fm_grow((void **)&m->region_negative, &c, nf + 1, sizeof(int32_t)))
             return FM_ERR_MEMORY;
         int64_t c2 = cap + 1;
-        if (!grow((void **)&m->face_offsets, &c2, c + 1, sizeof(int64_t)))
+        if (!fm_grow((void **)&m->face_offsets, &c2, c + 1, sizeof(int64_t)))
             return FM_ERR_MEMORY;
         m->cap_faces = c;
     }
-    if (!grow((void **)&m->face_vertices, &m->cap_face_vertices, m->num_face_vertices + count,
+    if (!fm_grow((void **)&m->face_vertices, &m->cap_face_vertices, m->num_face_vertices + count,
               sizeof(int64_t)))
         return FM_ERR_MEMORY;
     memcpy(m->face_vertices + m->num_face_vertices, vertices, (size_t)count * sizeof(int64_t));

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common.h"
 #include "recover/cover.h"
 
 static int cmp_member(const void *x, const void *y)
@@ -29,21 +30,6 @@ static int cmp_edge_count(const void *x, const void *y)
     return p->b < q->b ? -1 : (p->b > q->b);
 }
 
-static int reserve(void **a, int64_t *cap, int64_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    int64_t c = *cap ? *cap : 32;
-    while (c < need)
-        c *= 2;
-    void *p = realloc(*a, (size_t)c * elem);
-    if (!p)
-        return 0;
-    *a = p;
-    *cap = c;
-    return 1;
-}
-
 const fm_cover_member *fm_cover_find_member(const fm_cover_scratch *s, int64_t v)
 {
     fm_cover_member key = {v, 0};
@@ -59,9 +45,9 @@ int fm_cover_gather(fm_recovery *r, fm_cover_scratch *s, int64_t t)
     for (int k = 0; k < 3; k++) {
         int64_t e = c->tri_edges[3 * t + k];
         int64_t n = fm_edge_chain(c, r->mesh, e, &r->chain, &r->chain_cap);
-        if (n < 0 || !reserve((void **)&s->set, &s->set_cap, s->set_len + n, sizeof *s->set) ||
-            !reserve((void **)&s->boundary, &s->boundary_cap, s->boundary_len + 2 * n,
-                     sizeof *s->boundary))
+        if (n < 0 || !fm_grow((void **)&s->set, &s->set_cap, s->set_len + n, sizeof *s->set) ||
+            !fm_grow((void **)&s->boundary, &s->boundary_cap, s->boundary_len + 2 * n,
+                      sizeof *s->boundary))
             return 0;
         for (int64_t i = 0; i < n; i++) {
             s->set[s->set_len++] = (fm_cover_member){r->chain[i], 1 << k};
@@ -72,7 +58,7 @@ int fm_cover_gather(fm_recovery *r, fm_cover_scratch *s, int64_t t)
         }
     }
     for (int64_t v = c->tri_first[t]; v >= 0; v = c->next_same_owner[v]) {
-        if (!reserve((void **)&s->set, &s->set_cap, s->set_len + 1, sizeof *s->set))
+        if (!fm_grow((void **)&s->set, &s->set_cap, s->set_len + 1, sizeof *s->set))
             return 0;
         s->set[s->set_len++] = (fm_cover_member){v, 0};
     }
@@ -128,8 +114,8 @@ int fm_cover_collect(fm_recovery *r, fm_cover_scratch *s)
                     ncount += nv[j] >= 0 && fm_cover_find_member(s, nv[j]) != NULL;
                 if (ncount == 4 && fm_side_of_triangle(m, r->con, r->star[k], f, s->triangle) > 0)
                     continue;
-                if (!reserve((void **)&s->tris, &s->tri_cap, 3 * (s->tri_len + 1),
-                             sizeof *s->tris))
+                if (!fm_grow((void **)&s->tris, &s->tri_cap, 3 * (s->tri_len + 1),
+                              sizeof *s->tris))
                     return 0;
                 int64_t *o = &s->tris[3 * s->tri_len++];
                 o[0] = tv[a];
@@ -150,7 +136,7 @@ int fm_cover_collect(fm_recovery *r, fm_cover_scratch *s)
     s->tri_len = n;
     /* edge counts: the triangles' edges plus the boundary subsegments (count 0) */
     s->edge_len = 0;
-    if (!reserve((void **)&s->edges, &s->edge_cap, 3 * s->tri_len + s->boundary_len / 2,
+    if (!fm_grow((void **)&s->edges, &s->edge_cap, 3 * s->tri_len + s->boundary_len / 2,
                  sizeof *s->edges))
         return 0;
     for (int64_t i = 0; i < s->tri_len; i++)
@@ -225,7 +211,7 @@ int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *cap
         const int64_t *v = &r->con->tri_vertices[3 * t];
         if (!mesh_has_face(r, v[0], v[1], v[2]))
             return -1;
-        if (!reserve((void **)out, capacity, 3, sizeof **out))
+        if (!fm_grow((void **)out, capacity, 3, sizeof **out))
             return -2;
         int64_t w[3] = {v[0], v[1], v[2]};
         fm_sort3(w);
@@ -237,7 +223,7 @@ int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *cap
     if (fm_cover_gather(r, &s, t) && fm_cover_collect(r, &s)) {
         result = -1;
         if (fm_cover_tiles(&s)) {
-            if (reserve((void **)out, capacity, 3 * s.tri_len, sizeof **out)) {
+            if (fm_grow((void **)out, capacity, 3 * s.tri_len, sizeof **out)) {
                 memcpy(*out, s.tris, (size_t)(3 * s.tri_len) * sizeof **out);
                 result = s.tri_len;
             } else {

@@ -9,6 +9,7 @@
 
 #include <stdlib.h>
 
+#include "common.h"
 #include "recover/retri.h"
 
 /* The results of the parts: 0 done, RT_REFUSE (the triangle is left to refinement),
@@ -60,7 +61,7 @@ typedef struct {
 } rt_slot;
 
 #define GROW(arr, len, cap)                                                               \
-    ((len) < (cap) ? 1 : grow((void **)&(arr), &(cap), sizeof *(arr)))
+    ((len) < (cap) ? 1 : fm_grow((void **)&(arr), &(cap), (cap) + 1, sizeof *(arr)))
 
 typedef struct {
     fm_recovery *r;
@@ -108,17 +109,6 @@ typedef struct {
     uint32_t *seeds;
     int64_t nseeds, capseeds;
 } rt;
-
-static inline int grow(void **arr, int64_t *cap, size_t elem)
-{
-    int64_t c = *cap ? 2 * *cap : 32;
-    void *p = realloc(*arr, (size_t)c * elem);
-    if (!p)
-        return 0;
-    *arr = p;
-    *cap = c;
-    return 1;
-}
 
 static inline const double *P(const rt *s, int32_t v) { return fm_vertex(s->m, v); }
 

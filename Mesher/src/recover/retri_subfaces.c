@@ -132,7 +132,7 @@ int fm_rt_choose_subfaces(rt *s)
             s->own[s->nown++] = (rt_own){(int32_t)r->chain[i], 1 << k};
         }
         for (int64_t i = 0; i + 1 < n; i++) {
-            if (s->nbseg + 2 > s->capbseg && !grow((void **)&s->bseg, &s->capbseg, sizeof *s->bseg))
+            if (s->nbseg + 2 > s->capbseg && !fm_grow((void **)&s->bseg, &s->capbseg, s->nbseg + 2, sizeof *s->bseg))
                 return RT_OOM;
             s->bseg[s->nbseg++] = r->chain[i];
             s->bseg[s->nbseg++] = r->chain[i + 1];

@@ -292,6 +292,24 @@ static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_st
     return run(m, in, rs, error);
 }
 
+/* The statistics known only at the end of a run. */
+static void finish_stats(fm_improve_stats *stats, const run_state *rs, int64_t points,
+                         int64_t tets)
+{
+    stats->budget_exhausted = rs->stopped;
+    stats->points = points;
+    stats->tets = tets;
+    stats->seconds = fm_seconds() - rs->t_start;
+}
+
+/* The last progress report of a successful run. */
+static fm_status report_done(const fm_improve_input *in)
+{
+    if (in->progress)
+        in->progress(in->progress_user, FM_STAGE_IMPROVE, 1);
+    return FM_OK;
+}
+
 fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_error *error)
 {
     fm_error_clear(error);
@@ -315,19 +333,14 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
         s = improve_built(&m, in, &rs, &stats, error);
     if (s == FM_OK)
         s = make_output(&m, in->num_points, out, error);
-    stats.budget_exhausted = rs.stopped;
-    stats.points = out->num_points;
-    stats.tets = m.live;
-    stats.seconds = fm_seconds() - rs.t_start;
+    finish_stats(&stats, &rs, out->num_points, m.live);
     fm_im_mesh_clear(&m);
     if (s != FM_OK) {
         fm_improve_result_free(out);
         return s;
     }
     out->stats = stats;
-    if (in->progress)
-        in->progress(in->progress_user, FM_STAGE_IMPROVE, 1);
-    return FM_OK;
+    return report_done(in);
 }
 
 void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out)
@@ -378,10 +391,7 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
     out->removed = m.removed;
     m.kind = NULL;
     m.removed = NULL;
-    stats.budget_exhausted = rs.stopped;
-    stats.points = points;
-    stats.tets = m.live;
-    stats.seconds = fm_seconds() - rs.t_start;
+    finish_stats(&stats, &rs, points, m.live);
     fm_im_mesh_clear(&m);
     fm_tetmesh_rebuild_hints(mesh);
     if (s != FM_OK) {
@@ -389,7 +399,5 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
         return s;
     }
     out->stats = stats;
-    if (in->progress)
-        in->progress(in->progress_user, FM_STAGE_IMPROVE, 1);
-    return FM_OK;
+    return report_done(in);
 }

@@ -187,12 +187,6 @@ void fm_cover_scratch_free(fm_cover_scratch *s)
     free(s->boundary);
 }
 
-static int mesh_has_face(fm_recovery *r, int64_t a, int64_t b, int64_t c)
-{
-    return fm_mesh_has_face(r->mesh, (int32_t)a, (int32_t)b, (int32_t)c, &r->star,
-                            &r->star_cap);
-}
-
 /* A triangle with no Steiner point is covered exactly when it is a mesh face. */
 int fm_triangle_is_plain(const fm_recovery *r, int64_t t)
 {
@@ -209,7 +203,7 @@ int64_t fm_triangle_cover(fm_recovery *r, int64_t t, int64_t **out, int64_t *cap
 {
     if (fm_triangle_is_plain(r, t)) {
         const int64_t *v = &r->con->tri_vertices[3 * t];
-        if (!mesh_has_face(r, v[0], v[1], v[2]))
+        if (!fm_recovery_has_face(r, v[0], v[1], v[2]))
             return -1;
         if (!fm_grow((void **)out, capacity, 3, sizeof **out))
             return -2;

@@ -42,8 +42,7 @@ void fm_recovery_free(fm_recovery *r)
 static int has_face(fm_recovery *r, int64_t t)
 {
     const int64_t *v = &r->con->tri_vertices[3 * t];
-    return fm_mesh_has_face(r->mesh, (int32_t)v[0], (int32_t)v[1], (int32_t)v[2], &r->star,
-                            &r->star_cap);
+    return fm_recovery_has_face(r, v[0], v[1], v[2]);
 }
 
 /* Whether input triangle t (with Steiner points) is tiled by mesh triangles. */

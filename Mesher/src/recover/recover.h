@@ -89,6 +89,14 @@ typedef struct fm_recovery {
     int local_steiner;
 } fm_recovery;
 
+/* Whether abc is a face of the recovery's mesh (fm_mesh_has_face with the recovery's star
+ * scratch). */
+static inline int fm_recovery_has_face(fm_recovery *r, int64_t a, int64_t b, int64_t c)
+{
+    return fm_mesh_has_face(r->mesh, (int32_t)a, (int32_t)b, (int32_t)c, &r->star,
+                            &r->star_cap);
+}
+
 /* Prepares the recovery of the constraints con on the Delaunay mesh of dt (both borrowed:
  * recovery inserts into them). Local re-triangulation of triangles with Steiner points
  * is on. */

@@ -12,6 +12,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
+#include "vtkErrorCode.h"
 #include "vtkIdTypeArray.h"
 #include "vtkIntArray.h"
 #include "vtkNew.h"
@@ -59,6 +60,42 @@ private:
     return os.str();
   }
 };
+
+// The outcome of a RequestData whose parse threw: the message to report with vtkErrorMacro and
+// the VTK error code to set. Called inside a catch block; a ReadError is a format error, a
+// bad_alloc an out-of-memory one, and any other exception is passed on unchanged.
+struct ReadFailure
+{
+  std::string Message;
+  unsigned long Code;
+};
+
+inline ReadFailure CurrentFailure(const std::string& path)
+{
+  try
+  {
+    throw;
+  }
+  catch (const ReadError& e)
+  {
+    return { e.what(), vtkErrorCode::FileFormatError };
+  }
+  catch (const std::bad_alloc&)
+  {
+    return { path + ": out of memory", vtkErrorCode::UnknownError };
+  }
+}
+
+// The progress function of a reader's LineReader: parsing covers 0 to 0.9 of the reader's
+// progress (building the output the rest), and an abort request stops the parse.
+template <class Algorithm>
+std::function<bool(double)> ParseProgress(Algorithm* algorithm)
+{
+  return [algorithm](double f) {
+    algorithm->UpdateProgress(0.9 * f);
+    return !algorithm->GetAbortExecute();
+  };
+}
 
 // Largest count a file may declare: cell arrays are Int32 and ids must fit in them.
 constexpr long long MaxCount = std::numeric_limits<int>::max();
@@ -434,6 +471,22 @@ inline int TagValue(const LineReader& in, long long v, const std::string& what)
     in.Fail(what + " " + std::to_string(v) + " does not fit in a 32-bit integer");
   }
   return static_cast<int>(v);
+}
+
+// A reader's CanReadFile: 1 when the file's first significant line passes test, 0 when it
+// does not or the file cannot be read.
+template <class Test>
+int FirstLinePasses(const char* fileName, bool comments, Test&& test)
+{
+  try
+  {
+    LineReader in(fileName ? fileName : "", comments);
+    return (in.Next() && test(in)) ? 1 : 0;
+  }
+  catch (const std::exception&)
+  {
+    return 0;
+  }
 }
 
 } // namespace fragmesh_readers

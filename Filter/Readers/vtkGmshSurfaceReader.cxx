@@ -382,15 +382,8 @@ vtkGmshSurfaceReader::~vtkGmshSurfaceReader()
 
 int vtkGmshSurfaceReader::CanReadFile(const char* fileName)
 {
-  try
-  {
-    LineReader in(fileName ? fileName : "", false);
-    return (in.Next() && in.Token(0) == "$MeshFormat") ? 1 : 0;
-  }
-  catch (const std::exception&)
-  {
-    return 0;
-  }
+  return fragmesh_readers::FirstLinePasses(
+    fileName, false, [](const LineReader& in) { return in.Token(0) == "$MeshFormat"; });
 }
 
 int vtkGmshSurfaceReader::RequestData(
@@ -415,10 +408,7 @@ int vtkGmshSurfaceReader::RequestData(
   try
   {
     LineReader in(path, false);
-    in.SetProgress([this](double f) {
-      this->UpdateProgress(0.9 * f);
-      return !this->GetAbortExecute();
-    });
+    in.SetProgress(fragmesh_readers::ParseProgress(this));
 
     in.Require("$MeshFormat");
     if (in.Size() != 1 || in.Token(0) != "$MeshFormat")
@@ -575,15 +565,11 @@ int vtkGmshSurfaceReader::RequestData(
     this->UpdateProgress(1.0);
     return 1;
   }
-  catch (const fragmesh_readers::ReadError& e)
+  catch (const std::exception&)
   {
-    vtkErrorMacro(<< e.what());
-    this->SetErrorCode(vtkErrorCode::FileFormatError);
-  }
-  catch (const std::bad_alloc&)
-  {
-    vtkErrorMacro(<< path << ": out of memory");
-    this->SetErrorCode(vtkErrorCode::UnknownError);
+    const fragmesh_readers::ReadFailure failure = fragmesh_readers::CurrentFailure(path);
+    vtkErrorMacro(<< failure.Message);
+    this->SetErrorCode(failure.Code);
   }
   output->Initialize();
   return 0;

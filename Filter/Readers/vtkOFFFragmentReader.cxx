@@ -136,20 +136,10 @@ vtkOFFFragmentReader::~vtkOFFFragmentReader()
 
 int vtkOFFFragmentReader::CanReadFile(const char* fileName)
 {
-  try
-  {
-    LineReader in(fileName ? fileName : "", true);
-    if (!in.Next())
-    {
-      return 0;
-    }
-    std::string_view w = in.Token(0);
-    return (w.size() >= 3 && w.substr(w.size() - 3) == "OFF") ? 1 : 0;
-  }
-  catch (const std::exception&)
-  {
-    return 0;
-  }
+  return fragmesh_readers::FirstLinePasses(fileName, true, [](const LineReader& in) {
+    const std::string_view w = in.Token(0);
+    return w.size() >= 3 && w.substr(w.size() - 3) == "OFF";
+  });
 }
 
 int vtkOFFFragmentReader::RequestData(
@@ -172,10 +162,7 @@ int vtkOFFFragmentReader::RequestData(
   try
   {
     LineReader in(path, true);
-    in.SetProgress([this](double f) {
-      this->UpdateProgress(0.9 * f);
-      return !this->GetAbortExecute();
-    });
+    in.SetProgress(fragmesh_readers::ParseProgress(this));
 
     in.Require("the OFF header");
     size_t first = 0;
@@ -275,15 +262,11 @@ int vtkOFFFragmentReader::RequestData(
     this->UpdateProgress(1.0);
     return 1;
   }
-  catch (const fragmesh_readers::ReadError& e)
+  catch (const std::exception&)
   {
-    vtkErrorMacro(<< e.what());
-    this->SetErrorCode(vtkErrorCode::FileFormatError);
-  }
-  catch (const std::bad_alloc&)
-  {
-    vtkErrorMacro(<< path << ": out of memory");
-    this->SetErrorCode(vtkErrorCode::UnknownError);
+    const fragmesh_readers::ReadFailure failure = fragmesh_readers::CurrentFailure(path);
+    vtkErrorMacro(<< failure.Message);
+    this->SetErrorCode(failure.Code);
   }
   output->Initialize();
   return 0;

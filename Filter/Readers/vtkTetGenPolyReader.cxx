@@ -274,10 +274,7 @@ int vtkTetGenPolyReader::RequestData(
   }
   const std::string path = this->FileName;
   const bool smesh = LowerExtension(path) == ".smesh";
-  auto progress = [this](double f) {
-    this->UpdateProgress(0.9 * f);
-    return !this->GetAbortExecute();
-  };
+  const auto progress = fragmesh_readers::ParseProgress(this);
 
   try
   {
@@ -419,15 +416,11 @@ int vtkTetGenPolyReader::RequestData(
     this->UpdateProgress(1.0);
     return 1;
   }
-  catch (const fragmesh_readers::ReadError& e)
+  catch (const std::exception&)
   {
-    vtkErrorMacro(<< e.what());
-    this->SetErrorCode(vtkErrorCode::FileFormatError);
-  }
-  catch (const std::bad_alloc&)
-  {
-    vtkErrorMacro(<< path << ": out of memory");
-    this->SetErrorCode(vtkErrorCode::UnknownError);
+    const fragmesh_readers::ReadFailure failure = fragmesh_readers::CurrentFailure(path);
+    vtkErrorMacro(<< failure.Message);
+    this->SetErrorCode(failure.Code);
   }
   output->Initialize();
   seedOutput->Initialize();

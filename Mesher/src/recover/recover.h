@@ -40,8 +40,8 @@ struct fm_retri_index;
  * the largest coordinate magnitude M of the subsegment's ends: once the subsegment is
  * within a few thousand ulps of M, split points no longer lie on it to any useful accuracy,
  * and two nearly touching input edges then encroach on each other's rounded points without
- * end (a fuzz model with a vertex 1e-300 from an edge near x = 6 was split into thousands
- * of 1e-22 pieces for minutes). A subsegment whose largest coordinate difference is below
+ * end (a vertex 1e-300 from an edge near x = 6 would be split into ever smaller pieces
+ * far below the rounding of the split points). A subsegment whose largest coordinate difference is below
  * 2^-44 M (a split point would be off by up to ~2^-9 of its length) is not split: the
  * model is refused with the place named. M is local, so models of size 1e-300 (or with a
  * far-away vertex) are not affected elsewhere. */
@@ -51,9 +51,10 @@ struct fm_retri_index;
  * times (at most once per face pass in which it is missing), then it is left to
  * refinement: a filling is cubic in the cavity, in exact arithmetic, and a triangle
  * deferred while refinement elsewhere goes on (Phase B only runs once nothing is
- * inserted) would pay it every round up to the bound on rounds. A dry run that finds the
- * cavity its last successful one filled (same subfaces, boundary faces and vertex sides:
- * the filling would be the same) answers from that and is not counted, so a triangle that
+ * inserted) would pay it every round up to the bound on rounds; this bound keeps the
+ * fillings of one triangle a constant factor of its cost. A dry run that finds the cavity
+ * its last successful one filled (same subfaces, boundary faces and vertex sides: the
+ * filling would be the same) answers from that and is not counted, so a triangle that
  * stays fillable stays deferred. */
 #define FM_LOCAL_STEINER_TRIES 16
 
@@ -93,6 +94,14 @@ typedef struct fm_recovery {
      * leaves such triangles to refinement */
     int local_steiner;
 } fm_recovery;
+
+/* Whether abc is a face of the recovery's mesh (fm_mesh_has_face with the recovery's star
+ * scratch). */
+static inline int fm_recovery_has_face(fm_recovery *r, int64_t a, int64_t b, int64_t c)
+{
+    return fm_mesh_has_face(r->mesh, (int32_t)a, (int32_t)b, (int32_t)c, &r->star,
+                            &r->star_cap);
+}
 
 /* Prepares the recovery of the constraints con on the Delaunay mesh of dt (both borrowed:
  * recovery inserts into them). Local re-triangulation of triangles with Steiner points

@@ -79,18 +79,11 @@ static void rt_free(rt *s)
     free(s->seeds);
 }
 
-static void sort3i(int32_t *v)
-{
-    if (v[0] > v[1]) { int32_t t = v[0]; v[0] = v[1]; v[1] = t; }
-    if (v[1] > v[2]) { int32_t t = v[1]; v[1] = v[2]; v[2] = t; }
-    if (v[0] > v[1]) { int32_t t = v[0]; v[0] = v[1]; v[1] = t; }
-}
-
 static int same_set(const int32_t *x, const int32_t *y)
 {
     int32_t p[3] = {x[0], x[1], x[2]}, q[3] = {y[0], y[1], y[2]};
-    sort3i(p);
-    sort3i(q);
+    fm_sort3_i32(p);
+    fm_sort3_i32(q);
     return p[0] == q[0] && p[1] == q[1] && p[2] == q[2];
 }
 
@@ -100,12 +93,12 @@ static int same_set(const int32_t *x, const int32_t *y)
 
 /* The gift-wrapping tests each candidate tet against every cavity vertex and front face,
  * so one attempt costs up to (front faces) x (vertices) x (vertices + 18 front faces)
- * predicates; s->work adds (vertices + 18 front faces) per tested tet. Measured maxima:
- * 796 over the shared models (lattice none, hexagonal, adaptive), 206,563 over the fuzz
- * regressions (c660ea3e6f79); a fuzz model with a chain of Steiner points at 1e-13 spent
- * 0.8 s per attempt in exact arithmetic (4e6 and more), 16 attempts before edge stitching
- * refused it, beyond libFuzzer's 30 s under ASan. An attempt over this budget is refused
- * (the triangle is refined instead, as for any refused attempt). */
+ * predicates; s->work adds (vertices + 18 front faces) per tested tet. The budget lies far
+ * above what valid cavities need (well under 10^4 on the shared models, a few 10^5 on the
+ * hardest regression inputs) and bounds an attempt on a degenerate cavity (a chain of
+ * Steiner points nearly on a line, every predicate exact) to a fraction of a second. An
+ * attempt over this budget is refused (the triangle is refined instead, as for any
+ * refused attempt), so the bound never changes a mesh that succeeds within it. */
 #define RT_WORK_MAX 1000000
 
 static int bad_contact(fm_seg_tri st)
@@ -300,7 +293,7 @@ static int pair_faces(rt *s)
             rt_slot *sl = &s->slots[s->nslots++];
             for (int q = 0; q < 3; q++)
                 sl->v[q] = s->tets[k].v[fm_inward_face[f][q]];
-            sort3i(sl->v);
+            fm_sort3_i32(sl->v);
             sl->who = 4 * k + f;
         }
     for (int64_t b = 0; b < s->nbfaces; b++) {
@@ -308,7 +301,7 @@ static int pair_faces(rt *s)
             return RT_OOM;
         rt_slot *sl = &s->slots[s->nslots++];
         memcpy(sl->v, s->bfaces[b].v, sizeof sl->v);
-        sort3i(sl->v);
+        fm_sort3_i32(sl->v);
         sl->who = -1 - b;
     }
     qsort(s->slots, (size_t)s->nslots, sizeof *s->slots, cmp_slot);

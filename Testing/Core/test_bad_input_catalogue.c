@@ -11,7 +11,9 @@
  *   - the output handle is NULL on failure (it is preset to a non-NULL value),
  *   - the caller's arrays are byte-for-byte unchanged (memcmp against a copy),
  *   - error->status agrees with the returned status.
- * Models that are valid but unusual (a vertex pinching a region, coordinates of 1e300 and
+ * An unlabelled face outside every closed surface is the one refusal that only
+ * fm_mesh_build gives (its flood fill finds the exterior on both sides of the face);
+ * validation accepts such a model. Models that are valid but unusual (a vertex pinching a region, coordinates of 1e300 and
  * 1e-300 magnitude) must mesh, and their meshes are checked independently: exact
  * orientation of every tet (reference.h), region volumes recomputed from the tets after
  * dividing out the scale, and the number of face-connected components of the region.
@@ -424,6 +426,32 @@ static void b_unlabelled_open_box(input *in)
     cube_faces(in, cube_vertices(in, 0, 0, 0, 1), 0, FM_UNLABELLED, FM_UNLABELLED, 1);
 }
 
+/* A horizontal square sheet [x0, x0 + 0.5] x [0.25, 0.75] at height z, unlabelled. */
+static void unlabelled_sheet(input *in, double x0, double z, int32_t frag)
+{
+    const int64_t v[4] = {add_v(in, x0, 0.25, z), add_v(in, x0 + 0.5, 0.25, z),
+                          add_v(in, x0 + 0.5, 0.75, z), add_v(in, x0, 0.75, z)};
+    add_f(in, 4, v, frag, FM_UNLABELLED, FM_UNLABELLED);
+}
+
+static void b_unlabelled_sheet_inside(input *in)
+{
+    cube_faces(in, cube_vertices(in, 0, 0, 0, 1), 0, FM_UNLABELLED, FM_UNLABELLED, -1);
+    unlabelled_sheet(in, 0.25, 0.5, 1);
+}
+
+static void b_unlabelled_open_box_sheet(input *in)
+{
+    cube_faces(in, cube_vertices(in, 0, 0, 0, 1), 0, FM_UNLABELLED, FM_UNLABELLED, 1);
+    unlabelled_sheet(in, 0.25, 0.5, 1);
+}
+
+static void b_unlabelled_sheet_outside(input *in)
+{
+    cube_faces(in, cube_vertices(in, 0, 0, 0, 1), 0, FM_UNLABELLED, FM_UNLABELLED, -1);
+    unlabelled_sheet(in, 1.5, 0.5, 1);
+}
+
 static void b_encloses_nothing(input *in)
 {
     /* a labelled fault patch with region 0 on both sides and nothing around it */
@@ -715,6 +743,25 @@ static int x_tiny(const input *in, const fm_error *e, const fm_mesh *mesh)
     return check_cubes_mesh(mesh, TINY_SCALE, 1);
 }
 
+/* The unlabelled cube with a sheet inside (face 6): one unit cube of region 0, and every
+ * triangle of the sheet region 0 on both sides. */
+static int x_sheet_dangling(const input *in, const fm_error *e, const fm_mesh *mesh)
+{
+    (void)in;
+    (void)e;
+    int ok = check_cubes_mesh(mesh, 1.0, 1);
+    int64_t sheet = 0, wrong = 0;
+    for (int64_t i = 0; i < fm_mesh_num_triangles(mesh); i++) {
+        if (fm_mesh_triangle_faces(mesh)[i] != 6)
+            continue;
+        sheet++;
+        wrong += fm_mesh_triangle_region_positive(mesh)[i] != 0 ||
+                 fm_mesh_triangle_region_negative(mesh)[i] != 0;
+    }
+    CHECK(sheet > 0 && wrong == 0);
+    return ok && sheet > 0 && wrong == 0;
+}
+
 /* The 4-cube with its centre vertex: a valid mesh of volume 64 in which vertex 8 (the
  * centre, where the lattice had a point) is a tet vertex, and no other point sits there. */
 static int x_centre_vertex(const input *in, const fm_error *e, const fm_mesh *mesh)
@@ -915,6 +962,7 @@ static fm_status d_build_without_error(fm_error *e)
 typedef enum stage {
     AT_VALIDATE, /* validation refuses it; fm_mesh_build must refuse it the same way */
     AT_ADD,      /* the builder API refuses one call (no fm_error there) */
+    AT_BUILD,    /* valid, and fm_mesh_build refuses it (a decision of the flood fill) */
     MESHES,      /* valid: fm_mesh_build must succeed and the extra check must hold */
     DIRECT       /* the direct function makes the calls and returns the status */
 } stage;
@@ -1015,6 +1063,12 @@ static const bad_case catalogue[] = {
      0, ANY, ANY, 0, ANY, "unlabelled model is not closed", NULL, NULL},
     {"unlabelled open surface", b_unlabelled_open_box, AT_VALIDATE, FM_ERR_OPEN_REGION, ANY,
      ANY, ANY, 0, ANY, "unlabelled model is not closed", NULL, NULL},
+    {"unlabelled open surface around a sheet", b_unlabelled_open_box_sheet, AT_VALIDATE,
+     FM_ERR_OPEN_REGION, ANY, ANY, ANY, 0, ANY, "unlabelled model is not closed", NULL, NULL},
+    {"unlabelled sheet outside a cube", b_unlabelled_sheet_outside, AT_BUILD,
+     FM_ERR_OPEN_REGION, 6, ANY, ANY, 1, ANY, "exterior on both sides", NULL, NULL},
+    {"unlabelled sheet inside a cube", b_unlabelled_sheet_inside, MESHES, FM_OK, ANY, ANY, ANY,
+     ANY, ANY, NULL, x_sheet_dangling, NULL},
     {"labelled faces enclosing nothing", b_encloses_nothing, AT_VALIDATE,
      FM_ERR_CONTRADICTING_LABELS, ANY, ANY, ANY, ANY, 0, "region 0 is bounded by no face", NULL,
      NULL},
@@ -1186,8 +1240,9 @@ static int run_case(const bad_case *c)
     else
         CHECK(out != NULL && out != PRESET);
     /* fm_mesh_build validates first: it may not refuse the model with a validation status
-     * that fm_model_validate did not give */
-    if (sv == FM_OK)
+     * that fm_model_validate did not give, but where the table says that the flood fill
+     * decides (an unlabelled face outside every closed surface: FM_ERR_OPEN_REGION) */
+    if (sv == FM_OK && c->stage != AT_BUILD)
         CHECK(!(sb >= FM_ERR_NONFINITE && sb <= FM_ERR_REGION_LABEL));
     /* what validation refuses, fm_mesh_build refuses identically */
     if (sv != FM_OK) {
@@ -1201,7 +1256,10 @@ static int run_case(const bad_case *c)
     const char *message = sv != FM_OK ? ev.message : (sb != FM_OK ? eb.message : "");
     if (c->stage == AT_VALIDATE)
         ok = expectations_hold(c, sv, &ev, in, NULL);
-    else if (c->stage == MESHES) {
+    else if (c->stage == AT_BUILD) {
+        CHECK(sv == FM_OK);
+        ok = sv == FM_OK && expectations_hold(c, sb, &eb, in, NULL);
+    } else if (c->stage == MESHES) {
         CHECK(sv == FM_OK);
         CHECK(sb == FM_OK);
         ok = sv == FM_OK && sb == FM_OK;

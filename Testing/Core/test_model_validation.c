@@ -3,8 +3,8 @@
  * fm_model_validate.
  *
  *  - valid models pass: a cube (triangles and quads), two cubes sharing a face, a box
- *    with a dangling fault, a non-convex (L-shaped) prism, an unlabelled cube, and a
- *    10^5-triangle box (its validation time is printed, not asserted);
+ *    with a dangling fault, a non-convex (L-shaped) prism, an unlabelled cube (alone,
+ *    with a sheet inside, with a sheet outside), and a 10^5-triangle box (its validation time is printed, not asserted);
  *  - one hand-made model per error, checking the status and that the entity fields
  *    name the right face / other face / vertex / fragment / region;
  *  - the caller's arrays are unchanged by every call;
@@ -250,6 +250,24 @@ static void test_valid_models(void)
         }
         CHECK(validate(m, &e) == FM_OK);
         fm_model_free(m);
+    }
+    { /* an unlabelled cube with a sheet inside it, and with one outside it (valid too:
+       * the flood fill of fm_mesh_build decides where a face with a free edge lies) */
+        for (int outside = 0; outside < 2; outside++) {
+            fm_model *m = NULL;
+            CHECK(fm_model_create(&m) == FM_OK);
+            CHECK(fm_model_add_vertices(m, cube_xyz, 8) == FM_OK);
+            for (int t = 0; t < 12; t++)
+                CHECK(fm_model_add_face(m, cube_tris + 3 * t, 3, 0, FM_UNLABELLED,
+                                        FM_UNLABELLED) == FM_OK);
+            const double x0 = outside ? 1.5 : 0.2;
+            const double sheet[9] = {x0, 0.2, 0.5, x0 + 0.4, 0.2, 0.5, x0 + 0.2, 0.8, 0.5};
+            const int64_t v[3] = {8, 9, 10};
+            CHECK(fm_model_add_vertices(m, sheet, 3) == FM_OK);
+            CHECK(fm_model_add_face(m, v, 3, 1, FM_UNLABELLED, FM_UNLABELLED) == FM_OK);
+            CHECK(validate(m, &e) == FM_OK);
+            fm_model_free(m);
+        }
     }
     { /* an unlabelled cube, and an unlabelled pair of cubes with the shared face */
         fm_model *m = NULL;
@@ -646,15 +664,34 @@ static void test_open_regions(void)
         CHECK(e.fragment == m->fragment[e.face]);
     }
     fm_model_free(m);
-    /* unlabelled */
-    CHECK(fm_model_create(&m) == FM_OK);
-    CHECK(fm_model_add_vertices(m, cube_xyz, 8) == FM_OK);
-    for (int t = 0; t < 11; t++)
-        CHECK(fm_model_add_face(m, cube_tris + 3 * t, 3, 0, FM_UNLABELLED, FM_UNLABELLED) ==
-              FM_OK);
-    CHECK(validate(m, &e) == FM_ERR_OPEN_REGION);
-    CHECK(e.region == -1 && e.face >= 0);
-    fm_model_free(m);
+    /* unlabelled, without triangle 11, and the same with a sheet inside (its free edges
+     * do not close the hole): the named edge is one of the hole's, the face beside it */
+    for (int with_sheet = 0; with_sheet < 2; with_sheet++) {
+        CHECK(fm_model_create(&m) == FM_OK);
+        CHECK(fm_model_add_vertices(m, cube_xyz, 8) == FM_OK);
+        for (int t = 0; t < 11; t++)
+            CHECK(fm_model_add_face(m, cube_tris + 3 * t, 3, 0, FM_UNLABELLED,
+                                    FM_UNLABELLED) == FM_OK);
+        if (with_sheet) {
+            const double sheet[9] = {0.2, 0.2, 0.5, 0.8, 0.2, 0.5, 0.5, 0.8, 0.5};
+            const int64_t v[3] = {8, 9, 10};
+            CHECK(fm_model_add_vertices(m, sheet, 3) == FM_OK);
+            CHECK(fm_model_add_face(m, v, 3, 1, FM_UNLABELLED, FM_UNLABELLED) == FM_OK);
+        }
+        CHECK(validate(m, &e) == FM_ERR_OPEN_REGION);
+        CHECK(e.region == -1 && e.face >= 0 && e.face < 11 && e.fragment == 0);
+        const int64_t *hole = cube_tris + 3 * 11;
+        CHECK(e.vertex == hole[0] || e.vertex == hole[1] || e.vertex == hole[2]);
+        if (e.face >= 0 && e.face < 11) {
+            const int64_t *v = fm_model_face_vertices(m, e.face);
+            int common = 0;
+            for (int i = 0; i < 3; i++)
+                for (int k = 0; k < 3; k++)
+                    common += v[i] == hole[k];
+            CHECK(common == 2);
+        }
+        fm_model_free(m);
+    }
     /* two regions whose interface is labelled exterior on one side: region 1 open */
     static const int cells[2] = {0, 1};
     grid_model g = {2, 1, 1, 0, 1.0, cells};

@@ -40,8 +40,10 @@ static inline fm_status no_memory(fm_check_ctx *c, const char *what)
  * to coincident vertices. */
 fm_status fm_check_intersections(fm_check_ctx *c, const fm_model_triangles *t);
 
-/* Every region's boundary (every face, for an unlabelled model) uses each edge an even
- * number of times. */
+/* Labelled models: every region's boundary uses each edge an even number of times.
+ * Unlabelled models: the faces enclose some region, i.e. taking away the faces with a
+ * free edge (used by no other face left) one after another leaves some face; faces with
+ * free edges are dangling, and classification refuses those outside every region. */
 fm_status fm_check_closure(fm_check_ctx *c, const fm_model_edges *e, int unlabelled);
 
 /* Labelled models: the faces of one fragment all separate the same pair of regions. */

@@ -3,7 +3,6 @@
  * validate_internal.h): closure, consistent labels and orientation, positive volumes.
  */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -57,38 +56,109 @@ static int64_t max_uses(const fm_model_edges *e)
     return mu;
 }
 
+/* The message for region `region` whose boundary uses edge `edge` `count` times, an odd
+ * number, face `face` among them. */
 static fm_status open_edge(fm_check_ctx *c, const fm_model_edges *e, int64_t edge, int64_t region,
                            int64_t count, int64_t face)
 {
     const int64_t a = e->vertices[2 * edge], b = e->vertices[2 * edge + 1];
     const double *pa = X(c, a), *pb = X(c, b);
-    char who[64];
-    if (region >= 0)
-        snprintf(who, sizeof who, "region %lld is not closed: its boundary", (long long)region);
-    else
-        snprintf(who, sizeof who, "the unlabelled model is not closed: it");
     return fm_fail(c->error, FM_ERR_OPEN_REGION, face, -1, a, frag(c, face), region,
-                   "%s uses edge %lld-%lld (vertex %lld at (%.17g, %.17g, %.17g), vertex %lld at "
-                   "(%.17g, %.17g, %.17g)) %lld time%s, an odd number (face %lld of fragment %d "
-                   "is one of them): a face is missing or a hole is there",
-                   who, (long long)a, (long long)b, (long long)a, pa[0], pa[1], pa[2],
-                   (long long)b, pb[0], pb[1], pb[2], (long long)count, count == 1 ? "" : "s",
-                   (long long)face, frag(c, face));
+                   "region %lld is not closed: its boundary uses edge %lld-%lld (vertex %lld "
+                   "at (%.17g, %.17g, %.17g), vertex %lld at (%.17g, %.17g, %.17g)) %lld "
+                   "time%s, an odd number (face %lld of fragment %d is one of them): a face "
+                   "is missing or a hole is there",
+                   (long long)region, (long long)a, (long long)b, (long long)a, pa[0], pa[1],
+                   pa[2], (long long)b, pb[0], pb[1], pb[2], (long long)count,
+                   count == 1 ? "" : "s", (long long)face, frag(c, face));
+}
+
+/* The message for an unlabelled model whose faces enclose nothing, at free edge `edge`. */
+static fm_status encloses_nothing(fm_check_ctx *c, const fm_model_edges *e, int64_t edge)
+{
+    const int64_t a = e->vertices[2 * edge], b = e->vertices[2 * edge + 1];
+    const int64_t face = e->use_faces[e->use_offsets[edge]];
+    const double *pa = X(c, a), *pb = X(c, b);
+    return fm_fail(c->error, FM_ERR_OPEN_REGION, face, -1, a, frag(c, face), -1,
+                   "the unlabelled model is not closed: its faces enclose no region (taken "
+                   "away one by one, each has a side that no face left shares when its turn "
+                   "comes); edge %lld-%lld (vertex %lld at (%.17g, %.17g, %.17g), vertex %lld at (%.17g, "
+                   "%.17g, %.17g)) is used by face %lld of fragment %d only: a face is "
+                   "missing or a hole is there",
+                   (long long)a, (long long)b, (long long)a, pa[0], pa[1], pa[2],
+                   (long long)b, pb[0], pb[1], pb[2], (long long)face, frag(c, face));
+}
+
+/* Unlabelled: the regions are whatever the faces enclose, found by flood fill, and an
+ * edge may be used by any number of faces (3 where two boxes share a face, 1 on the
+ * free border of a sheet). A face with a free edge (an edge no other face uses)
+ * separates nothing, since its two sides meet around that edge; taking it away changes
+ * none of the parts of space the other faces bound. Taking such faces away one after
+ * another therefore leaves exactly the parts of space of the whole model, and when no
+ * face is left there is one part, the unbounded one: the model encloses nothing. A face
+ * taken away is dangling in the part that holds it; which part that is, a region or the
+ * outside, is for the flood fill of classification to decide. */
+static fm_status check_unlabelled_closure(fm_check_ctx *c, const fm_model_edges *e)
+{
+    const fm_model *m = c->m;
+    int64_t first_free = -1;
+    for (int64_t i = 0; i < e->count && first_free < 0; i++)
+        if (e->use_offsets[i + 1] - e->use_offsets[i] == 1)
+            first_free = i;
+    if (first_free < 0)
+        return FM_OK;
+    /* the edges of face f are face_edges[face_offsets[f] ..), one per polygon side */
+    int64_t *face_edges = malloc((size_t)m->num_face_vertices * sizeof *face_edges);
+    int64_t *left = malloc((size_t)e->count * sizeof *left);
+    int64_t *stack = malloc((size_t)e->count * sizeof *stack);
+    int64_t *filled = calloc((size_t)m->num_faces, sizeof *filled);
+    unsigned char *gone = calloc((size_t)m->num_faces, 1);
+    fm_status st = FM_OK;
+    if (!face_edges || !left || !stack || !filled || !gone) {
+        st = no_memory(c, "the closure of the unlabelled model");
+        goto done;
+    }
+    int64_t top = 0, remaining = m->num_faces;
+    for (int64_t i = 0; i < e->count; i++) {
+        left[i] = e->use_offsets[i + 1] - e->use_offsets[i];
+        if (left[i] == 1)
+            stack[top++] = i;
+        for (int64_t u = e->use_offsets[i]; u < e->use_offsets[i + 1]; u++) {
+            const int64_t f = e->use_faces[u];
+            face_edges[m->face_offsets[f] + filled[f]++] = i;
+        }
+    }
+    /* An edge enters the stack when its count of faces left reaches 1, which happens
+     * at most once as the count only falls; it may have fallen to 0 by its turn. */
+    while (top > 0) {
+        const int64_t i = stack[--top];
+        if (left[i] != 1)
+            continue;
+        int64_t f = -1;
+        for (int64_t u = e->use_offsets[i]; u < e->use_offsets[i + 1] && f < 0; u++)
+            if (!gone[e->use_faces[u]])
+                f = e->use_faces[u];
+        gone[f] = 1;
+        remaining--;
+        for (int64_t k = m->face_offsets[f]; k < m->face_offsets[f + 1]; k++)
+            if (--left[face_edges[k]] == 1)
+                stack[top++] = face_edges[k];
+    }
+    if (remaining == 0)
+        st = encloses_nothing(c, e, first_free);
+done:
+    free(face_edges);
+    free(left);
+    free(stack);
+    free(filled);
+    free(gone);
+    return st;
 }
 
 fm_status fm_check_closure(fm_check_ctx *c, const fm_model_edges *e, int unlabelled)
 {
-    /* Unlabelled: the regions are whatever the faces enclose, found by flood fill. An
-     * edge may then be used by any number of faces but one (3 where two boxes share a
-     * face): an edge of one face only is a hole in the surface (a fault needs labels). */
-    if (unlabelled) {
-        for (int64_t i = 0; i < e->count; i++) {
-            const int64_t n = e->use_offsets[i + 1] - e->use_offsets[i];
-            if (n == 1)
-                return open_edge(c, e, i, -1, n, e->use_faces[e->use_offsets[i]]);
-        }
-        return FM_OK;
-    }
+    if (unlabelled)
+        return check_unlabelled_closure(c, e);
     region_use *r = malloc((size_t)(2 * max_uses(e)) * sizeof *r);
     if (!r)
         return no_memory(c, "region closure");

@@ -285,6 +285,68 @@ static fm_status sides_from_regions(fm_recovery *rec, fm_classification *c, fm_e
     return FM_OK;
 }
 
+/* For an unlabelled model, once the sides are known: FM_ERR_OPEN_REGION when a
+ * constrained triangle has the exterior on both sides. Its face lies outside every
+ * closed surface (validation accepts it because other faces do enclose a region): a
+ * closed surface with a gap, through which the outside reaches both sides of all its
+ * faces, or a sheet outside the model. Names the lowest free edge (used by one face) of
+ * such a face, where the surface is open, or else the lowest such face. */
+static fm_status check_enclosed(const fm_recovery *rec, const fm_model *model,
+                                const fm_classification *c, fm_error *error)
+{
+    int64_t first = -1;
+    for (int64_t i = 0; i < c->triangles.count; i++)
+        if (c->side_negative[i] == FM_EXTERIOR && c->side_positive[i] == FM_EXTERIOR) {
+            const int64_t face = rec->con->tri_face[c->triangles.triangle[i]];
+            if (first < 0 || face < first)
+                first = face;
+        }
+    if (first < 0)
+        return FM_OK;
+    unsigned char *outside = calloc((size_t)model->num_faces, 1);
+    if (!outside)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory naming a face outside every region");
+    fm_model_edges edges = {0};
+    fm_status st = fm_model_edges_build(model, &edges, error);
+    if (st != FM_OK) {
+        free(outside);
+        fm_model_edges_free(&edges);
+        return st;
+    }
+    for (int64_t i = 0; i < c->triangles.count; i++)
+        if (c->side_negative[i] == FM_EXTERIOR && c->side_positive[i] == FM_EXTERIOR)
+            outside[rec->con->tri_face[c->triangles.triangle[i]]] = 1;
+    int64_t edge = -1;
+    for (int64_t k = 0; k < edges.count && edge < 0; k++)
+        if (edges.use_offsets[k + 1] - edges.use_offsets[k] == 1 &&
+            outside[edges.use_faces[edges.use_offsets[k]]])
+            edge = k;
+    if (edge < 0) {
+        st = fm_fail(error, FM_ERR_OPEN_REGION, first, -1, -1, model->fragment[first], -1,
+                     "face %lld of fragment %d has the exterior on both sides: it lies "
+                     "outside every closed surface of the unlabelled model and bounds no "
+                     "region",
+                     (long long)first, (int)model->fragment[first]);
+    } else {
+        const int64_t face = edges.use_faces[edges.use_offsets[edge]];
+        const int64_t a = edges.vertices[2 * edge], b = edges.vertices[2 * edge + 1];
+        const double *pa = fm_model_vertex(model, a), *pb = fm_model_vertex(model, b);
+        st = fm_fail(error, FM_ERR_OPEN_REGION, face, -1, a, model->fragment[face], -1,
+                     "face %lld of fragment %d has the exterior on both sides: it lies "
+                     "outside every closed surface of the unlabelled model, and its surface "
+                     "is open at edge %lld-%lld (vertex %lld at (%.17g, %.17g, %.17g), "
+                     "vertex %lld at (%.17g, %.17g, %.17g)), which no other face uses: a "
+                     "face is missing, a hole is there, or the face is a sheet outside the "
+                     "model",
+                     (long long)face, (int)model->fragment[face], (long long)a, (long long)b,
+                     (long long)a, pa[0], pa[1], pa[2], (long long)b, pb[0], pb[1], pb[2]);
+    }
+    free(outside);
+    fm_model_edges_free(&edges);
+    return st;
+}
+
 void fm_classification_free(fm_classification *c)
 {
     constrained_free(&c->triangles);
@@ -326,6 +388,8 @@ fm_status fm_classify(fm_recovery *r, const fm_model *model, const fm_options *o
         }
     } else if (s == FM_OK) { /* the triangles' sides are the regions found by flood fill */
         s = sides_from_regions(r, out, error);
+        if (s == FM_OK)
+            s = check_enclosed(r, model, out, error);
     }
     if (s == FM_OK && out->num_regions == 0)
         s = fm_fail(error, FM_ERR_OPEN_REGION, -1, -1, -1, -1, -1,

@@ -34,8 +34,11 @@ typedef struct fm_classification {
  * labels each component, from the labels of the model's faces that bound it (checked to
  * agree: FM_ERR_CONTRADICTING_LABELS; a labelled region reaching the outside:
  * FM_ERR_OPEN_REGION) or, for an unlabelled model, by discovery order; the component of
- * the infinite tets is the exterior (carved away). FM_ERR_OPEN_REGION when no region is
- * left. Fills stats->regions (stats may be NULL). On failure *out is empty. */
+ * the infinite tets is the exterior (carved away). For an unlabelled model each
+ * triangle's sides are the regions of the tets beside it (the same region on both sides:
+ * a dangling face), and a triangle with the exterior on both sides is refused
+ * (FM_ERR_OPEN_REGION, naming its face and a free edge of such a face when there is one).
+ * FM_ERR_OPEN_REGION when no region is left. Fills stats->regions (stats may be NULL). On failure *out is empty. */
 fm_status fm_classify(fm_recovery *r, const fm_model *model, const fm_options *options,
                       fm_classification *out, fm_statistics *stats, fm_error *error);
 void fm_classification_free(fm_classification *c);

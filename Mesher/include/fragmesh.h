@@ -174,7 +174,10 @@ int64_t fm_model_num_faces(const fm_model *m);
 
 /* Checks the model as fm_mesh_build will (index range, repeated vertices, zero-area and
  * non-planar polygons, duplicate faces, coincident vertices, intersecting faces, open
- * regions, contradicting labels, non-finite coordinates), and reports the first problem. */
+ * regions, contradicting labels, non-finite coordinates), and reports the first problem.
+ * In an unlabelled model a face with a free edge (used by no other face) is dangling in
+ * the region around it; one that lies outside every closed surface (the exterior on both
+ * its sides) is found by fm_mesh_build's flood fill only (FM_ERR_OPEN_REGION). */
 fm_status fm_model_validate(const fm_model *m, fm_error *error);
 
 /* ------------------------------------------------------------------------------------

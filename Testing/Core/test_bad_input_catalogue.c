@@ -13,10 +13,11 @@
  *   - error->status agrees with the returned status.
  * An unlabelled face outside every closed surface is the one refusal that only
  * fm_mesh_build gives (its flood fill finds the exterior on both sides of the face);
- * validation accepts such a model. Models that are valid but unusual (a vertex pinching a region, coordinates of 1e300 and
- * 1e-300 magnitude) must mesh, and their meshes are checked independently: exact
- * orientation of every tet (reference.h), region volumes recomputed from the tets after
- * dividing out the scale, and the number of face-connected components of the region.
+ * validation accepts such a model. Models that are valid but unusual (a vertex pinching
+ * a region, coordinates of 1e300 and 1e-300 magnitude) must mesh, and their meshes are
+ * checked independently: exact orientation of every tet (reference.h), region volumes
+ * recomputed from the tets after dividing out the scale, and the number of
+ * face-connected components of the region.
  * One line per case is printed (name, status, message), so the run documents the
  * catalogue.
  *

@@ -4,7 +4,8 @@
  *
  *  - valid models pass: a cube (triangles and quads), two cubes sharing a face, a box
  *    with a dangling fault, a non-convex (L-shaped) prism, an unlabelled cube (alone,
- *    with a sheet inside, with a sheet outside), and a 10^5-triangle box (its validation time is printed, not asserted);
+ *    with a sheet inside, with a sheet outside), and a 10^5-triangle box (its
+ *    validation time is printed, not asserted);
  *  - one hand-made model per error, checking the status and that the entity fields
  *    name the right face / other face / vertex / fragment / region;
  *  - the caller's arrays are unchanged by every call;

@@ -359,6 +359,106 @@ def file_arrays(path):
     return out
 
 
+# --- unlabelled models with dangling sheets (.smesh, .msh: no region arrays) --------------
+# The unit box with two horizontal sheets inside, free along all their edges: tetgen -p and
+# Gmsh ("Surface In Volume") mesh such inputs, and so must fragmesh, each sheet with region
+# 0 on both sides. The same box without its top, and with a sheet outside it, are refused
+# with the free edge named.
+SHEETS = [[(0.2, 0.2, 0.3), (0.7, 0.2, 0.3), (0.7, 0.8, 0.3), (0.2, 0.8, 0.3)],
+          [(0.3, 0.1, 0.6), (0.9, 0.1, 0.6), (0.9, 0.6, 0.6), (0.3, 0.6, 0.6)]]
+BOX_P = [(x, y, z) for z in (0, 1) for y in (0, 1) for x in (0, 1)]
+BOX_Q = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+
+
+def sheet_model(sheets, skip_top=False):
+    """Points and (quad, marker) facets of the box with the given sheets."""
+    P, facets = list(BOX_P), [(q, 1) for k, q in enumerate(BOX_Q) if not (skip_top and k == 1)]
+    for m, sh in enumerate(sheets):
+        facets.append((tuple(range(len(P), len(P) + 4)), 2 + m))
+        P += sh
+    return P, facets
+
+
+def write_smesh(name, P, facets):
+    return write(name, "%d 3 0 0\n" % len(P) +
+                 "".join("%d %r %r %r\n" % ((i,) + tuple(p)) for i, p in enumerate(P)) +
+                 "%d 1\n" % len(facets) +
+                 "".join("4 %s %d\n" % (" ".join(map(str, q)), m) for q, m in facets) + "0\n0\n")
+
+
+def write_msh41(name, P, facets):
+    """Triangles (each quad split along 0-2), one surface entity per marker."""
+    ents = sorted(set(m for _, m in facets))
+    text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 %d 0\n" % len(ents)
+    text += "".join("%d 0 0 0 1 1 1 0 0\n" % e for e in ents) + "$EndEntities\n"
+    text += "$Nodes\n1 %d 1 %d\n2 1 0 %d\n" % (len(P), len(P), len(P))
+    text += "".join("%d\n" % (i + 1) for i in range(len(P)))
+    text += "".join("%r %r %r\n" % tuple(p) for p in P) + "$EndNodes\n"
+    n = 2 * len(facets)
+    text += "$Elements\n%d %d 1 %d\n" % (len(ents), n, n)
+    k = 0
+    for e in ents:
+        quads = [q for q, m in facets if m == e]
+        text += "2 %d 2 %d\n" % (e, 2 * len(quads))
+        for a, b, c, d in quads:
+            text += "%d %d %d %d\n%d %d %d %d\n" % (k + 1, a + 1, b + 1, c + 1, k + 2, a + 1,
+                                                      c + 1, d + 1)
+            k += 2
+    return write(name, text + "$EndElements\n")
+
+
+def check_sheets_dangling(name, js):
+    """Every boundary triangle on a sheet has region 0 on both sides, and they cover the
+    sheets' areas; the box's triangles have the exterior on one side."""
+    if js is None:
+        return
+    b = file_arrays(os.path.join(S, js["boundary"]))
+    pts, tri = b["points"], b["cells"].reshape(-1, 3)
+    pos, neg = b["cell:RegionPositive"], b["cell:RegionNegative"]
+    area = np.linalg.norm(np.cross(pts[tri[:, 1]] - pts[tri[:, 0]],
+                                   pts[tri[:, 2]] - pts[tri[:, 0]]), axis=1) / 2
+    z = pts[tri][:, :, 2]
+    for sh in SHEETS:
+        lo, hi = np.min(sh, axis=0), np.max(sh, axis=0)
+        c = pts[tri].mean(axis=1)
+        on = (z == sh[0][2]).all(axis=1) & (c[:, 0] > lo[0]) & (c[:, 0] < hi[0]) & \
+             (c[:, 1] > lo[1]) & (c[:, 1] < hi[1])
+        want = (hi[0] - lo[0]) * (hi[1] - lo[1])
+        check(abs(area[on].sum() - want) < 1e-12, "%s: sheet at z=%r covered by area %r, not %r"
+              % (name, sh[0][2], area[on].sum(), want))
+        check(on.any() and (pos[on] == 0).all() and (neg[on] == 0).all(),
+              "%s: sheet at z=%r sides %s / %s" % (name, sh[0][2], set(pos[on]), set(neg[on])))
+    box = ~((z == 0.3) | (z == 0.6)).all(axis=1)
+    check(abs(area[box].sum() - 6.0) < 1e-12 and ((pos[box] == -1) != (neg[box] == -1)).all(),
+          "%s: box sides area %r, exterior on one side of each" % (name, area[box].sum()))
+
+
+def check_refused(name, path, words):
+    p = run([path, "-o", os.path.join(S, name + ".vtu"), "-q"], code=1, what=name)
+    m = re.search(r"edge (\d+)-(\d+)", p.stderr)
+    check(m is not None and all(w in p.stderr for w in words),
+          "%s: the refusal names no edge or lacks %s: %s" % (name, words, p.stderr))
+
+
+sheet_inputs = []
+if "vtkTetGenPolyReader" in HAS:
+    sheet_inputs.append(("smesh_sheets", write_smesh("box_sheets.smesh", *sheet_model(SHEETS))))
+    check_refused("smesh_open_box", write_smesh("open_box.smesh", *sheet_model(SHEETS, True)),
+                  ["not closed"])
+    outside = [[(x + 1.0, y, z) for x, y, z in SHEETS[0]]]
+    check_refused("smesh_sheet_outside", write_smesh("sheet_outside.smesh", *sheet_model(outside)),
+                  ["exterior on both sides"])
+if "vtkGmshSurfaceReader" in HAS:
+    sheet_inputs.append(("msh_sheets", write_msh41("box_sheets.msh", *sheet_model(SHEETS))))
+    check_refused("msh_open_box", write_msh41("open_box.msh", *sheet_model(SHEETS, True)),
+                  ["not closed"])
+for name, path in sheet_inputs:
+    for extra in ([], ["--lattice", "none", "--no-improve"]):
+        tag = name + ("_plain" if extra else "")
+        js = check_run(tag, [path, "-o", os.path.join(S, tag + ".vtu"), "-q"] + extra, {0: 1.0})
+        check_sheets_dangling(tag, js)
+
+
 det = {}
 for tag, extra in (("lz4a", []), ("lz4b", ["--compress", "lz4"]), ("zlib", ["--compress", "zlib"]),
                    ("none", ["--compress", "none"])):

@@ -82,9 +82,9 @@ static fm_status encloses_nothing(fm_check_ctx *c, const fm_model_edges *e, int6
     return fm_fail(c->error, FM_ERR_OPEN_REGION, face, -1, a, frag(c, face), -1,
                    "the unlabelled model is not closed: its faces enclose no region (taken "
                    "away one by one, each has a side that no face left shares when its turn "
-                   "comes); edge %lld-%lld (vertex %lld at (%.17g, %.17g, %.17g), vertex %lld at (%.17g, "
-                   "%.17g, %.17g)) is used by face %lld of fragment %d only: a face is "
-                   "missing or a hole is there",
+                   "comes); edge %lld-%lld (vertex %lld at (%.17g, %.17g, %.17g), vertex "
+                   "%lld at (%.17g, %.17g, %.17g)) is used by face %lld of fragment %d only: "
+                   "a face is missing or a hole is there",
                    (long long)a, (long long)b, (long long)a, pa[0], pa[1], pa[2],
                    (long long)b, pb[0], pb[1], pb[2], (long long)face, frag(c, face));
 }

@@ -38,7 +38,8 @@ typedef struct fm_classification {
  * triangle's sides are the regions of the tets beside it (the same region on both sides:
  * a dangling face), and a triangle with the exterior on both sides is refused
  * (FM_ERR_OPEN_REGION, naming its face and a free edge of such a face when there is one).
- * FM_ERR_OPEN_REGION when no region is left. Fills stats->regions (stats may be NULL). On failure *out is empty. */
+ * FM_ERR_OPEN_REGION when no region is left. Fills stats->regions (stats may be NULL).
+ * On failure *out is empty. */
 fm_status fm_classify(fm_recovery *r, const fm_model *model, const fm_options *options,
                       fm_classification *out, fm_statistics *stats, fm_error *error);
 void fm_classification_free(fm_classification *c);

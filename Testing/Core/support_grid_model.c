@@ -205,3 +205,14 @@ double tri_dist(const double *p, const double *t9)
     d2 = fmin(d2, seg_dist2(p, v[2], v[0]));
     return sqrt(d2);
 }
+
+double lattice_offset(const double p[3], const double origin[3], double unit, double s,
+                      int64_t g[3])
+{
+    double worst = 0;
+    for (int a = 0; a < 3; a++) {
+        g[a] = llround((p[a] - origin[a]) / unit);
+        worst = fmax(worst, fabs(p[a] - (origin[a] + unit * (double)g[a])) / s);
+    }
+    return worst;
+}

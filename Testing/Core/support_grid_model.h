@@ -40,4 +40,10 @@ void free_test_model(test_model *t);
  * the core: the plane distance when the projection falls inside, else the nearest edge). */
 double tri_dist(const double *p, const double *t9);
 
+/* The lattice index g nearest to point p of the lattice origin + unit * g, and the largest
+ * per-axis distance of p from that ideal position, relative to s (a point's local
+ * spacing): lattice points lie within FM_LATTICE_JITTER of it. */
+double lattice_offset(const double p[3], const double origin[3], double unit, double s,
+                      int64_t g[3]);
+
 #endif

@@ -272,11 +272,10 @@ static void check_points(const char *name, const fm_lattice_points *pts,
     (void)name;
     for (int64_t i = 0; i < pts->count; i++) {
         const double *p = pts->xyz + 3 * i;
-        for (int a = 0; a < 3; a++) {
-            const double u = (p[a] - origin[a]) / unit;
-            CHECK(fabs(u - round(u)) < 1e-6);
+        int64_t g[3];
+        CHECK(lattice_offset(p, origin, unit, pts->spacing[i], g) <= FM_LATTICE_JITTER * (1 + 1e-6));
+        for (int a = 0; a < 3; a++)
             CHECK(p[a] >= lo[a] && p[a] <= hi[a]);
-        }
         CHECK(surface_distance(p, lo, hi, zh) >= FM_LATTICE_GUARD_FACTOR * pts->spacing[i] * (1 - 1e-9));
         if (isfinite(zh))
             CHECK(pts->region[i] == (p[2] > zh ? 1 : 0));

@@ -10,11 +10,14 @@
  *  - no returned point is closer to an input triangle than guard_factor x its local
  *    spacing (brute force over all triangles, with the test's own distance routine);
  *  - none lies in the exterior, and the region reported is the cell label;
- *  - every point is origin + unit * integer vector (origin = bounding-box centre, unit
- *    from the spacing), with the bcc parity rule;
+ *  - every point is within FM_LATTICE_JITTER x its spacing per axis of origin + unit *
+ *    integer vector (origin = bounding-box centre, unit from the spacing), with the bcc
+ *    parity rule, and the points are offset (the largest offset is over a quarter of
+ *    that bound);
  *  - cubic and bcc: the result is exactly the independently enumerated lattice points
  *    inside a region and farther than the threshold from every triangle (points within
- *    1e-9 of the threshold may go either way), and `proposed` is the count in the box;
+ *    the offset bound, sqrt(3) x FM_LATTICE_JITTER x h, of the threshold may go either
+ *    way), and `proposed` is the count in the box;
  *  - the stats add up, and two runs are bit-identical.
  */
 #include <math.h>
@@ -188,7 +191,7 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
     if (kind != FM_LATTICE_ADAPTIVE && h <= 0.2 * sqrt(d2))
         CHECK(pts.count > 0);
     key3 *keys = malloc((size_t)(pts.count + 1) * sizeof *keys);
-    double closest = INFINITY;
+    double closest = INFINITY, offset = 0;
     for (int64_t i = 0; i < pts.count; i++) {
         const double *p = pts.xyz + 3 * i;
         const double s = pts.spacing[i];
@@ -207,16 +210,18 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
         if (!t->unlabelled)
             CHECK(pts.region[i] == lab);
         int par_bits = 0;
+        const double off = lattice_offset(p, origin, unit, s, keys[i].i);
+        CHECK(off <= FM_LATTICE_JITTER * (1 + 1e-6));
+        offset = fmax(offset, off);
         for (int a = 0; a < 3; a++) {
             CHECK(p[a] >= lo[a] && p[a] <= hi[a]);
-            const double u = (p[a] - origin[a]) / unit;
-            CHECK(fabs(u - round(u)) < 1e-6);
-            keys[i].i[a] = (int64_t)llround(u);
             par_bits |= (int)(keys[i].i[a] & 1) << a;
         }
         if (kind == FM_LATTICE_HEXAGONAL)
             CHECK(par_bits == 0 || par_bits == 7);
     }
+    if (pts.count >= 20)
+        CHECK(offset > 0.25 * FM_LATTICE_JITTER);
     /* output order: lexicographic (K, J, I), so no duplicates */
     for (int64_t i = 1; i < pts.count; i++)
         CHECK(cmp_key3(&keys[i - 1], &keys[i]) < 0);
@@ -241,15 +246,15 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
                         continue;
                     in_box++;
                     const double d = min_dist(t, p);
-                    const double thr = factor * h;
+                    const double thr = factor * h, moved = sqrt(3.0) * FM_LATTICE_JITTER * h;
                     const int lab = label_at(t, p);
                     key3 kk = {{i, j, k}};
                     const int found =
                         bsearch(&kk, keys, (size_t)pts.count, sizeof *keys, cmp_key3) != NULL;
-                    if (lab >= 0 && d > thr * (1 + 1e-9)) {
+                    if (lab >= 0 && d > thr * (1 + 1e-9) + moved) {
                         expected++;
                         missing += !found;
-                    } else if (lab < 0 || d < thr * (1 - 1e-9)) {
+                    } else if (lab < 0 || d < thr * (1 - 1e-9) - moved) {
                         extra += found;
                     }
                 }

@@ -61,11 +61,9 @@ static void check_stats(const fm_lattice_points *pts, const fm_lattice_stats *st
     CHECK(st->inserted == pts->count);
     CHECK(st->rejected_unresolved == 0);
     for (int64_t i = 0; i < pts->count; i++) {
-        const double *p = pts->xyz + 3 * i;
-        for (int a = 0; a < 3; a++) {
-            const double u = (p[a] - st->origin[a]) / st->unit;
-            CHECK(fabs(u - round(u)) < 1e-6);
-        }
+        int64_t g[3];
+        CHECK(lattice_offset(pts->xyz + 3 * i, st->origin, st->unit, pts->spacing[i], g) <=
+              FM_LATTICE_JITTER * (1 + 1e-6));
     }
 }
 

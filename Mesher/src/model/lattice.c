@@ -15,6 +15,9 @@
  *      +x, one per lattice line; exterior candidates are dropped.
  * Per lattice line the ray comes first (cheap per point), then the guard only for the
  * points it leaves (see run_guard_exterior).
+ * The rays work on the ideal points (the lines are lattice lines); the guard and the output
+ * on the points offset by jitter (lattice_internal.h), whose region is the ideal point's:
+ * the offset is below the guard threshold that keeps every output point off the faces.
  */
 #include "model/lattice_internal.h"
 
@@ -252,6 +255,10 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
                        "(it must be finite and at least %g of the diagonal)",
                        c->h / c->scale, c->diag / c->scale, LATTICE_MIN_RELATIVE);
     c->factor = par->guard_factor > 0 ? par->guard_factor : FM_LATTICE_GUARD_FACTOR;
+    /* the offset (at most sqrt(3) x jitter x s) stays within an eighth of the guard
+     * threshold, so the segment from a point's ideal position (where its region is found)
+     * to the point itself, which the guard keeps a threshold from every face, crosses none */
+    c->jitter = fmin(FM_LATTICE_JITTER, c->factor / 8 / sqrt(3.0));
     c->coarse = fmax(par->coarse > 0 ? par->coarse * c->scale : FM_LATTICE_COARSE_RELATIVE * c->diag,
                      c->h);
     c->cell_scale = par->kind == FM_LATTICE_CUBIC ? 1.0 : LATTICE_CBRT2;
@@ -394,7 +401,7 @@ static fm_status run_guard_exterior(lattice_ctx *c, cand_source *src, fm_lattice
                     st->rejected_exterior++;
                     continue;
                 }
-                world(c, b->v[i].ijk, p);
+                lattice_point(c, b->v[i].ijk, b->v[i].s, p);
                 if (g.guarded[j++]) {
                     st->rejected_guard++;
                     continue;

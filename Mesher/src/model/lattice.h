@@ -9,8 +9,11 @@
  *   - lie inside some region (a ray from the point to beyond the bounding box, tested
  *     against the triangles with exact segment-triangle predicates).
  *
- * Every point is origin + unit * (I, J, K) for integers I, J, K, where origin is the
- * centre of the model's bounding box and
+ * Every point is origin + unit * (I, J, K) for integers I, J, K, offset by at most
+ * FM_LATTICE_JITTER x its local spacing per axis (a hash of (I, J, K) gives the offset,
+ * see jitter in lattice_internal.h, so that no four points are coplanar and no five
+ * cospherical but by accident), where origin is the centre of the model's bounding box
+ * and
  *   cubic:      unit = h, every (I, J, K);
  *   hexagonal:  body-centred cubic (bcc) of cube edge a = 2^(1/3) h, i.e. one point per
  *               h^3 as the cubic lattice: unit = a / 2 and I, J, K all even (cube
@@ -67,9 +70,15 @@
  *   scale. Measured: 1 (leaf <= target) gives 1.6 to 2.9 x the lattice points for 0.03
  *   to 0.6 points less of tets below 10 degrees; 2 gives 0.2 to 0.7 x the points and up
  *   to 3.1 % of tets below 10 degrees (knot1).
+ * - FM_LATTICE_JITTER: 1e-3 of the spacing (less when the guard threshold is below 14 x
+ *   that), far above the predicates' filter bounds so that the lattice's own coplanar
+ *   and cospherical sets leave the exact path, and far below anything the quality sees.
+ *   Measured (shared models, hexagonal): the exact calls fall from 2.7..9.7 % of all
+ *   calls to below 1 %, and the share of tets below 10 degrees stays.
  * The spacing defaults themselves (options->spacing, relative_spacing) are in
  * fm_options_default; relative_spacing 0 selects the automatic rule above. */
 #define FM_LATTICE_GUARD_FACTOR 0.5
+#define FM_LATTICE_JITTER 1e-3
 #define FM_LATTICE_FLOOR_RELATIVE 0.002
 #define FM_LATTICE_COARSE_RELATIVE 0.1
 #define FM_LATTICE_LEVEL_ROUND 1.4142135623730951

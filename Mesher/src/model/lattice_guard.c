@@ -104,7 +104,7 @@ int64_t fm_lattice_guard_run_end(const lattice_ctx *c, const cand_buf *b, const 
 static inline void guard_box(const lattice_ctx *c, const candidate *v, double p[3], double lo[3],
                       double hi[3], double *r2)
 {
-    world(c, v->ijk, p);
+    lattice_point(c, v->ijk, v->s, p);
     const double r = c->factor * v->s;
     for (int a = 0; a < 3; a++) {
         lo[a] = p[a] - r;

@@ -50,6 +50,7 @@ typedef struct lattice_ctx {
     fm_octree *tree;
     double lo[3], hi[3], diag, origin[3], unit, h, coarse, factor, slack;
     double cell_scale; /* cube edge of the lattice / spacing: 1 cubic, 2^(1/3) bcc */
+    double jitter; /* largest offset of a point per axis, relative to its spacing (jitter) */
     double *target; /* per triangle: its mean edge length (setup), then for adaptive the
                      * leaf edge wanted near it */
     double *normal; /* adaptive: per triangle, (b - a) x (c - a) of its corners */
@@ -98,6 +99,41 @@ static inline void world(const lattice_ctx *c, const int32_t ijk[3], double p[3]
 {
     for (int a = 0; a < 3; a++)
         p[a] = c->origin[a] + c->unit * (double)ijk[a];
+}
+
+/* The offset of the lattice point of index ijk and local spacing s from its ideal
+ * position world(ijk), each component c->jitter x s x a number in [-1, 1) read from a
+ * hash of ijk alone, so that it does not depend on the order or the partition in which
+ * the points are made. Without it the lattice is degenerate: the planes of the lattice
+ * hold many coplanar quadruples and the cubes of the pattern cospherical octuples, and
+ * every such set that an insertion or a recovery test meets goes to the exact path of the
+ * predicates. Randomly offset points are coplanar or cospherical only by accident of
+ * measure zero, and an offset of 1e-3 of the spacing is far above the filters' error
+ * bounds (about 1e-14 relative) yet changes no Delaunay tet of the bcc pattern (whose
+ * circumspheres keep every other lattice point away by a finite fraction of the
+ * spacing) and moves the point by far less than the guard keeps it from the faces. */
+static inline void jitter(const lattice_ctx *c, const int32_t ijk[3], double s, double p[3])
+{
+    uint64_t x = ((uint64_t)(uint32_t)ijk[0] << 42) ^ ((uint64_t)(uint32_t)ijk[1] << 21) ^
+                 (uint64_t)(uint32_t)ijk[2];
+    /* splitmix64's finaliser: every bit of ijk reaches every bit of x */
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    x ^= x >> 31;
+    const double amp = c->jitter * s;
+    for (int a = 0; a < 3; a++) {
+        /* 21 bits per axis: an integer in [-2^20, 2^20), times 2^-20 */
+        const double u = ((double)((x >> (21 * a)) & 0x1fffff) - 0x1p20) * 0x1p-20;
+        p[a] += amp * u;
+    }
+}
+
+/* The lattice point of index ijk and local spacing s: world(ijk) offset by jitter. */
+static inline void lattice_point(const lattice_ctx *c, const int32_t ijk[3], double s, double p[3])
+{
+    world(c, ijk, p);
+    jitter(c, ijk, s, p);
 }
 
 static inline int boxes_touch(const double *box, const double lo[3], const double hi[3])

@@ -273,7 +273,8 @@ static void check_points(const char *name, const fm_lattice_points *pts,
     for (int64_t i = 0; i < pts->count; i++) {
         const double *p = pts->xyz + 3 * i;
         int64_t g[3];
-        CHECK(lattice_offset(p, origin, unit, pts->spacing[i], g) <= FM_LATTICE_JITTER * (1 + 1e-6));
+        const double s = pts->spacing[i];
+        CHECK(lattice_offset(p, origin, unit, s, g) <= 1e-6 * unit / s); /* not offset */
         for (int a = 0; a < 3; a++)
             CHECK(p[a] >= lo[a] && p[a] <= hi[a]);
         CHECK(surface_distance(p, lo, hi, zh) >= FM_LATTICE_GUARD_FACTOR * pts->spacing[i] * (1 - 1e-9));

@@ -10,14 +10,14 @@
  *  - no returned point is closer to an input triangle than guard_factor x its local
  *    spacing (brute force over all triangles, with the test's own distance routine);
  *  - none lies in the exterior, and the region reported is the cell label;
- *  - every point is within FM_LATTICE_JITTER x its spacing per axis of origin + unit *
- *    integer vector (origin = bounding-box centre, unit from the spacing), with the bcc
- *    parity rule, and the points are offset (the largest offset is over a quarter of
- *    that bound);
+ *  - every point is origin + unit * integer vector (origin = bounding-box centre, unit
+ *    from the spacing), with the bcc parity rule; bcc points offset from it by at most
+ *    FM_LATTICE_JITTER x the spacing per axis, and offset indeed (the largest offset is
+ *    over a quarter of that bound);
  *  - cubic and bcc: the result is exactly the independently enumerated lattice points
  *    inside a region and farther than the threshold from every triangle (points within
- *    the offset bound, sqrt(3) x FM_LATTICE_JITTER x h, of the threshold may go either
- *    way), and `proposed` is the count in the box;
+ *    1e-9 of the threshold, plus for bcc the offset bound sqrt(3) x FM_LATTICE_JITTER x h,
+ *    may go either way), and `proposed` is the count in the box;
  *  - the stats add up, and two runs are bit-identical.
  */
 #include <math.h>
@@ -179,6 +179,7 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
     /* the bcc cube edge is 2^(1/3) h: one point per h^3, as the cubic lattice */
     const double unit = kind == FM_LATTICE_CUBIC ? h : cbrt(2.0) * h / 2;
     const double factor = FM_LATTICE_GUARD_FACTOR;
+    const int hex = kind == FM_LATTICE_HEXAGONAL;
     CHECK(fabs(st.spacing - h) <= 1e-12 * h);
     CHECK(fabs(st.threshold - factor * h) <= 1e-12 * h);
     CHECK(st.proposed == st.rejected_guard + st.rejected_exterior + st.rejected_unresolved +
@@ -211,7 +212,7 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
             CHECK(pts.region[i] == lab);
         int par_bits = 0;
         const double off = lattice_offset(p, origin, unit, s, keys[i].i);
-        CHECK(off <= FM_LATTICE_JITTER * (1 + 1e-6));
+        CHECK(off <= (hex ? FM_LATTICE_JITTER * (1 + 1e-6) : 1e-6 * unit / s));
         offset = fmax(offset, off);
         for (int a = 0; a < 3; a++) {
             CHECK(p[a] >= lo[a] && p[a] <= hi[a]);
@@ -220,7 +221,7 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
         if (kind == FM_LATTICE_HEXAGONAL)
             CHECK(par_bits == 0 || par_bits == 7);
     }
-    if (pts.count >= 20)
+    if (hex && pts.count >= 20)
         CHECK(offset > 0.25 * FM_LATTICE_JITTER);
     /* output order: lexicographic (K, J, I), so no duplicates */
     for (int64_t i = 1; i < pts.count; i++)
@@ -246,7 +247,8 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
                         continue;
                     in_box++;
                     const double d = min_dist(t, p);
-                    const double thr = factor * h, moved = sqrt(3.0) * FM_LATTICE_JITTER * h;
+                    const double thr = factor * h;
+                    const double moved = hex ? sqrt(3.0) * FM_LATTICE_JITTER * h : 0;
                     const int lab = label_at(t, p);
                     key3 kk = {{i, j, k}};
                     const int found =

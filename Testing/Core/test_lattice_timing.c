@@ -54,7 +54,10 @@ static int build(const fm_model *m, const fm_lattice_params *par, fm_lattice_poi
     return s == FM_OK;
 }
 
-static void check_stats(const fm_lattice_points *pts, const fm_lattice_stats *st)
+/* The stats add up, and every point lies at origin + unit * integer vector, the bcc
+ * (hexagonal) points within their offset bound of it. */
+static void check_stats(fm_lattice kind, const fm_lattice_points *pts,
+                        const fm_lattice_stats *st)
 {
     CHECK(st->proposed == st->rejected_guard + st->rejected_exterior + st->rejected_unresolved +
                               st->inserted);
@@ -62,8 +65,10 @@ static void check_stats(const fm_lattice_points *pts, const fm_lattice_stats *st
     CHECK(st->rejected_unresolved == 0);
     for (int64_t i = 0; i < pts->count; i++) {
         int64_t g[3];
-        CHECK(lattice_offset(pts->xyz + 3 * i, st->origin, st->unit, pts->spacing[i], g) <=
-              FM_LATTICE_JITTER * (1 + 1e-6));
+        const double s = pts->spacing[i];
+        const double bound =
+            kind == FM_LATTICE_HEXAGONAL ? FM_LATTICE_JITTER * (1 + 1e-6) : 1e-6 * st->unit / s;
+        CHECK(lattice_offset(pts->xyz + 3 * i, st->origin, st->unit, s, g) <= bound);
     }
 }
 
@@ -100,7 +105,7 @@ static void synthetic(void)
         double tri_s;
         if (!build(t.m, &par, &pts, &st, &tri_s))
             continue;
-        check_stats(&pts, &st);
+        check_stats(par.kind, &pts, &st);
         int64_t bad = 0;
         for (int64_t i = 0; i < pts.count; i++) {
             const double *p = pts.xyz + 3 * i;
@@ -154,7 +159,7 @@ static void shared_model(const char *file)
         double tri_s;
         if (!build(m, &par, &pts, &st, &tri_s))
             continue;
-        check_stats(&pts, &st);
+        check_stats(par.kind, &pts, &st);
         CHECK(pts.count > 0);
         uint64_t rng = 12345 + (uint64_t)k;
         int64_t bad = 0;

@@ -255,10 +255,12 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
                        "(it must be finite and at least %g of the diagonal)",
                        c->h / c->scale, c->diag / c->scale, LATTICE_MIN_RELATIVE);
     c->factor = par->guard_factor > 0 ? par->guard_factor : FM_LATTICE_GUARD_FACTOR;
-    /* the offset (at most sqrt(3) x jitter x s) stays within an eighth of the guard
-     * threshold, so the segment from a point's ideal position (where its region is found)
-     * to the point itself, which the guard keeps a threshold from every face, crosses none */
-    c->jitter = fmin(FM_LATTICE_JITTER, c->factor / 8 / sqrt(3.0));
+    /* Only the hexagonal lattice is offset (see FM_LATTICE_JITTER). The offset (at most
+     * sqrt(3) x jitter x s) stays within an eighth of the guard threshold, so the segment
+     * from a point's ideal position (where its region is found) to the point itself, which
+     * the guard keeps a threshold from every face, crosses none. */
+    const double jitter_limit = c->factor / 8 / sqrt(3.0);
+    c->jitter = par->kind == FM_LATTICE_HEXAGONAL ? fmin(FM_LATTICE_JITTER, jitter_limit) : 0;
     c->coarse = fmax(par->coarse > 0 ? par->coarse * c->scale : FM_LATTICE_COARSE_RELATIVE * c->diag,
                      c->h);
     c->cell_scale = par->kind == FM_LATTICE_CUBIC ? 1.0 : LATTICE_CBRT2;

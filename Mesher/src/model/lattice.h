@@ -9,11 +9,10 @@
  *   - lie inside some region (a ray from the point to beyond the bounding box, tested
  *     against the triangles with exact segment-triangle predicates).
  *
- * Every point is origin + unit * (I, J, K) for integers I, J, K, offset by at most
- * FM_LATTICE_JITTER x its local spacing per axis (a hash of (I, J, K) gives the offset,
- * see jitter in lattice_internal.h, so that no four points are coplanar and no five
- * cospherical but by accident), where origin is the centre of the model's bounding box
- * and
+ * Every point is origin + unit * (I, J, K) for integers I, J, K (hexagonal: offset by
+ * at most FM_LATTICE_JITTER x the spacing per axis, by a hash of (I, J, K), see jitter in
+ * lattice_internal.h, so that no four points are coplanar and no five cospherical but by
+ * accident), where origin is the centre of the model's bounding box and
  *   cubic:      unit = h, every (I, J, K);
  *   hexagonal:  body-centred cubic (bcc) of cube edge a = 2^(1/3) h, i.e. one point per
  *               h^3 as the cubic lattice: unit = a / 2 and I, J, K all even (cube
@@ -70,15 +69,25 @@
  *   scale. Measured: 1 (leaf <= target) gives 1.6 to 2.9 x the lattice points for 0.03
  *   to 0.6 points less of tets below 10 degrees; 2 gives 0.2 to 0.7 x the points and up
  *   to 3.1 % of tets below 10 degrees (knot1).
- * - FM_LATTICE_JITTER: 1e-3 of the spacing (less when the guard threshold is below 14 x
- *   that), far above the predicates' filter bounds so that the lattice's own coplanar
- *   and cospherical sets leave the exact path, and far below anything the quality sees.
- *   Measured (shared models, hexagonal): the exact calls fall from 2.7..9.7 % of all
- *   calls to below 1 %, and the share of tets below 10 degrees stays.
+ * - FM_LATTICE_JITTER: the hexagonal points' offset, 7e-3 of the spacing (less when the
+ *   guard threshold is below 14 x that): far above the predicates' filter bounds, so that
+ *   the lattice's own coplanar and cospherical sets leave the exact path, and far below
+ *   anything the quality sees, as the bcc Delaunay tets are not degenerate (every other
+ *   point is 0.34 cube edges farther from a tet's circumcentre than its corners).
+ *   Measured (shared models): the exact calls beyond those of the input vertices alone
+ *   fall to about none, and the share of tets below 10 degrees stays (within 0.06
+ *   points); 1e-3 to 1e-2 do alike, and 7e-3 is one whose improved meshes are no worse
+ *   on any model (couplingdown's count of bad tets left after the improvement moves by
+ *   10 % with any change of the points). The cubic and adaptive lattices are not offset:
+ *   their Delaunay tets are degenerate (cube corners, the 2:1 transitions), the exact
+ *   path's symbolic perturbation splits them into good tets, and an offset splits them at
+ *   random into slivers (measured with 1e-3, shared models but couplingdown, whose input
+ *   alone makes 10 to 14 %: tets below 10 degrees, cubic 0.3..1.3 % become 3.8..14 %,
+ *   adaptive 0.3..1.1 % become 0.9..1.8 %).
  * The spacing defaults themselves (options->spacing, relative_spacing) are in
  * fm_options_default; relative_spacing 0 selects the automatic rule above. */
 #define FM_LATTICE_GUARD_FACTOR 0.5
-#define FM_LATTICE_JITTER 1e-3
+#define FM_LATTICE_JITTER 7e-3
 #define FM_LATTICE_FLOOR_RELATIVE 0.002
 #define FM_LATTICE_COARSE_RELATIVE 0.1
 #define FM_LATTICE_LEVEL_ROUND 1.4142135623730951

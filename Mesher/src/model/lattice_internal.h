@@ -104,14 +104,16 @@ static inline void world(const lattice_ctx *c, const int32_t ijk[3], double p[3]
 /* The offset of the lattice point of index ijk and local spacing s from its ideal
  * position world(ijk), each component c->jitter x s x a number in [-1, 1) read from a
  * hash of ijk alone, so that it does not depend on the order or the partition in which
- * the points are made. Without it the lattice is degenerate: the planes of the lattice
- * hold many coplanar quadruples and the cubes of the pattern cospherical octuples, and
- * every such set that an insertion or a recovery test meets goes to the exact path of the
- * predicates. Randomly offset points are coplanar or cospherical only by accident of
- * measure zero, and an offset of 1e-3 of the spacing is far above the filters' error
- * bounds (about 1e-14 relative) yet changes no Delaunay tet of the bcc pattern (whose
- * circumspheres keep every other lattice point away by a finite fraction of the
- * spacing) and moves the point by far less than the guard keeps it from the faces. */
+ * the points are made (c->jitter is 0 but for the hexagonal lattice, see
+ * FM_LATTICE_JITTER). Without it the bcc lattice is degenerate while it is being
+ * inserted: its planes hold many coplanar quadruples and its cubes cospherical octuples
+ * (before their centres are in), and every such set an insertion or a recovery test
+ * meets goes to the exact path of the predicates. Randomly offset points are coplanar or
+ * cospherical only by accident of measure zero, and an offset of 7e-3 of the spacing is
+ * far above the filters' error bounds (about 1e-14 relative) yet changes no Delaunay tet
+ * of the finished bcc pattern (whose circumspheres keep every other lattice point away by
+ * a finite fraction of the spacing) and moves the point by far less than the guard keeps
+ * it from the faces. */
 static inline void jitter(const lattice_ctx *c, const int32_t ijk[3], double s, double p[3])
 {
     uint64_t x = ((uint64_t)(uint32_t)ijk[0] << 42) ^ ((uint64_t)(uint32_t)ijk[1] << 21) ^

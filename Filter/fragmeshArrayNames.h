@@ -18,6 +18,11 @@ constexpr const char* InputFaceIdName = "InputFaceId";
 // Seed points (point data) and tet output (cell data).
 constexpr const char* RegionIdName = "RegionId";
 constexpr const char* MinDihedralAngleName = "MinDihedralAngle";
+// Tet output, cell data: the certificate of a forced bad tet, its fm_forced_kind (0 none,
+// 1 input face angle, 2 input dihedral) and the cause's ids, 2 components (the input vertex
+// and -1, or the input edge's two input vertices, as InputVertexId numbers them; -1 -1).
+constexpr const char* ForcedCauseName = "ForcedCause";
+constexpr const char* ForcedCauseIdsName = "ForcedCauseIds";
 // Tet output, point data.
 constexpr const char* InputVertexIdName = "InputVertexId";
 constexpr const char* PointKindName = "PointKind";
@@ -33,7 +38,8 @@ constexpr const char* MaxDihedralAfterName = "MaxDihedralHistogramAfter";
 
 /*
  * The scalar statistics, one field-data array (1 tuple) each:
- *   X(FieldDataName, expression on an fm_statistics `s`, is_time)
+ *   X(FieldDataName, expression on an fm_statistics `s`, kind)
+ * kind: 0 a count (Int64), 1 a time in seconds, 2 an angle in degrees (both Double).
  * The filter writes them, the CLI prints and exports them; adding a statistic is one line.
  */
 #define FRAGMESH_STATISTICS(X)                                                                     \
@@ -54,6 +60,10 @@ constexpr const char* MaxDihedralAfterName = "MaxDihedralHistogramAfter";
   X(BadTetsBefore, s.bad_before, 0)                                                                \
   X(BadTetsAfter, s.bad_after, 0)                                                                  \
   X(BadTetsForced, s.bad_forced, 0)                                                                \
+  X(BadTetsForcedFaceAngle, s.bad_by_cause[FM_FORCED_FACE_ANGLE], 0)                               \
+  X(BadTetsForcedDihedral, s.bad_by_cause[FM_FORCED_DIHEDRAL], 0)                                  \
+  X(BadTetsUnforced, s.bad_by_cause[FM_FORCED_NONE], 0)                                            \
+  X(MinDihedralUnforced, s.min_dihedral_unforced, 2)                                               \
   X(Orient3dCalls, s.predicates.orient3d_calls, 0)                                                 \
   X(Orient3dExact, s.predicates.orient3d_exact, 0)                                                 \
   X(InsphereCalls, s.predicates.insphere_calls, 0)                                                 \

@@ -823,6 +823,10 @@ void PrintReport(const Report& r)
     {
       std::printf("%-28s %14.3f s\n", ("time " + s.first.substr(7)).c_str(), s.second);
     }
+    else if (s.first.rfind("MinDihedral", 0) == 0) // an angle statistic, degrees
+    {
+      std::printf("%-28s %12.3f deg\n", s.first.c_str(), s.second);
+    }
     else
     {
       std::printf("%-28s %16.0f\n", s.first.c_str(), s.second);

@@ -20,6 +20,7 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkTypeInt32Array.h"
+#include "vtkTypeInt8Array.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
@@ -526,6 +527,28 @@ void vtkFragmentMesher::Internals::ConvertTets(
   angle->SetNumberOfValues(nt);
   fm_mesh_tet_dihedral_range(mesh, angle->GetPointer(0), nullptr);
   output->GetCellData()->AddArray(angle);
+
+  // The certificate of each forced bad tet; its ids are input point ids like InputVertexId.
+  const uint8_t* causeKind = fm_mesh_tet_forced_kind(mesh);
+  const int64_t* causeIds = fm_mesh_tet_forced_ids(mesh);
+  vtkNew<vtkTypeInt8Array> cause;
+  cause->SetName(fragmesh::ForcedCauseName);
+  cause->SetNumberOfValues(nt);
+  vtkNew<vtkTypeInt64Array> ids;
+  ids->SetName(fragmesh::ForcedCauseIdsName);
+  ids->SetNumberOfComponents(2);
+  ids->SetNumberOfTuples(nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    cause->SetValue(t, static_cast<vtkTypeInt8>(causeKind ? causeKind[t] : FM_FORCED_NONE));
+    for (int k = 0; k < 2; ++k)
+    {
+      const int64_t p = causeIds ? causeIds[2 * t + k] : -1;
+      ids->SetTypedComponent(t, k, p >= 0 && p < modelVertices ? model.VertexToInput[p] : -1);
+    }
+  }
+  output->GetCellData()->AddArray(cause);
+  output->GetCellData()->AddArray(ids);
 }
 
 void vtkFragmentMesher::Internals::ConvertTriangles(const fm_mesh* mesh,
@@ -707,7 +730,7 @@ void vtkFragmentMesher::Internals::AddStatistics(const fm_mesh* mesh, vtkUnstruc
   fm_mesh_statistics(mesh, &s);
 #define FRAGMESH_STAT(Name, expression, isTime)                                                    \
   {                                                                                                \
-    auto array = isTime ? vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkDoubleArray>::New())   \
+    auto array = isTime != 0 ? vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkDoubleArray>::New())   \
                         : vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkTypeInt64Array>::New()); \
     array->SetName(#Name);                                                                         \
     array->SetNumberOfTuples(1);                                                                   \

@@ -43,6 +43,7 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/working_mesh.c
   src/improve/working_mesh_build.c
   src/improve/stats.c
+  src/improve/forced.c
   src/pipeline.c
   src/result/locate.c
   src/result/seeds.c

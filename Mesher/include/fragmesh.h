@@ -227,6 +227,19 @@ typedef enum fm_point_kind {
 
 #define FM_HISTOGRAM_BINS 18   /* 10-degree bins over [0, 180] */
 
+/* Why a bad tet of the result is forced, computed from the input alone (angles of the
+ * input triangles at their corners and between the input faces along their edges), never
+ * from the mesh: a bad tet is forced only when one of its vertices is an input vertex at
+ * which an input face angle is below bad_min_dihedral (FM_FORCED_FACE_ANGLE), or an
+ * input vertex or an FM_POINT_EDGE point on an input edge along which two input faces
+ * meet at less than bad_min_dihedral on either side (FM_FORCED_DIHEDRAL). */
+typedef enum fm_forced_kind {
+    FM_FORCED_NONE = 0,        /* not bad, or bad with no input cause (unforced) */
+    FM_FORCED_FACE_ANGLE = 1,  /* ids: the input vertex, -1 */
+    FM_FORCED_DIHEDRAL = 2,    /* ids: the input edge's two input vertices, smaller first */
+    FM_FORCED_KIND_COUNT
+} fm_forced_kind;
+
 typedef struct fm_statistics {
     int64_t input_vertices, input_faces, fragments, regions;
     int64_t points, tets, constrained_triangles;
@@ -244,6 +257,11 @@ typedef struct fm_statistics {
      * often a re-triangulation had to be undone for a Steiner point instead. */
     int64_t local_recoveries[5];
     int64_t local_restarts;
+    /* The bad tets after, by cause (fm_forced_kind; [FM_FORCED_NONE]: the unforced ones,
+     * bad_after - bad_forced), and the smallest dihedral angle (degrees) of the tets that
+     * are not forced, bad or not (180 when every tet is forced or there is none). */
+    int64_t bad_by_cause[FM_FORCED_KIND_COUNT];
+    double min_dihedral_unforced;
 } fm_statistics;
 
 /* Validates the model and builds its constrained tetrahedral mesh. The model is not
@@ -268,8 +286,15 @@ const int64_t *fm_mesh_point_face(const fm_mesh *mesh);
 int64_t fm_mesh_num_tets(const fm_mesh *mesh);
 const int64_t *fm_mesh_tets(const fm_mesh *mesh);
 const int32_t *fm_mesh_tet_regions(const fm_mesh *mesh);
-/* Per tet: non-zero when the tet is bad and its bad angle is forced by the input. */
+/* Per tet: non-zero when the tet is bad and forced by the input (its cause kind is not
+ * FM_FORCED_NONE). */
 const uint8_t *fm_mesh_tet_forced(const fm_mesh *mesh);
+/* Per tet the certificate of a forced bad tet: its cause (fm_forced_kind, FM_FORCED_NONE
+ * for a tet that is not bad or has no input cause) and, 2 per tet, the cause's ids in
+ * this mesh's point numbering (input vertices are points 0..input_vertices-1; -1 where
+ * the kind has fewer ids). Of several causes the one with the smallest input angle. */
+const uint8_t *fm_mesh_tet_forced_kind(const fm_mesh *mesh);
+const int64_t *fm_mesh_tet_forced_ids(const fm_mesh *mesh);
 /* Constrained triangles: 3 vertex indices each, ordered so that the right-hand-rule
  * normal agrees with the input face's, and per triangle its input face, fragment and
  * the regions on its positive and negative sides. */

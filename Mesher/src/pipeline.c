@@ -22,7 +22,8 @@ struct fm_mesh {
     int64_t num_tets;
     int64_t *tets;
     int32_t *tet_regions;
-    uint8_t *tet_forced;
+    uint8_t *tet_forced, *tet_forced_kind;
+    int64_t *tet_forced_ids;      /* 2 per tet */
     int64_t num_triangles;
     int64_t *triangles, *triangle_faces;
     int32_t *triangle_fragments, *triangle_positive, *triangle_negative;
@@ -40,6 +41,8 @@ void fm_mesh_free(fm_mesh *mesh)
     free(mesh->tets);
     free(mesh->tet_regions);
     free(mesh->tet_forced);
+    free(mesh->tet_forced_kind);
+    free(mesh->tet_forced_ids);
     free(mesh->triangles);
     free(mesh->triangle_faces);
     free(mesh->triangle_fragments);
@@ -172,6 +175,8 @@ static fm_status improve_result(fm_recovery *rec, const fm_constrained *cons, in
     in.input_triangle_corners = con->tri_vertices;
     in.num_input_edges = con->num_edges;
     in.input_edge_ends = con->edge_vertices;
+    in.input_triangle_edges = con->tri_edges;
+    in.input_triangle_face = con->tri_face;
     in.num_triangles = cons->count;
     in.triangles = cons->vertices;
     in.triangle_input = cons->triangle;
@@ -190,6 +195,8 @@ static fm_status improve_result(fm_recovery *rec, const fm_constrained *cons, in
     st->bad_before = is->bad_before;
     st->bad_after = is->bad_after;
     st->bad_forced = is->forced_after;
+    memcpy(st->bad_by_cause, is->bad_by_cause_after, sizeof st->bad_by_cause);
+    st->min_dihedral_unforced = is->min_dihedral_unforced_after;
     st->seconds_improve = is->seconds;
     memcpy(st->min_dihedral_before, is->min_dihedral_hist_before, sizeof st->min_dihedral_before);
     memcpy(st->min_dihedral_after, is->min_dihedral_hist_after, sizeof st->min_dihedral_after);
@@ -223,6 +230,8 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     out->tets = malloc((size_t)(nt ? nt : 1) * 4 * sizeof *out->tets);
     out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
     out->tet_forced = calloc((size_t)(nt ? nt : 1), 1);
+    out->tet_forced_kind = calloc((size_t)(nt ? nt : 1), 1);
+    out->tet_forced_ids = malloc((size_t)(nt ? nt : 1) * 2 * sizeof *out->tet_forced_ids);
     int64_t nc = con->count;
     out->num_triangles = nc;
     out->triangles = malloc((size_t)(nc ? nc : 1) * 3 * sizeof *out->triangles);
@@ -232,6 +241,7 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
     out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
     if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
+        !out->tet_forced_kind || !out->tet_forced_ids ||
         !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
         !out->triangle_positive || !out->triangle_negative || !out->triangle_inputs) {
         free(map);
@@ -250,7 +260,14 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
             continue;
         for (int i = 0; i < 4; i++)
             out->tets[4 * k + i] = map[m->tets[t].v[i]];
-        out->tet_forced[k] = imp ? imp->forced[t] : 0;
+        /* the certificate: a cause's points are input vertices or edge ends, never
+         * swallowed by the improvement */
+        out->tet_forced_kind[k] = imp ? imp->forced[t] : FM_FORCED_NONE;
+        out->tet_forced[k] = out->tet_forced_kind[k] != FM_FORCED_NONE;
+        for (int i = 0; i < 2; i++) {
+            const int64_t id = imp ? imp->forced_ids[2 * t + i] : -1;
+            out->tet_forced_ids[2 * k + i] = id < 0 ? -1 : map[id];
+        }
         out->tet_regions[k++] = region[t];
     }
     for (int64_t i = 0; i < nc; i++) {
@@ -492,6 +509,20 @@ static fm_status make_output(build *b, fm_error *error)
 
 static int improves(const fm_options *options) { return options->improve; }
 
+/* The smallest dihedral angle of the result's tets, degrees (180 when there is none). */
+static double smallest_dihedral(const fm_mesh *r)
+{
+    double lo = 180;
+    double *angle = malloc((size_t)(r->num_tets ? r->num_tets : 1) * sizeof *angle);
+    if (!angle)
+        return 0; /* unknown: reported as the worst */
+    fm_mesh_tet_dihedral_range(r, angle, NULL);
+    for (int64_t t = 0; t < r->num_tets; t++)
+        lo = fmin(lo, angle[t]);
+    free(angle);
+    return lo;
+}
+
 /* The statistics counted on the result (the improvement adds and removes points); without
  * the improvement, which measures before and after itself, the quality is measured here. */
 static void finish_statistics(build *b)
@@ -505,6 +536,9 @@ static void finish_statistics(build *b)
             options->bad_min_dihedral, options->bad_max_dihedral);
         memcpy(st->min_dihedral_after, st->min_dihedral_before, sizeof st->min_dihedral_after);
         memcpy(st->max_dihedral_after, st->max_dihedral_before, sizeof st->max_dihedral_after);
+        /* no certificate without the improvement: every bad tet is unforced */
+        st->bad_by_cause[FM_FORCED_NONE] = st->bad_after;
+        st->min_dihedral_unforced = smallest_dihedral(b->result);
     }
     int32_t max_fragment = -1;
     for (int64_t f = 0; f < b->model->num_faces; f++)
@@ -604,6 +638,8 @@ int64_t fm_mesh_num_tets(const fm_mesh *m) { return m ? m->num_tets : 0; }
 const int64_t *fm_mesh_tets(const fm_mesh *m) { return m ? m->tets : NULL; }
 const int32_t *fm_mesh_tet_regions(const fm_mesh *m) { return m ? m->tet_regions : NULL; }
 const uint8_t *fm_mesh_tet_forced(const fm_mesh *m) { return m ? m->tet_forced : NULL; }
+const uint8_t *fm_mesh_tet_forced_kind(const fm_mesh *m) { return m ? m->tet_forced_kind : NULL; }
+const int64_t *fm_mesh_tet_forced_ids(const fm_mesh *m) { return m ? m->tet_forced_ids : NULL; }
 const int64_t *fm_mesh_point_edge(const fm_mesh *m) { return m ? m->point_edge : NULL; }
 const int64_t *fm_mesh_point_face(const fm_mesh *m) { return m ? m->point_face : NULL; }
 int64_t fm_mesh_num_triangles(const fm_mesh *m) { return m ? m->num_triangles : 0; }
@@ -637,6 +673,8 @@ void fm_mesh_arrays_of(fm_mesh *m, fm_mesh_arrays *a)
     a->tets = m->tets;
     a->tet_regions = m->tet_regions;
     a->tet_forced = m->tet_forced;
+    a->tet_forced_kind = m->tet_forced_kind;
+    a->tet_forced_ids = m->tet_forced_ids;
     a->num_triangles = &m->num_triangles;
     a->triangles = m->triangles;
     a->triangle_faces = m->triangle_faces;

@@ -34,6 +34,8 @@ typedef struct {
     int64_t owner[4096];
     int64_t nit, corners[3 * 64];  /* input triangles */
     int64_t nie, ends[2 * 64];     /* input edges */
+    int64_t tedges[3 * 64];        /* per input triangle its edges (with_edges set) */
+    int with_edges;
     int64_t tri_input_now;          /* the input triangle add_tri records */
     int64_t *tets;
     int32_t *reg;
@@ -93,6 +95,16 @@ static int64_t input_edge(config *c, int64_t a, int64_t b)
     c->ends[2 * c->nie] = a;
     c->ends[2 * c->nie + 1] = b;
     return c->nie++;
+}
+
+/* The edges of every input triangle so far, (0,1) (1,2) (2,0), for the forced causes. */
+static void record_triangle_edges(config *c)
+{
+    for (int64_t i = 0; i < c->nit; i++)
+        for (int k = 0; k < 3; k++)
+            c->tedges[3 * i + k] =
+                input_edge(c, c->corners[3 * i + k], c->corners[3 * i + (k + 1) % 3]);
+    c->with_edges = 1;
 }
 
 /* FACE point v lies in input triangle tri: the expectation is the plane of its corners. */
@@ -395,6 +407,8 @@ static fm_improve_input input_of(const config *c)
         in.num_input_edges = c->nie;
         in.input_edge_ends = c->ends;
         in.triangle_input = c->tri_input;
+        if (c->with_edges)
+            in.input_triangle_edges = c->tedges;
     }
     in.num_tets = c->nt;
     in.tets = c->tets;
@@ -668,7 +682,9 @@ static void test_fixed_by_walls(void)
 }
 
 /* A 5-degree wedge between a constrained boundary triangle and a region interface holds
- * one tet: bad and forced. The flat pair of test_flip23 is bad but not forced. */
+ * one tet: bad and forced by the input dihedral along their common edge (a, b), once the
+ * two input triangles are in the record; without the record nothing is forced. The flat
+ * pair of test_flip23 is bad but not forced. */
 static void test_forced(void)
 {
     config *c = config_new();
@@ -686,14 +702,33 @@ static void test_forced(void)
                     c->tets[4 * t + (i + 3) % 4]);
     fm_improve_input in = input_of(c);
     fm_improve_result r;
+    if (run(c, &in, &r, (expectations){1, 1, 0}, "wedge without the input triangles")) {
+        CHECK(r.stats.bad_before >= 1);
+        CHECK(r.stats.forced_before == 0 && r.stats.forced_after == 0);
+        fm_improve_result_free(&r);
+    }
+    /* the boundary triangle and the interface as input triangles (every other angle of
+     * them is above 50 degrees) */
+    input_triangle(c, a, b, p);
+    input_triangle(c, a, b, q);
+    record_triangle_edges(c);
+    for (int64_t i = 0; i < c->ntri; i++)
+        c->tri_input[i] = 0;
+    in = input_of(c);
     if (run(c, &in, &r, (expectations){1, 1, 0}, "forced wedge")) {
         CHECK(r.stats.forced_before == 1);
         CHECK(r.stats.forced_after == 1);
+        CHECK(r.stats.bad_by_cause_after[FM_FORCED_DIHEDRAL] == 1);
         int64_t flagged = 0;
         for (int64_t t = 0; t < r.num_tets; t++) {
-            flagged += r.forced[t];
-            if (r.forced[t]) /* the flagged tet is the one in region 0 */
+            flagged += r.forced[t] != 0;
+            if (r.forced[t]) { /* the flagged tet is the one in region 0, by edge (a, b) */
                 CHECK(r.regions[t] == 0 && r.bad[t]);
+                CHECK(r.forced[t] == FM_FORCED_DIHEDRAL);
+                CHECK(r.forced_ids[2 * t] == a && r.forced_ids[2 * t + 1] == b);
+            } else {
+                CHECK(r.forced_ids[2 * t] == -1 && r.forced_ids[2 * t + 1] == -1);
+            }
         }
         CHECK(flagged == 1);
         fm_improve_result_free(&r);

@@ -12,10 +12,11 @@
  *
  * Quality measure: per tet the smallest sine of its six dihedral angles (negative for an
  * inverted tet). A tet is bad when its smallest dihedral angle is below bad_min_dihedral
- * or its largest above bad_max_dihedral (degrees). A bad tet is forced when one of its
- * small angles sits at an edge whose wedge between two walls (constrained triangles,
- * faces between regions, or the boundary) is itself smaller than bad_min_dihedral: no
- * re-triangulation inside the wedge can remove that angle.
+ * or its largest above bad_max_dihedral (degrees). A bad tet is forced when a vertex of
+ * it sits at a sharp input feature (forced.c): an input vertex with an input face angle
+ * below bad_min_dihedral, or an input vertex or an edge point on an input edge along
+ * which two input faces meet at less than bad_min_dihedral. The features are computed
+ * once from the input triangles' coordinates, never from the mesh.
  */
 #ifndef FM_IMPROVE_H
 #define FM_IMPROVE_H
@@ -45,6 +46,11 @@ typedef struct fm_improve_input {
     const int64_t *input_triangle_corners;  /* 3 per input triangle: point indices */
     int64_t num_input_edges;
     const int64_t *input_edge_ends;         /* 2 per input edge: point indices */
+    /* For the forced causes (forced.c): per input triangle its three edges (of corners
+     * (0,1), (1,2), (2,0); NULL: no dihedral cause) and the input face it was cut from
+     * (the triangles of one face contiguous; NULL: every triangle is a face of its own). */
+    const int64_t *input_triangle_edges;
+    const int64_t *input_triangle_face;
     int64_t num_tets;
     const int64_t *tets;         /* 4 per tet, positively oriented */
     const int32_t *regions;      /* per tet; NULL: all in region 0 */
@@ -74,6 +80,8 @@ typedef struct fm_improve_stats {
     int64_t points, tets;                    /* after */
     int64_t bad_before, bad_after;           /* all bad tets (forced included) */
     int64_t forced_before, forced_after;     /* the forced ones among them */
+    int64_t bad_by_cause_after[FM_FORCED_KIND_COUNT];  /* [FM_FORCED_NONE]: unforced */
+    double min_dihedral_unforced_after;      /* over the tets not forced; 180 if none */
     double min_dihedral_before, min_dihedral_after;   /* degrees, over the mesh */
     double max_dihedral_before, max_dihedral_after;
     double min_sine_before, min_sine_after;
@@ -97,7 +105,8 @@ typedef struct fm_improve_result {
     int64_t *tets;               /* 4 per tet, positively oriented */
     int32_t *regions;
     uint8_t *bad;                /* per tet: 1 when bad */
-    uint8_t *forced;             /* per tet: 1 when bad and forced by the walls */
+    uint8_t *forced;             /* per tet: the fm_forced_kind of a bad tet, 0 if none */
+    int64_t *forced_ids;         /* 2 per tet: the cause's point indices (-1: none) */
     fm_improve_stats stats;
 } fm_improve_result;
 
@@ -125,11 +134,12 @@ void fm_improve_result_free(fm_improve_result *out);
  * orientation are trusted). The mesh keeps its vertex numbering: inserted points are
  * appended, swallowed ones stay as unused vertices marked in out->removed; *region may be
  * reallocated (it is valid on return, also on failure) and covers every slot.
- * out->forced is per slot. The vertex hints of the mesh are rebuilt. */
+ * out->forced and out->forced_ids are per slot. The vertex hints of the mesh are rebuilt. */
 typedef struct fm_improve_tetmesh_result {
     uint8_t *kind;               /* per vertex after: inserted points FM_POINT_VOLUME */
     uint8_t *removed;            /* per vertex: 1 when point insertion swallowed it */
-    uint8_t *forced;             /* per slot: 1 when bad and forced by the walls */
+    uint8_t *forced;             /* per slot: the fm_forced_kind of a bad tet, 0 if none */
+    int64_t *forced_ids;         /* 2 per slot: the cause's vertex indices (-1: none) */
     fm_improve_stats stats;
 } fm_improve_tetmesh_result;
 fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,

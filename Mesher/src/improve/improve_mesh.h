@@ -27,6 +27,20 @@ typedef enum fm_im_mode {
     FM_IM_LINE = 3     /* moves along the line (geom: point a, point b) */
 } fm_im_mode;
 
+/* The sharp input features (forced.c), per point of the input and per input edge. */
+typedef struct fm_im_sharp {
+    int64_t num_points;        /* the points the record covers; later ones have no feature */
+    const int64_t *owner;      /* the record's owner per point (borrowed; NULL: none) */
+    double *vertex_angle;      /* per point: the smallest input face angle at it, degrees
+                                  (360: no input face there) */
+    int64_t *vertex_edge;      /* per point: the input edge at it of smallest edge_angle,
+                                  -1 when no input edge there has two faces */
+    int64_t num_edges;
+    const int64_t *edge_ends;  /* 2 per input edge (borrowed) */
+    double *edge_angle;        /* per input edge: the smallest angle between two input
+                                  faces along it, degrees (360: fewer than two faces) */
+} fm_im_sharp;
+
 typedef struct fm_im_mesh {
     fm_tetmesh *k;         /* the tets, their adjacency, the vertices' coordinates */
     int owns_k;            /* built from arrays: released with the working mesh */
@@ -71,6 +85,8 @@ typedef struct fm_im_mesh {
     uint64_t memory_limit;     /* bytes of the working mesh (fm_im_bytes), 0: none */
     int limit_hit;             /* a growth was refused by the limit */
     fm_improve_stats *stats;
+    const fm_im_sharp *sharp;  /* the forced causes' features (owned by the caller; NULL:
+                                  no bad tet is forced) */
 } fm_im_mesh;
 
 static inline int32_t *fm_im_tv(const fm_im_mesh *m, int64_t t)
@@ -195,13 +211,23 @@ int fm_im_insert(fm_im_mesh *m, int64_t t);
  * constrained triangle, and every vertex keeps another tet. 1 when removed. */
 int fm_im_peel(fm_im_mesh *m, int64_t t);
 
+/* ---- forced.c ---- */
+/* The features of the input triangles of *in on the points of m (their coordinates as
+ * the improvement starts: input points never move). Release with fm_im_sharp_clear (also
+ * after a failure). FM_ERR_MEMORY. */
+fm_status fm_im_sharp_build(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_input *in,
+                            fm_error *error);
+void fm_im_sharp_clear(fm_im_sharp *s);
+/* The cause that forces bad live tet t (an fm_forced_kind): of its vertices' features
+ * below bad_min the one of smallest angle, its ids (point indices, smaller first; -1
+ * where the kind has fewer) into ids; FM_FORCED_NONE and -1 -1 when there is none. */
+int fm_im_forced_cause(const fm_im_mesh *m, int64_t t, int64_t ids[2]);
+
 /* ---- stats.c ---- */
-/* Whether bad tet t is forced: one of its angles below bad_min sits in a wedge between
- * walls that is smaller than bad_min. */
-int fm_im_is_forced(const fm_im_mesh *m, int64_t t);
 /* Counts bad and forced tets and fills the histograms and extremes of *stats (before:
- * after == 0). */
+ * after == 0); per slot, when not NULL, bad (1 when bad), forced (the fm_forced_kind) and
+ * forced_ids (2 per slot). */
 void fm_im_collect(const fm_im_mesh *m, fm_improve_stats *stats, int after, uint8_t *bad,
-                   uint8_t *forced);
+                   uint8_t *forced, int64_t *forced_ids);
 
 #endif

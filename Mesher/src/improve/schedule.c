@@ -44,6 +44,7 @@ void fm_improve_result_free(fm_improve_result *out)
     free(out->regions);
     free(out->bad);
     free(out->forced);
+    free(out->forced_ids);
     free(out->point_map);
     memset(out, 0, sizeof *out);
 }
@@ -233,11 +234,15 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
     out->regions = malloc(nt * sizeof *out->regions);
     out->bad = calloc(nt, 1);
     out->forced = calloc(nt, 1);
-    uint8_t *bad = calloc((size_t)fm_im_slots(m) + 1, 1), *forced = calloc((size_t)fm_im_slots(m) + 1, 1);
+    out->forced_ids = malloc(nt * 2 * sizeof *out->forced_ids);
+    const size_t slots = (size_t)fm_im_slots(m) + 1;
+    uint8_t *bad = calloc(slots, 1), *forced = calloc(slots, 1);
+    int64_t *ids = malloc(slots * 2 * sizeof *ids);
     if (!out->xyz || !out->kind || !map || !out->point_map || !out->tets || !out->regions ||
-        !out->bad || !out->forced || !bad || !forced) {
+        !out->bad || !out->forced || !out->forced_ids || !bad || !forced || !ids) {
         free(bad);
         free(forced);
+        free(ids);
         free(map);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
@@ -252,7 +257,7 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
     }
     out->num_points = np;
     memcpy(out->point_map, map, (size_t)num_input * sizeof *map);
-    fm_im_collect(m, m->stats, 1, bad, forced);
+    fm_im_collect(m, m->stats, 1, bad, forced, ids);
     int64_t k = 0;
     for (int64_t t = 0; t < fm_im_slots(m); t++) {
         if (!fm_im_live(m, t))
@@ -262,11 +267,14 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
         out->regions[k] = m->reg[t];
         out->bad[k] = bad[t];
         out->forced[k] = forced[t];
+        for (int i = 0; i < 2; i++) /* the cause's points renumbered like the tets' */
+            out->forced_ids[2 * k + i] = ids[2 * t + i] < 0 ? -1 : map[ids[2 * t + i]];
         k++;
     }
     out->num_tets = k;
     free(bad);
     free(forced);
+    free(ids);
     free(map);
     return FM_OK;
 }
@@ -281,14 +289,20 @@ static fm_status check_options(const fm_improve_input *in, fm_error *error)
     return FM_OK;
 }
 
-/* The statistics before, the schedule, and the statistics' remaining fields. */
+/* The input features of the forced causes (into *sharp, which m points to until the
+ * caller clears it), the statistics before, the schedule, and the statistics' remaining
+ * fields. */
 static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
-                               fm_improve_stats *stats, fm_error *error)
+                               fm_improve_stats *stats, fm_im_sharp *sharp, fm_error *error)
 {
     m->stats = stats;
+    fm_status s = fm_im_sharp_build(sharp, m, in, error);
+    if (s != FM_OK)
+        return s;
+    m->sharp = sharp;
     for (int64_t v = 0; v < m->nv; v++)
         stats->movable_vertices += m->mode[v] != FM_IM_FIXED;
-    fm_im_collect(m, stats, 0, NULL, NULL);
+    fm_im_collect(m, stats, 0, NULL, NULL, NULL);
     return run(m, in, rs, error);
 }
 
@@ -308,13 +322,16 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
         return s;
     run_state rs = {in, fm_seconds(), 0};
     fm_im_mesh m;
+    fm_im_sharp sharp;
     fm_improve_stats stats;
     memset(&stats, 0, sizeof stats);
+    memset(&sharp, 0, sizeof sharp);
     s = fm_im_mesh_build(&m, in, error);
     if (s == FM_OK)
-        s = improve_built(&m, in, &rs, &stats, error);
+        s = improve_built(&m, in, &rs, &stats, &sharp, error);
     if (s == FM_OK)
         s = make_output(&m, in->num_points, out, error);
+    fm_im_sharp_clear(&sharp);
     stats.budget_exhausted = rs.stopped;
     stats.points = out->num_points;
     stats.tets = m.live;
@@ -337,6 +354,7 @@ void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out)
     free(out->kind);
     free(out->removed);
     free(out->forced);
+    free(out->forced_ids);
     memset(out, 0, sizeof *out);
 }
 
@@ -357,18 +375,23 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
     in = &local;
     run_state rs = {in, fm_seconds(), 0};
     fm_im_mesh m;
+    fm_im_sharp sharp;
     fm_improve_stats stats;
     memset(&stats, 0, sizeof stats);
+    memset(&sharp, 0, sizeof sharp);
     s = fm_im_mesh_attach(&m, mesh, *region, in, error);
     if (s == FM_OK)
-        s = improve_built(&m, in, &rs, &stats, error);
+        s = improve_built(&m, in, &rs, &stats, &sharp, error);
     if (s == FM_OK) {
-        out->forced = calloc((size_t)fm_im_slots(&m) + 1, 1);
-        if (!out->forced)
+        const size_t slots = (size_t)fm_im_slots(&m) + 1;
+        out->forced = calloc(slots, 1);
+        out->forced_ids = malloc(slots * 2 * sizeof *out->forced_ids);
+        if (!out->forced || !out->forced_ids)
             s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         else
-            fm_im_collect(&m, &stats, 1, NULL, out->forced);
+            fm_im_collect(&m, &stats, 1, NULL, out->forced, out->forced_ids);
     }
+    fm_im_sharp_clear(&sharp);
     int64_t points = 0;
     for (int64_t v = 0; v < m.nv && s == FM_OK; v++)
         points += !m.removed[v];

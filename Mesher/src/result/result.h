@@ -17,7 +17,8 @@ typedef struct fm_mesh_arrays {
     int64_t *num_tets;
     int64_t *tets;          /* 4 per tet */
     int32_t *tet_regions;
-    uint8_t *tet_forced;
+    uint8_t *tet_forced, *tet_forced_kind;
+    int64_t *tet_forced_ids;  /* 2 per tet */
     int64_t *num_triangles;
     int64_t *triangles;     /* 3 per triangle */
     int64_t *triangle_faces;

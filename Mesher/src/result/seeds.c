@@ -186,6 +186,11 @@ static void remove_exterior(fm_mesh_arrays *a)
         a->tet_regions[kept] = a->tet_regions[t];
         if (a->tet_forced)
             a->tet_forced[kept] = a->tet_forced[t];
+        if (a->tet_forced_kind)
+            a->tet_forced_kind[kept] = a->tet_forced_kind[t];
+        if (a->tet_forced_ids)
+            memmove(&a->tet_forced_ids[2 * kept], &a->tet_forced_ids[2 * t],
+                    2 * sizeof *a->tet_forced_ids);
         kept++;
     }
     *a->num_tets = kept;

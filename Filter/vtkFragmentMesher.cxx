@@ -540,7 +540,8 @@ void vtkFragmentMesher::Internals::ConvertTets(
   ids->SetNumberOfTuples(nt);
   for (vtkIdType t = 0; t < nt; ++t)
   {
-    cause->SetValue(t, static_cast<vtkTypeInt8>(causeKind ? causeKind[t] : FM_FORCED_NONE));
+    const int kind = causeKind ? causeKind[t] : static_cast<int>(FM_FORCED_NONE);
+    cause->SetValue(t, static_cast<vtkTypeInt8>(kind));
     for (int k = 0; k < 2; ++k)
     {
       const int64_t p = causeIds ? causeIds[2 * t + k] : -1;

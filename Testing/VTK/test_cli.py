@@ -11,6 +11,7 @@ import numpy as np
 import fmtest
 from fmtest import check
 
+from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 
 args = fmtest.arguments()
@@ -193,6 +194,66 @@ check(re.search(r"fragmesh: \[ *[0-9.]+ s\] \S", p.stderr) is not None,
 for name, (path, side) in sorted(models.items()):
     expected = {r: v for r, v in enumerate(side["region_volumes"])}
     check_run(name, [path, "-o", os.path.join(S, "data_" + name + ".vtu"), "-q"], expected)
+
+# --- the certificates of the forced bad tets: cell arrays, statistics, table ------------
+def check_certificates(name, model_path, mesh_path, js):
+    """ForcedCause / ForcedCauseIds against the statistics, and each face-angle cause against
+    the input's triangle corner angles (numpy, from the .vtp alone)."""
+    mesh = read_vtu(mesh_path)
+    st = js["statistics"]
+    kind_array = mesh.GetCellData().GetArray("ForcedCause")
+    ids_array = mesh.GetCellData().GetArray("ForcedCauseIds")
+    check(kind_array is not None and ids_array is not None, "%s: no ForcedCause arrays" % name)
+    if kind_array is None or ids_array is None:
+        return
+    check(kind_array.GetDataTypeAsString() in ("signed char", "char") and
+          kind_array.GetNumberOfComponents() == 1, "%s: ForcedCause is %s x%d" % (
+              name, kind_array.GetDataTypeAsString(), kind_array.GetNumberOfComponents()))
+    check(ids_array.GetNumberOfComponents() == 2 and ids_array.GetDataTypeSize() == 8,
+          "%s: ForcedCauseIds is not 2-component 64-bit" % name)
+    kind, ids = fmtest.cell_array(mesh, "ForcedCause"), fmtest.cell_array(mesh, "ForcedCauseIds")
+    for key in ("BadTetsForcedFaceAngle", "BadTetsForcedDihedral", "BadTetsUnforced",
+                "MinDihedralUnforced"):
+        check(key in st, "%s: statistics lack %s" % (name, key))
+    check(st["BadTetsAfter"] - st["BadTetsForced"] == st["BadTetsUnforced"],
+          "%s: after %s - forced %s != unforced %s" % (name, st["BadTetsAfter"],
+                                                      st["BadTetsForced"], st["BadTetsUnforced"]))
+    check(int((kind != 0).sum()) == st["BadTetsForced"] and
+          int((kind == 1).sum()) == st["BadTetsForcedFaceAngle"] and
+          int((kind == 2).sum()) == st["BadTetsForcedDihedral"],
+          "%s: ForcedCause counts %s disagree with the statistics" % (name, np.bincount(kind)))
+    check(bool((ids[kind == 0] == -1).all()), "%s: ids on a tet without a cause" % name)
+    model = fmtest.read_vtp(model_path)
+    P, F = fmtest.vtk_points(model), fmtest.cells(model, 3)
+    corner = np.full(len(P), 360.0)
+    for i in range(3):
+        u, w = P[F[:, (i + 1) % 3]] - P[F[:, i]], P[F[:, (i + 2) % 3]] - P[F[:, i]]
+        c = np.einsum("ij,ij->i", u, w) / (np.linalg.norm(u, axis=1) * np.linalg.norm(w, axis=1))
+        np.minimum.at(corner, F[:, i], np.degrees(np.arccos(np.clip(c, -1, 1))))
+    vid = vtk_to_numpy(mesh.GetPointData().GetArray("InputVertexId"))
+    tets = fmtest.cells(mesh, 4)
+    for t in np.nonzero(kind == 1)[0]:
+        v = ids[t, 0]
+        check(ids[t, 1] == -1 and v in vid[tets[t]] and corner[v] < 10,
+              "%s: tet %d: face-angle cause %s false (corner %s, tet input ids %s)"
+              % (name, t, ids[t].tolist(), corner[v] if v >= 0 else None, vid[tets[t]].tolist()))
+    for t in np.nonzero(kind == 2)[0]:
+        check(0 <= ids[t, 0] < ids[t, 1] < len(P), "%s: tet %d: dihedral cause %s"
+              % (name, t, ids[t].tolist()))
+
+
+for name in ("cad_needle_slot", "graded_extrusion"):
+    if name in models:
+        js = check_run(name + "_table", [models[name][0], "-o", os.path.join(S, name + ".vtu")],
+                       {r: v for r, v in enumerate(models[name][1]["region_volumes"])})
+        if js:
+            check(js["statistics"]["BadTetsForced"] > 0, "%s: no forced tet" % name)
+            check_certificates(name, models[name][0], os.path.join(S, name + ".vtu"), js)
+p = run([models["cad_needle_slot"][0], "-o", os.path.join(S, "needle_table.vtu")], code=0)
+for line in ("BadTetsForcedFaceAngle", "BadTetsForcedDihedral", "BadTetsUnforced",
+             "MinDihedralUnforced"):
+    check(re.search(r"^%s +[0-9.]+" % line, p.stdout, re.M) is not None,
+          "the table lacks %s:\n%s" % (line, p.stdout[:3000]))
 
 # --- every input format on a small file -------------------------------------------------
 fmtest.write_off_cube(os.path.join(S, "cube.off"))

@@ -2,8 +2,9 @@
  * test_forced_certificates.c -- every forced bad tet carries a true certificate computed
  * from the input, and the unforced count is the checker's.
  *
- * Data/cad_needle_slot.vtp (needle triangles, a thin slot) and Data/graded_extrusion.vtp,
- * default options, through the public API. The test recomputes from the input triangles
+ * Data/cad_needle_slot.vtp (needle triangles, a thin slot), Data/graded_extrusion.vtp and
+ * a box with a dangling sheet hinged at 5 degrees on a diagonal of its bottom, default options,
+ * through the public API. The test recomputes from the input triangles
  * alone, in long double (acos of normalised dot products, not the mesher's formulas):
  *   - per tet its dihedral angles and whether it is bad (10 / 165 degrees);
  *   - the sharp input vertices (a triangle corner angle below 10 degrees, or the end of a
@@ -13,7 +14,8 @@
  *   - a tet with a cause is bad, and its cause holds: FM_FORCED_FACE_ANGLE names an input
  *     vertex of the tet with a face angle below 10 degrees; FM_FORCED_DIHEDRAL names an
  *     input edge with a dihedral below 10 degrees that a vertex of the tet is an end of,
- *     or lies on (by the point record, and within 1e-9 of the diagonal by coordinates);
+ *     or lies on (by the point record, and within 1e-9 of the diagonal by coordinates;
+ *     the fine hinged sheet must have such causes by an edge point alone);
  *   - the tets without a cause have ids -1 -1, and fm_mesh_tet_forced agrees with the kind;
  *   - every forced tet is excused by the checker's rule (never looser), and the bad tets
  *     without a cause are exactly the checker's unexcused ones on these models;
@@ -203,18 +205,17 @@ static int excused_point(const features *f, const double *x, long double eps)
     return 0;
 }
 
-static void check_model(const char *name)
+/* Meshes m (freed here) with default options (spacing > 0: that lattice spacing) and
+ * checks every certificate; forced tets of kind `expect` must be there. */
+/* The dihedral causes certified by an edge point alone (no end of the edge in the tet). */
+static int64_t via_edge_points;
+
+static void check_model(const char *name, fm_model *m, int expect, double spacing)
 {
-    char path[1024], err[256];
-    snprintf(path, sizeof path, "%s/%s.vtp", FRAGMESH_DATA_DIR, name);
-    fm_model *m = NULL;
-    if (read_fragment_vtp(path, &m, err, sizeof err) != 0) {
-        fprintf(stderr, "cannot read %s: %s\n", path, err);
-        CHECK(0);
-        return;
-    }
     fm_options o;
     fm_options_default(&o);
+    if (spacing > 0)
+        o.spacing = spacing;
     fm_mesh *mesh = NULL;
     fm_error e;
     const fm_status s = fm_mesh_build(m, &o, &mesh, &e);
@@ -284,14 +285,16 @@ static void check_model(const char *name)
                     f.corner_min[a] < THRESHOLD;
         } else if (kind[t] == FM_FORCED_DIHEDRAL) {
             const input_edge *ie = a >= 0 && a < b && b < nv ? find_edge(&f, a, b) : NULL;
-            int on = 0;
+            int at_end = 0, inside = 0;
             for (int i = 0; ie && i < 4; i++) {
                 const int64_t v = tv[i], *pe = &point_edge[2 * v];
                 const int recorded = pkind[v] == FM_POINT_EDGE &&
                                      ((pe[0] == a && pe[1] == b) || (pe[0] == b && pe[1] == a));
-                on |= v == a || v == b || (recorded && on_segment(&f, ie, x[i], eps));
+                at_end |= v == a || v == b;
+                inside |= recorded && on_segment(&f, ie, x[i], eps);
             }
-            holds = ie && ie->dihedral < THRESHOLD && on;
+            holds = ie && ie->dihedral < THRESHOLD && (at_end || inside);
+            via_edge_points += holds && !at_end;
         } else {
             holds = 1;
         }
@@ -303,14 +306,14 @@ static void check_model(const char *name)
     fm_mesh_statistics(mesh, &st);
     const int64_t nforced = bad - by_cause[FM_FORCED_NONE];
     printf("%s: %lld points, %lld tets, bad %lld, forced %lld (face angle %lld, dihedral %lld), "
-           "unforced %lld, checker's unexcused %lld, false causes %lld, smallest unforced "
-           "dihedral %.3f\n",
+           "unforced %lld, checker's unexcused %lld, false causes %lld, dihedral causes by an "
+           "edge point alone %lld, smallest unforced dihedral %.3f\n",
            name, (long long)np, (long long)nt, (long long)bad, (long long)nforced,
            (long long)by_cause[FM_FORCED_FACE_ANGLE], (long long)by_cause[FM_FORCED_DIHEDRAL],
            (long long)by_cause[FM_FORCED_NONE], (long long)unexcused, (long long)false_causes,
-           (double)lo_unforced);
+           (long long)via_edge_points, (double)lo_unforced);
     CHECK(by_cause[FM_FORCED_NONE] == unexcused);
-    CHECK(nforced > 0); /* both models have needle triangles or sharp folds */
+    CHECK(by_cause[expect] > 0);
     CHECK(st.bad_after == bad);
     CHECK(st.bad_forced == nforced);
     for (int k = 0; k < FM_FORCED_KIND_COUNT; k++)
@@ -322,9 +325,66 @@ done:
     fm_model_free(m);
 }
 
+static fm_model *read_model(const char *name)
+{
+    char path[1024], err[256];
+    snprintf(path, sizeof path, "%s/%s.vtp", FRAGMESH_DATA_DIR, name);
+    fm_model *m = NULL;
+    if (read_fragment_vtp(path, &m, err, sizeof err) != 0) {
+        fprintf(stderr, "cannot read %s: %s\n", path, err);
+        CHECK(0);
+    }
+    return m;
+}
+
+/* The unit box, and a dangling trapezoid sheet hinged on the diagonal (0,0,0)-(1,1,0) of
+ * the bottom face that rises at 5 degrees over it: the diagonal is sharp (5 degrees
+ * between the sheet and the bottom), and no face angle of the model is below 20 degrees. */
+static fm_model *hinged_sheet(void)
+{
+    const double a = 5.0 * 3.14159265358979323846 / 180.0, r = 0.3;
+    double xyz[3 * 10];
+    for (int v = 0; v < 8; v++) {
+        xyz[3 * v] = v & 1;
+        xyz[3 * v + 1] = (v >> 1) & 1;
+        xyz[3 * v + 2] = (v >> 2) & 1;
+    }
+    for (int k = 0; k < 2; k++) { /* over the hinge at 0.75 and 0.25 of its length */
+        const double t = k ? 0.25 : 0.75;
+        xyz[24 + 3 * k] = t + r * cos(a) / sqrt(2.0);
+        xyz[24 + 3 * k + 1] = t - r * cos(a) / sqrt(2.0);
+        xyz[24 + 3 * k + 2] = r * sin(a);
+    }
+    /* the box's sides, counter-clockwise seen from outside; the bottom cut along 0-3 */
+    static const int64_t quad[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                       {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    fm_model *m = NULL;
+    CHECK(fm_model_create(&m) == FM_OK);
+    CHECK(fm_model_add_vertices(m, xyz, 10) == FM_OK);
+    for (int q = 0; q < 6; q++) {
+        const int64_t t1[3] = {quad[q][0], quad[q][1], quad[q][2]};
+        const int64_t t2[3] = {quad[q][0], quad[q][2], quad[q][3]};
+        CHECK(fm_model_add_face(m, t1, 3, q, -1, 0) == FM_OK);
+        CHECK(fm_model_add_face(m, t2, 3, q, -1, 0) == FM_OK);
+    }
+    const int64_t s1[3] = {0, 3, 8}, s2[3] = {0, 8, 9};
+    CHECK(fm_model_add_face(m, s1, 3, 6, 0, 0) == FM_OK);
+    CHECK(fm_model_add_face(m, s2, 3, 6, 0, 0) == FM_OK);
+    return m;
+}
+
 int main(void)
 {
-    check_model("cad_needle_slot");
-    check_model("graded_extrusion");
+    fm_model *m = read_model("cad_needle_slot");
+    if (m)
+        check_model("cad_needle_slot", m, FM_FORCED_FACE_ANGLE, 0);
+    m = read_model("graded_extrusion");
+    if (m)
+        check_model("graded_extrusion", m, FM_FORCED_FACE_ANGLE, 0);
+    check_model("hinged sheet", hinged_sheet(), FM_FORCED_DIHEDRAL, 0);
+    /* a fine lattice: the hinge is split by edge points, which carry its dihedral */
+    via_edge_points = 0;
+    check_model("hinged sheet, spacing 0.05", hinged_sheet(), FM_FORCED_DIHEDRAL, 0.05);
+    CHECK(via_edge_points > 0);
     return ref_report("test_forced_certificates");
 }

@@ -778,7 +778,7 @@ Report Summarise(vtkFragmentMesher* mesher)
   Report r;
   auto* mesh = vtkUnstructuredGrid::SafeDownCast(mesher->GetOutputDataObject(0));
   vtkFieldData* fd = mesh->GetFieldData();
-#define FRAGMESH_READ_STAT(Name, expression, isTime)                                              \
+#define FRAGMESH_READ_STAT(Name, expression, kind)                                                \
   if (vtkDataArray* a = fd->GetArray(#Name))                                                      \
   {                                                                                                \
     r.Statistics.emplace_back(#Name, a->GetTuple1(0));                                            \

@@ -729,9 +729,9 @@ void vtkFragmentMesher::Internals::AddStatistics(const fm_mesh* mesh, vtkUnstruc
   fm_statistics s;
   std::memset(&s, 0, sizeof s);
   fm_mesh_statistics(mesh, &s);
-#define FRAGMESH_STAT(Name, expression, isTime)                                                    \
+#define FRAGMESH_STAT(Name, expression, kind) /* kind 0: a count, else a real */                   \
   {                                                                                                \
-    auto array = isTime != 0 ? vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkDoubleArray>::New())   \
+    auto array = kind ? vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkDoubleArray>::New())      \
                         : vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkTypeInt64Array>::New()); \
     array->SetName(#Name);                                                                         \
     array->SetNumberOfTuples(1);                                                                   \

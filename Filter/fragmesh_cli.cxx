@@ -778,7 +778,7 @@ Report Summarise(vtkFragmentMesher* mesher)
   Report r;
   auto* mesh = vtkUnstructuredGrid::SafeDownCast(mesher->GetOutputDataObject(0));
   vtkFieldData* fd = mesh->GetFieldData();
-#define FRAGMESH_READ_STAT(Name, expression, isTime)                                              \
+#define FRAGMESH_READ_STAT(Name, expression, kind)                                                \
   if (vtkDataArray* a = fd->GetArray(#Name))                                                      \
   {                                                                                                \
     r.Statistics.emplace_back(#Name, a->GetTuple1(0));                                            \
@@ -822,6 +822,10 @@ void PrintReport(const Report& r)
     if (s.first.rfind("Seconds", 0) == 0)
     {
       std::printf("%-28s %14.3f s\n", ("time " + s.first.substr(7)).c_str(), s.second);
+    }
+    else if (s.first.rfind("MinDihedral", 0) == 0) // an angle statistic, degrees
+    {
+      std::printf("%-28s %12.3f deg\n", s.first.c_str(), s.second);
     }
     else
     {

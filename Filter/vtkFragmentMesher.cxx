@@ -20,6 +20,7 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkTypeInt32Array.h"
+#include "vtkTypeInt8Array.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
@@ -553,6 +554,29 @@ void vtkFragmentMesher::Internals::ConvertTets(
   angle->SetNumberOfValues(nt);
   fm_mesh_tet_dihedral_range(mesh, angle->GetPointer(0), nullptr);
   output->GetCellData()->AddArray(angle);
+
+  // The certificate of each forced bad tet; its ids are input point ids like InputVertexId.
+  const uint8_t* causeKind = fm_mesh_tet_forced_kind(mesh);
+  const int64_t* causeIds = fm_mesh_tet_forced_ids(mesh);
+  vtkNew<vtkTypeInt8Array> cause;
+  cause->SetName(fragmesh::ForcedCauseName);
+  cause->SetNumberOfValues(nt);
+  vtkNew<vtkTypeInt64Array> ids;
+  ids->SetName(fragmesh::ForcedCauseIdsName);
+  ids->SetNumberOfComponents(2);
+  ids->SetNumberOfTuples(nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    const int kind = causeKind ? causeKind[t] : static_cast<int>(FM_FORCED_NONE);
+    cause->SetValue(t, static_cast<vtkTypeInt8>(kind));
+    for (int k = 0; k < 2; ++k)
+    {
+      const int64_t p = causeIds ? causeIds[2 * t + k] : -1;
+      ids->SetTypedComponent(t, k, p >= 0 && p < modelVertices ? model.VertexToInput[p] : -1);
+    }
+  }
+  output->GetCellData()->AddArray(cause);
+  output->GetCellData()->AddArray(ids);
 }
 
 void vtkFragmentMesher::Internals::ConvertTriangles(const fm_mesh* mesh,
@@ -732,9 +756,9 @@ void vtkFragmentMesher::Internals::AddStatistics(const fm_mesh* mesh, vtkUnstruc
   fm_statistics s;
   std::memset(&s, 0, sizeof s);
   fm_mesh_statistics(mesh, &s);
-#define FRAGMESH_STAT(Name, expression, isTime)                                                    \
+#define FRAGMESH_STAT(Name, expression, kind) /* kind 0: a count, else a real */                   \
   {                                                                                                \
-    auto array = isTime ? vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkDoubleArray>::New())   \
+    auto array = kind ? vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkDoubleArray>::New())      \
                         : vtkSmartPointer<vtkDataArray>(vtkSmartPointer<vtkTypeInt64Array>::New()); \
     array->SetName(#Name);                                                                         \
     array->SetNumberOfTuples(1);                                                                   \

@@ -7,7 +7,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPTS = ['make_layered_fault_box.py', 'make_nested_spheres.py', 'make_dangling_fault.py',
-           'make_handmade.py']
+           'make_handmade.py', 'make_stress_models.py']
 
 
 def main():

@@ -2,11 +2,13 @@
 # bench_recovery.sh -- the constrained mesh of fragment models: fragmesh against TetGen on
 # the same input, in the same run.
 #
-#   bench_recovery.sh [--models "LIST"|all] [--build DIR] [--repeat N] [--timeout S]
-#                     [--workdir DIR] [--keep]
+#   bench_recovery.sh [--models "LIST"|all] [--data DIR] [--build DIR] [--repeat N]
+#                     [--timeout S] [--workdir DIR] [--keep]
 #
-# --models   space-separated model names of ../shared/data (default: "elephant fandisk
+# --models   space-separated model names of the data folder (default: "elephant fandisk
 #            polyhedral_complex layers_fault"); `all` = every model whose sidecar kind is not bad.
+# --data     the folder of the models' .vtp and .json (default ../shared/data; Data/ holds the
+#            project's own models, e.g. the stress classes of Data/make_stress_models.py).
 # --build    the CMake build folder holding Mesher/libfragmesh_core.a and
 #            Testing/Core/libfragmesh_test_support.a (default: the repo's build/).
 # --repeat   runs per measurement (default 3); medians are reported.
@@ -38,12 +40,13 @@ keep=0
 while [ $# -gt 0 ]; do
   case $1 in
     --models) models=$2; shift ;;
+    --data) data=$(cd "$2" && pwd); shift ;;
     --build) build=$2; shift ;;
     --repeat) repeat=$2; shift ;;
     --timeout) limit=$2; shift ;;
     --workdir) workdir=$2; shift ;;
     --keep) keep=1 ;;
-    -h|--help) sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench_recovery.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
   shift

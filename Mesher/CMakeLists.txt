@@ -16,6 +16,7 @@ set(FRAGMESH_CORE_SOURCES
   src/model/octree.c
   src/model/lattice.c
   src/recover/constraints.c
+  src/recover/sizing.c
   src/recover/edges.c
   src/recover/cover.c
   src/recover/faces.c

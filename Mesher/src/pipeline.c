@@ -14,6 +14,7 @@
 #include "model/lattice.h"
 #include "model/model.h"
 #include "recover/classify.h"
+#include "recover/sizing.h"
 
 struct fm_mesh {
     int64_t num_points;
@@ -320,11 +321,13 @@ typedef struct build {
     const fm_options *options;
     fm_statistics st;
     fm_model_triangles tris;   /* the model's faces cut into triangles */
+    fm_constraints con;        /* borrows tris; kept to the end for the improvement */
+    fm_sizing_points sizing;   /* the boundary sizing points, on edges and triangles of con */
     double *lattice_xyz;
     int64_t num_lattice;
-    fm_tetmesh mesh;           /* model vertices, then lattice points, then Steiner points */
+    fm_tetmesh mesh;           /* model vertices, sizing points, lattice points, then
+                                * Steiner points */
     fm_dt dt;
-    fm_constraints con;        /* borrows tris; kept to the end for the improvement */
     fm_recovery rec;
     fm_classification cls;
     fm_mesh *result;
@@ -336,12 +339,18 @@ static fm_status stage_validate(build *b, fm_error *error)
 }
 
 /* The point set: the model's faces cut into triangles (the lattice guard and recovery
- * use them) and the lattice points. */
+ * use them) with their constraint record, the lattice points, and the boundary sizing
+ * points at the spacing of a uniform lattice. The adaptive lattice has no sizing: its
+ * spacing near a triangle follows the triangle's own size already. Without a lattice
+ * there is nothing for the boundary to match. */
 static fm_status stage_points(build *b, fm_error *error)
 {
     const fm_model *model = b->model;
     const fm_options *options = b->options;
     fm_status s = fm_model_triangulate(model, &b->mesh.pred, &b->tris, error);
+    if (s == FM_OK)
+        s = fm_constraints_init(&b->con, b->tris.count, b->tris.vertices, b->tris.face,
+                                model->num_vertices, error);
     if (s != FM_OK || options->lattice == FM_LATTICE_NONE)
         return s;
     fm_lattice_stats ls;
@@ -356,7 +365,9 @@ static fm_status stage_points(build *b, fm_error *error)
     b->st.lattice_proposed = ls.proposed;
     b->st.lattice_rejected = ls.proposed - b->num_lattice;
     b->st.lattice_inserted = b->num_lattice;
-    return FM_OK;
+    if (options->lattice != FM_LATTICE_CUBIC && options->lattice != FM_LATTICE_HEXAGONAL)
+        return FM_OK;
+    return fm_boundary_sizing(model, &b->con, ls.spacing, &b->sizing, error);
 }
 
 /* The Delaunay kernel takes a bare callback: this one reports through the options. */
@@ -365,24 +376,27 @@ static int delaunay_progress(void *options, fm_stage stage, double fraction)
     return fm_report(options, stage, fraction);
 }
 
-/* The Delaunay tetrahedralization of the model vertices and the lattice points; two
- * model vertices with the same coordinates are refused. */
+/* The Delaunay tetrahedralization of the model vertices, the sizing points and the
+ * lattice points; two model vertices with the same coordinates are refused. */
 static fm_status stage_delaunay(build *b, fm_error *error)
 {
     const fm_model *model = b->model;
-    const int64_t nv = model->num_vertices, nl = b->num_lattice;
-    if (nv + nl > INT32_MAX / 2)
+    const int64_t nv = model->num_vertices, ns = b->sizing.count, nl = b->num_lattice;
+    if (nv + ns + nl > INT32_MAX / 2)
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
-                       "the model has %lld vertices; at most %d are supported", (long long)nv,
-                       INT32_MAX / 2);
-    const int64_t np = nv + nl; /* model vertices, then lattice points */
+                       "the model has %lld vertices and needs %lld sizing and lattice "
+                       "points; at most %d points are supported", (long long)nv,
+                       (long long)(ns + nl), INT32_MAX / 2);
+    const int64_t np = nv + ns + nl; /* model vertices, sizing points, lattice points */
     fm_tetmesh *mesh = &b->mesh;
     fm_status s = fm_tetmesh_reserve(mesh, np + np / 2 + 64, 7 * np + 64, error);
     if (s != FM_OK)
         return s;
     memcpy(mesh->xyz, model->xyz, (size_t)nv * 3 * sizeof(double));
+    if (ns)
+        memcpy(mesh->xyz + 3 * nv, b->sizing.xyz, (size_t)ns * 3 * sizeof(double));
     if (nl)
-        memcpy(mesh->xyz + 3 * nv, b->lattice_xyz, (size_t)nl * 3 * sizeof(double));
+        memcpy(mesh->xyz + 3 * (nv + ns), b->lattice_xyz, (size_t)nl * 3 * sizeof(double));
     mesh->num_vertices = np;
     int32_t *dup_of = malloc((size_t)(np ? np : 1) * sizeof *dup_of);
     if (!dup_of)
@@ -392,9 +406,12 @@ static fm_status stage_delaunay(build *b, fm_error *error)
     for (int64_t i = 0; i < np && s == FM_OK; i++) {
         if (dup_of[i] == i)
             continue;
-        if (i >= nv || dup_of[i] >= nv) {
+        if (i >= nv || dup_of[i] >= nv) { /* the guards keep them apart */
+            const int64_t j = i >= nv ? i : dup_of[i];
             s = fm_fail(error, FM_ERR_INTERNAL, -1, -1, i, -1, -1,
-                        "lattice point %lld coincides with point %d", (long long)i, dup_of[i]);
+                        "%s point %lld coincides with point %lld",
+                        j < nv + ns ? "boundary sizing" : "lattice", (long long)j,
+                        (long long)(j == i ? dup_of[i] : i));
         } else {
             const double *x = &model->xyz[3 * i];
             s = fm_fail(error, FM_ERR_COINCIDENT_VERTICES, -1, -1, i, -1, -1,
@@ -406,16 +423,19 @@ static fm_status stage_delaunay(build *b, fm_error *error)
     return s;
 }
 
-/* The constraint record of the model's triangles on the Delaunay mesh, then recovery. */
+/* The sizing and lattice points in the constraint record (which holds the model
+ * vertices), then recovery. */
 static fm_status stage_recover(build *b, fm_error *error)
 {
-    const int64_t nv = b->model->num_vertices, np = b->mesh.num_vertices;
-    fm_status s = fm_constraints_init(&b->con, b->tris.count, b->tris.vertices, b->tris.face,
-                                      np, error);
+    const int64_t nv = b->model->num_vertices, ns = b->sizing.count,
+                  np = b->mesh.num_vertices;
+    fm_status s = FM_OK;
+    for (int64_t i = nv; i < np && s == FM_OK; i++)
+        s = i < nv + ns ? fm_constraints_add_vertex(&b->con, i, b->sizing.kind[i - nv],
+                                                    b->sizing.owner[i - nv], error)
+                        : fm_constraints_add_vertex(&b->con, i, FM_POINT_LATTICE, -1, error);
     if (s != FM_OK)
         return s;
-    for (int64_t i = nv; i < np; i++)
-        b->con.kind[i] = FM_POINT_LATTICE;
     fm_recovery_init(&b->rec, &b->mesh, &b->dt, &b->con);
     return fm_recover(&b->rec, b->options, &b->st, error);
 }
@@ -429,6 +449,7 @@ static void release_recovery(build *b)
     fm_classification_free(&b->cls);
     free(b->lattice_xyz);
     b->lattice_xyz = NULL;
+    fm_sizing_points_free(&b->sizing);
     fm_recovery_free(&b->rec);
 }
 

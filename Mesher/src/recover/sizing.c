@@ -1,0 +1,239 @@
+/*
+ * sizing.c -- the boundary sizing pass (sizing.h).
+ *
+ * Floating point throughout: it only chooses where points go. What recovery relies on
+ * (which edge or triangle a point lies on) is recorded, not computed from coordinates.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "model/lattice.h"
+#include "model/octree.h"
+#include "recover/sizing.h"
+
+typedef struct sizer {
+    const fm_model *model;
+    const fm_constraints *con;
+    double h, guard2;     /* spacing, squared guard distance */
+    fm_octree *tree;      /* the bounding boxes of the input triangles */
+    fm_sizing_points *out;
+    int64_t cap;
+    /* the candidate being checked, and what it lies on */
+    const double *p;
+    int64_t edge, tri;    /* -1 when not an edge / triangle point */
+} sizer;
+
+static const double *tri_corner(const sizer *s, int64_t t, int k)
+{
+    return fm_model_vertex(s->model, s->con->tri_vertices[3 * t + k]);
+}
+
+/* Visit: 1 when triangle t, which the candidate does not lie on, is closer than the
+ * guard. */
+static int too_close(void *user, int64_t t)
+{
+    const sizer *s = user;
+    if (t == s->tri)
+        return 0;
+    if (s->edge >= 0)
+        for (int k = 0; k < 3; k++)
+            if (s->con->tri_edges[3 * t + k] == s->edge)
+                return 0;
+    return fm_point_triangle_distance2(s->p, tri_corner(s, t, 0), tri_corner(s, t, 1),
+                                       tri_corner(s, t, 2)) < s->guard2;
+}
+
+/* Appends x (on edge or triangle owner) unless it is too close to another triangle. */
+static fm_status offer(sizer *s, const double x[3], fm_point_kind kind, int64_t owner,
+                       fm_error *error)
+{
+    s->p = x;
+    s->edge = kind == FM_POINT_EDGE ? owner : -1;
+    s->tri = kind == FM_POINT_FACE ? owner : -1;
+    const double g = sqrt(s->guard2);
+    const double lo[3] = {x[0] - g, x[1] - g, x[2] - g}, hi[3] = {x[0] + g, x[1] + g, x[2] + g};
+    if (fm_octree_query(s->tree, lo, hi, too_close, s))
+        return FM_OK;
+    fm_sizing_points *o = s->out;
+    if (o->count == s->cap) {
+        if (s->cap >= FM_LATTICE_MAX_CANDIDATES)
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "the boundary sizing at spacing %.6g would need more than %lld "
+                           "points: the spacing is far too small for the model",
+                           s->h, (long long)FM_LATTICE_MAX_CANDIDATES);
+        int64_t cap = 2 * s->cap + 1024;
+        double *nx = realloc(o->xyz, (size_t)cap * 3 * sizeof *nx);
+        if (nx)
+            o->xyz = nx;
+        uint8_t *nk = realloc(o->kind, (size_t)cap * sizeof *nk);
+        if (nk)
+            o->kind = nk;
+        int64_t *no = realloc(o->owner, (size_t)cap * sizeof *no);
+        if (no)
+            o->owner = no;
+        if (!nx || !nk || !no)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                           "out of memory making %lld boundary sizing points",
+                           (long long)cap);
+        s->cap = cap;
+    }
+    memcpy(&o->xyz[3 * o->count], x, 3 * sizeof *x);
+    o->kind[o->count] = (uint8_t)kind;
+    o->owner[o->count] = owner;
+    o->count++;
+    return FM_OK;
+}
+
+/* The point at distance d from p towards q (|q - p| = len). */
+static void along(const double *p, const double *q, double len, double d, double x[3])
+{
+    for (int k = 0; k < 3; k++)
+        x[k] = p[k] + (d / len) * (q[k] - p[k]);
+}
+
+static fm_status size_edge(sizer *s, int64_t e, fm_error *error)
+{
+    const double *a = fm_model_vertex(s->model, s->con->edge_vertices[2 * e]);
+    const double *b = fm_model_vertex(s->model, s->con->edge_vertices[2 * e + 1]);
+    const double len = sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
+                            (b[2] - a[2]) * (b[2] - a[2]));
+    const double h = s->h;
+    if (!(len > FM_SIZING_EDGE_RATIO * h))
+        return FM_OK;
+    double x[3];
+    const double shell = exp2(round(log2(h))); /* in [0.71 h, 1.41 h] */
+    if (len - 2 * shell < 0.5 * h) {
+        /* fm_split_subsegment's first split from a */
+        along(a, b, len, exp2(round(log2(0.5 * len))), x);
+        return offer(s, x, FM_POINT_EDGE, e, error);
+    }
+    const double middle = len - 2 * shell;
+    int64_t pieces = (int64_t)llround(middle / h);
+    if (pieces < 1)
+        pieces = 1;
+    along(a, b, len, shell, x);
+    fm_status st = offer(s, x, FM_POINT_EDGE, e, error);
+    for (int64_t i = 1; i < pieces && st == FM_OK; i++) {
+        along(a, b, len, shell + middle * (double)i / (double)pieces, x);
+        st = offer(s, x, FM_POINT_EDGE, e, error);
+    }
+    if (st != FM_OK)
+        return st;
+    along(b, a, len, shell, x);
+    return offer(s, x, FM_POINT_EDGE, e, error);
+}
+
+static double dot(const double *u, const double *v)
+{
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+/* The grid nodes inside triangle t, in a frame with the longest edge p -> q on the first
+ * axis and the third corner r on the positive side of the second. */
+static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
+{
+    const double h = s->h, margin = FM_SIZING_FACE_MARGIN * h;
+    int longest = 0;
+    double best = -1;
+    for (int k = 0; k < 3; k++) {
+        const double *u = tri_corner(s, t, k), *v = tri_corner(s, t, (k + 1) % 3);
+        const double d[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
+        if (dot(d, d) > best) {
+            best = dot(d, d);
+            longest = k;
+        }
+    }
+    const double *p = tri_corner(s, t, longest), *q = tri_corner(s, t, (longest + 1) % 3),
+                 *r = tri_corner(s, t, (longest + 2) % 3);
+    const double lq = sqrt(best);
+    double e1[3], pr[3], e2[3];
+    for (int k = 0; k < 3; k++) {
+        e1[k] = (q[k] - p[k]) / lq;
+        pr[k] = r[k] - p[k];
+    }
+    const double rx = dot(pr, e1);
+    for (int k = 0; k < 3; k++)
+        e2[k] = pr[k] - rx * e1[k];
+    const double ry = sqrt(dot(e2, e2));
+    if (!(ry > 2 * margin)) /* no node can be margin away from both p-q and r */
+        return FM_OK;
+    for (int k = 0; k < 3; k++)
+        e2[k] /= ry;
+    /* In the frame: p = (0, 0), q = (lq, 0), r = (rx, ry). Inward unit normals and offsets
+     * of edges q-r and r-p: a node (u, v) is margin inside when n.(u, v) - c >= margin. */
+    const double lqr = hypot(rx - lq, ry), lrp = hypot(rx, ry);
+    const double n1[2] = {-ry / lqr, (rx - lq) / lqr}, c1 = n1[0] * lq;
+    const double n2[2] = {ry / lrp, -rx / lrp};
+    const double row = h * 0.8660254037844386; /* sqrt(3) / 2 */
+    fm_status st = FM_OK;
+    for (int64_t j = 1; st == FM_OK; j++) {
+        const double v = (double)j * row;
+        if (v > ry - margin)
+            break;
+        const double shift = (j % 2) ? 0.5 * h : 0.0;
+        const int64_t i0 = (int64_t)floor((fmin(rx, 0.0) - shift) / h);
+        const int64_t i1 = (int64_t)ceil((fmax(rx, lq) - shift) / h);
+        for (int64_t i = i0; i <= i1 && st == FM_OK; i++) {
+            const double u = shift + (double)i * h;
+            if (v < margin || n1[0] * u + n1[1] * v - c1 < margin ||
+                n2[0] * u + n2[1] * v < margin)
+                continue;
+            double x[3];
+            for (int k = 0; k < 3; k++)
+                x[k] = p[k] + u * e1[k] + v * e2[k];
+            st = offer(s, x, FM_POINT_FACE, t, error);
+        }
+    }
+    return st;
+}
+
+fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con, double h,
+                             fm_sizing_points *out, fm_error *error)
+{
+    memset(out, 0, sizeof *out);
+    if (!(h > 0) || con->num_triangles == 0)
+        return FM_OK;
+    const int64_t nt = con->num_triangles;
+    double *boxes = malloc((size_t)nt * 6 * sizeof *boxes);
+    if (!boxes)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t t = 0; t < nt; t++) {
+        for (int k = 0; k < 3; k++) {
+            const double *x = fm_model_vertex(model, con->tri_vertices[3 * t + k]);
+            for (int j = 0; j < 3; j++) {
+                boxes[6 * t + j] = k ? fmin(boxes[6 * t + j], x[j]) : x[j];
+                boxes[6 * t + 3 + j] = k ? fmax(boxes[6 * t + 3 + j], x[j]) : x[j];
+            }
+        }
+    }
+    sizer s;
+    memset(&s, 0, sizeof s);
+    s.model = model;
+    s.con = con;
+    s.h = h;
+    s.guard2 = (FM_LATTICE_GUARD_FACTOR * h) * (FM_LATTICE_GUARD_FACTOR * h);
+    s.out = out;
+    fm_status st = fm_octree_build(boxes, nt, FM_OCTREE_LEAF_SIZE, FM_OCTREE_MAX_DEPTH,
+                                   &s.tree);
+    free(boxes);
+    if (st != FM_OK)
+        return fm_fail(error, st, -1, -1, -1, -1, -1,
+                       "could not index %lld triangles for the boundary sizing",
+                       (long long)nt);
+    for (int64_t e = 0; e < con->num_edges && st == FM_OK; e++)
+        st = size_edge(&s, e, error);
+    for (int64_t t = 0; t < nt && st == FM_OK; t++)
+        st = size_triangle(&s, t, error);
+    fm_octree_free(s.tree);
+    return st;
+}
+
+void fm_sizing_points_free(fm_sizing_points *p)
+{
+    free(p->xyz);
+    free(p->kind);
+    free(p->owner);
+    memset(p, 0, sizeof *p);
+}

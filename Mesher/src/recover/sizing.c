@@ -30,32 +30,65 @@ static const double *tri_corner(const sizer *s, int64_t t, int k)
     return fm_model_vertex(s->model, s->con->tri_vertices[3 * t + k]);
 }
 
+/* Squared distance from p to the segment ab. */
+static double segment_distance2(const double *p, const double *a, const double *b)
+{
+    double d[3], w[3];
+    for (int k = 0; k < 3; k++) {
+        d[k] = b[k] - a[k];
+        w[k] = p[k] - a[k];
+    }
+    const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    double t = dd > 0 ? (w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / dd : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double r = 0;
+    for (int k = 0; k < 3; k++)
+        r += (w[k] - t * d[k]) * (w[k] - t * d[k]);
+    return r;
+}
+
 /* Visit: 1 when triangle t, which the candidate does not lie on, is closer than the
- * guard. */
+ * guard, or, for an edge point, when an edge of t other than the point's own is: two
+ * edges of one triangle (a needle) or meeting at a small angle are a small feature that
+ * recovery protects with its own shells, where uniform points would only encroach. */
 static int too_close(void *user, int64_t t)
 {
     const sizer *s = user;
     if (t == s->tri)
         return 0;
-    if (s->edge >= 0)
-        for (int k = 0; k < 3; k++)
-            if (s->con->tri_edges[3 * t + k] == s->edge)
-                return 0;
-    return fm_point_triangle_distance2(s->p, tri_corner(s, t, 0), tri_corner(s, t, 1),
-                                       tri_corner(s, t, 2)) < s->guard2;
+    int on = 0;
+    if (s->edge >= 0) {
+        for (int k = 0; k < 3; k++) {
+            const int64_t e = s->con->tri_edges[3 * t + k];
+            if (e == s->edge) {
+                on = 1;
+                continue;
+            }
+            const int64_t *ev = &s->con->edge_vertices[2 * e];
+            if (segment_distance2(s->p, fm_model_vertex(s->model, ev[0]),
+                                  fm_model_vertex(s->model, ev[1])) < s->guard2)
+                return 1;
+        }
+    }
+    return !on && fm_point_triangle_distance2(s->p, tri_corner(s, t, 0), tri_corner(s, t, 1),
+                                              tri_corner(s, t, 2)) < s->guard2;
 }
 
-/* Appends x (on edge or triangle owner) unless it is too close to another triangle. */
-static fm_status offer(sizer *s, const double x[3], fm_point_kind kind, int64_t owner,
-                       fm_error *error)
+/* Whether candidate x (on edge or triangle owner) is too close to another triangle. */
+static int guarded(sizer *s, const double x[3], fm_point_kind kind, int64_t owner)
 {
     s->p = x;
     s->edge = kind == FM_POINT_EDGE ? owner : -1;
     s->tri = kind == FM_POINT_FACE ? owner : -1;
     const double g = sqrt(s->guard2);
     const double lo[3] = {x[0] - g, x[1] - g, x[2] - g}, hi[3] = {x[0] + g, x[1] + g, x[2] + g};
-    if (fm_octree_query(s->tree, lo, hi, too_close, s))
-        return FM_OK;
+    return fm_octree_query(s->tree, lo, hi, too_close, s) != 0;
+}
+
+/* Appends x, recorded on owner. */
+static fm_status append(sizer *s, const double x[3], fm_point_kind kind, int64_t owner,
+                        fm_error *error)
+{
     fm_sizing_points *o = s->out;
     if (o->count == s->cap) {
         if (s->cap >= FM_LATTICE_MAX_CANDIDATES)
@@ -93,6 +126,23 @@ static void along(const double *p, const double *q, double len, double d, double
         x[k] = p[k] + (d / len) * (q[k] - p[k]);
 }
 
+/* Point i of the n points of an edge ab of length len: 0 and n - 1 on the shells around
+ * a and b, the others evenly between them; a single point where fm_split_subsegment's
+ * first split from a would go. */
+static void edge_point(const double *a, const double *b, double len, double shell,
+                       int64_t n, int64_t i, double x[3])
+{
+    if (n == 1)
+        along(a, b, len, exp2(round(log2(0.5 * len))), x);
+    else if (i == n - 1)
+        along(b, a, len, shell, x);
+    else
+        along(a, b, len, shell + (len - 2 * shell) * (double)i / (double)(n - 1), x);
+}
+
+/* All the points of edge e, or none when one of them is guarded: the subsegments next to
+ * an input vertex then end on its shells (recovery's further splits there go to smaller
+ * shells), which a gap left by a guarded point would break. */
 static fm_status size_edge(sizer *s, int64_t e, fm_error *error)
 {
     const double *a = fm_model_vertex(s->model, s->con->edge_vertices[2 * e]);
@@ -102,27 +152,24 @@ static fm_status size_edge(sizer *s, int64_t e, fm_error *error)
     const double h = s->h;
     if (!(len > FM_SIZING_EDGE_RATIO * h))
         return FM_OK;
-    double x[3];
     const double shell = exp2(round(log2(h))); /* in [0.71 h, 1.41 h] */
-    if (len - 2 * shell < 0.5 * h) {
-        /* fm_split_subsegment's first split from a */
-        along(a, b, len, exp2(round(log2(0.5 * len))), x);
-        return offer(s, x, FM_POINT_EDGE, e, error);
+    int64_t n = 1;
+    if (len - 2 * shell >= 0.5 * h) {
+        const int64_t pieces = (int64_t)llround((len - 2 * shell) / h);
+        n = 1 + (pieces < 1 ? 1 : pieces);
     }
-    const double middle = len - 2 * shell;
-    int64_t pieces = (int64_t)llround(middle / h);
-    if (pieces < 1)
-        pieces = 1;
-    along(a, b, len, shell, x);
-    fm_status st = offer(s, x, FM_POINT_EDGE, e, error);
-    for (int64_t i = 1; i < pieces && st == FM_OK; i++) {
-        along(a, b, len, shell + middle * (double)i / (double)pieces, x);
-        st = offer(s, x, FM_POINT_EDGE, e, error);
+    double x[3];
+    for (int64_t i = 0; i < n; i++) {
+        edge_point(a, b, len, shell, n, i, x);
+        if (guarded(s, x, FM_POINT_EDGE, e))
+            return FM_OK;
     }
-    if (st != FM_OK)
-        return st;
-    along(b, a, len, shell, x);
-    return offer(s, x, FM_POINT_EDGE, e, error);
+    fm_status st = FM_OK;
+    for (int64_t i = 0; i < n && st == FM_OK; i++) {
+        edge_point(a, b, len, shell, n, i, x);
+        st = append(s, x, FM_POINT_EDGE, e, error);
+    }
+    return st;
 }
 
 static double dot(const double *u, const double *v)
@@ -183,7 +230,8 @@ static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
             double x[3];
             for (int k = 0; k < 3; k++)
                 x[k] = p[k] + u * e1[k] + v * e2[k];
-            st = offer(s, x, FM_POINT_FACE, t, error);
+            if (!guarded(s, x, FM_POINT_FACE, t))
+                st = append(s, x, FM_POINT_FACE, t, error);
         }
     }
     return st;

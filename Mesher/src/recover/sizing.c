@@ -16,7 +16,7 @@
 typedef struct sizer {
     const fm_model *model;
     const fm_constraints *con;
-    double h, guard2;     /* spacing, squared guard distance */
+    double h, guard2;     /* spacing; squared guard distance in units of h */
     fm_octree *tree;      /* the bounding boxes of the input triangles */
     fm_sizing_points *out;
     int64_t cap;
@@ -30,13 +30,28 @@ static const double *tri_corner(const sizer *s, int64_t t, int k)
     return fm_model_vertex(s->model, s->con->tri_vertices[3 * t + k]);
 }
 
-/* Squared distance from p to the segment ab. */
-static double segment_distance2(const double *p, const double *a, const double *b)
+static double dot(const double *u, const double *v)
+{
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+/* (x - o) / h: every length below is in units of the spacing, so that squares neither
+ * overflow (models of size 1e300) nor underflow (1e-300). */
+static void relative(const sizer *s, const double *x, const double *o, double out[3])
+{
+    for (int k = 0; k < 3; k++)
+        out[k] = (x[k] - o[k]) / s->h;
+}
+
+static const double ORIGIN[3] = {0, 0, 0};
+
+/* Squared distance from the origin to the segment ab. */
+static double segment_distance2(const double *a, const double *b)
 {
     double d[3], w[3];
     for (int k = 0; k < 3; k++) {
         d[k] = b[k] - a[k];
-        w[k] = p[k] - a[k];
+        w[k] = -a[k];
     }
     const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     double t = dd > 0 ? (w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / dd : 0;
@@ -65,13 +80,20 @@ static int too_close(void *user, int64_t t)
                 continue;
             }
             const int64_t *ev = &s->con->edge_vertices[2 * e];
-            if (segment_distance2(s->p, fm_model_vertex(s->model, ev[0]),
-                                  fm_model_vertex(s->model, ev[1])) < s->guard2)
+            double a[3], b[3];
+            relative(s, fm_model_vertex(s->model, ev[0]), s->p, a);
+            relative(s, fm_model_vertex(s->model, ev[1]), s->p, b);
+            if (segment_distance2(a, b) < s->guard2)
                 return 1;
         }
     }
-    return !on && fm_point_triangle_distance2(s->p, tri_corner(s, t, 0), tri_corner(s, t, 1),
-                                              tri_corner(s, t, 2)) < s->guard2;
+    if (on)
+        return 0;
+    double a[3], b[3], c[3];
+    relative(s, tri_corner(s, t, 0), s->p, a);
+    relative(s, tri_corner(s, t, 1), s->p, b);
+    relative(s, tri_corner(s, t, 2), s->p, c);
+    return fm_point_triangle_distance2(ORIGIN, a, b, c) < s->guard2;
 }
 
 /* Whether candidate x (on edge or triangle owner) is too close to another triangle. */
@@ -80,7 +102,7 @@ static int guarded(sizer *s, const double x[3], fm_point_kind kind, int64_t owne
     s->p = x;
     s->edge = kind == FM_POINT_EDGE ? owner : -1;
     s->tri = kind == FM_POINT_FACE ? owner : -1;
-    const double g = sqrt(s->guard2);
+    const double g = FM_LATTICE_GUARD_FACTOR * s->h;
     const double lo[3] = {x[0] - g, x[1] - g, x[2] - g}, hi[3] = {x[0] + g, x[1] + g, x[2] + g};
     return fm_octree_query(s->tree, lo, hi, too_close, s) != 0;
 }
@@ -119,21 +141,21 @@ static fm_status append(sizer *s, const double x[3], fm_point_kind kind, int64_t
     return FM_OK;
 }
 
-/* The point at distance d from p towards q (|q - p| = len). */
+/* The point at distance d from p towards q (|q - p| = len, both in any one unit). */
 static void along(const double *p, const double *q, double len, double d, double x[3])
 {
     for (int k = 0; k < 3; k++)
         x[k] = p[k] + (d / len) * (q[k] - p[k]);
 }
 
-/* Point i of the n points of an edge ab of length len: 0 and n - 1 on the shells around
- * a and b, the others evenly between them; a single point where fm_split_subsegment's
- * first split from a would go. */
-static void edge_point(const double *a, const double *b, double len, double shell,
+/* Point i of the n points of an edge ab of length len (in units of h): 0 and n - 1 on the
+ * shells around a and b (at shell, in units of h), the others evenly between them; a
+ * single point where fm_split_subsegment's first split from a would go. */
+static void edge_point(const double *a, const double *b, double len, double shell, double h,
                        int64_t n, int64_t i, double x[3])
 {
     if (n == 1)
-        along(a, b, len, exp2(round(log2(0.5 * len))), x);
+        along(a, b, len, exp2(round(log2(0.5 * len) + log2(h))) / h, x);
     else if (i == n - 1)
         along(b, a, len, shell, x);
     else
@@ -147,46 +169,41 @@ static fm_status size_edge(sizer *s, int64_t e, fm_error *error)
 {
     const double *a = fm_model_vertex(s->model, s->con->edge_vertices[2 * e]);
     const double *b = fm_model_vertex(s->model, s->con->edge_vertices[2 * e + 1]);
-    const double len = sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
-                            (b[2] - a[2]) * (b[2] - a[2]));
-    const double h = s->h;
-    if (!(len > FM_SIZING_EDGE_RATIO * h))
+    double d[3];
+    relative(s, b, a, d);
+    const double len = sqrt(dot(d, d)), h = s->h; /* len in units of h */
+    if (!(len > FM_SIZING_EDGE_RATIO) || !isfinite(len))
         return FM_OK;
-    const double shell = exp2(round(log2(h))); /* in [0.71 h, 1.41 h] */
+    const double shell = exp2(round(log2(h))) / h; /* in [0.71, 1.41] */
     int64_t n = 1;
-    if (len - 2 * shell >= 0.5 * h) {
-        const int64_t pieces = (int64_t)llround((len - 2 * shell) / h);
+    if (len - 2 * shell >= 0.5) {
+        const int64_t pieces = (int64_t)llround(len - 2 * shell);
         n = 1 + (pieces < 1 ? 1 : pieces);
     }
     double x[3];
     for (int64_t i = 0; i < n; i++) {
-        edge_point(a, b, len, shell, n, i, x);
+        edge_point(a, b, len, shell, h, n, i, x);
         if (guarded(s, x, FM_POINT_EDGE, e))
             return FM_OK;
     }
     fm_status st = FM_OK;
     for (int64_t i = 0; i < n && st == FM_OK; i++) {
-        edge_point(a, b, len, shell, n, i, x);
+        edge_point(a, b, len, shell, h, n, i, x);
         st = append(s, x, FM_POINT_EDGE, e, error);
     }
     return st;
-}
-
-static double dot(const double *u, const double *v)
-{
-    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
 }
 
 /* The grid nodes inside triangle t, in a frame with the longest edge p -> q on the first
  * axis and the third corner r on the positive side of the second. */
 static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
 {
-    const double h = s->h, margin = FM_SIZING_FACE_MARGIN * h;
+    const double h = s->h, margin = FM_SIZING_FACE_MARGIN; /* lengths in units of h */
     int longest = 0;
     double best = -1;
     for (int k = 0; k < 3; k++) {
-        const double *u = tri_corner(s, t, k), *v = tri_corner(s, t, (k + 1) % 3);
-        const double d[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
+        double d[3];
+        relative(s, tri_corner(s, t, (k + 1) % 3), tri_corner(s, t, k), d);
         if (dot(d, d) > best) {
             best = dot(d, d);
             longest = k;
@@ -196,15 +213,17 @@ static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
                  *r = tri_corner(s, t, (longest + 2) % 3);
     const double lq = sqrt(best);
     double e1[3], pr[3], e2[3];
-    for (int k = 0; k < 3; k++) {
-        e1[k] = (q[k] - p[k]) / lq;
-        pr[k] = r[k] - p[k];
-    }
+    relative(s, q, p, e1);
+    relative(s, r, p, pr);
+    for (int k = 0; k < 3; k++)
+        e1[k] /= lq;
     const double rx = dot(pr, e1);
     for (int k = 0; k < 3; k++)
         e2[k] = pr[k] - rx * e1[k];
     const double ry = sqrt(dot(e2, e2));
-    if (!(ry > 2 * margin)) /* no node can be margin away from both p-q and r */
+    /* no node can be margin away from both p-q and r (or the triangle is far beyond the
+     * range of doubles in units of h) */
+    if (!(ry > 2 * margin) || !isfinite(lq) || !isfinite(ry))
         return FM_OK;
     for (int k = 0; k < 3; k++)
         e2[k] /= ry;
@@ -213,23 +232,23 @@ static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
     const double lqr = hypot(rx - lq, ry), lrp = hypot(rx, ry);
     const double n1[2] = {-ry / lqr, (rx - lq) / lqr}, c1 = n1[0] * lq;
     const double n2[2] = {ry / lrp, -rx / lrp};
-    const double row = h * 0.8660254037844386; /* sqrt(3) / 2 */
+    const double row = 0.8660254037844386; /* sqrt(3) / 2 */
     fm_status st = FM_OK;
     for (int64_t j = 1; st == FM_OK; j++) {
         const double v = (double)j * row;
-        if (v > ry - margin)
+        if (!(v <= ry - margin))
             break;
-        const double shift = (j % 2) ? 0.5 * h : 0.0;
-        const int64_t i0 = (int64_t)floor((fmin(rx, 0.0) - shift) / h);
-        const int64_t i1 = (int64_t)ceil((fmax(rx, lq) - shift) / h);
+        const double shift = (j % 2) ? 0.5 : 0.0;
+        const int64_t i0 = (int64_t)floor(fmin(rx, 0.0) - shift);
+        const int64_t i1 = (int64_t)ceil(fmax(rx, lq) - shift);
         for (int64_t i = i0; i <= i1 && st == FM_OK; i++) {
-            const double u = shift + (double)i * h;
+            const double u = shift + (double)i;
             if (v < margin || n1[0] * u + n1[1] * v - c1 < margin ||
                 n2[0] * u + n2[1] * v < margin)
                 continue;
             double x[3];
             for (int k = 0; k < 3; k++)
-                x[k] = p[k] + u * e1[k] + v * e2[k];
+                x[k] = p[k] + h * (u * e1[k] + v * e2[k]);
             if (!guarded(s, x, FM_POINT_FACE, t))
                 st = append(s, x, FM_POINT_FACE, t, error);
         }
@@ -241,7 +260,7 @@ fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con, d
                              fm_sizing_points *out, fm_error *error)
 {
     memset(out, 0, sizeof *out);
-    if (!(h > 0) || con->num_triangles == 0)
+    if (!(h > 0) || !isfinite(h) || con->num_triangles == 0)
         return FM_OK;
     const int64_t nt = con->num_triangles;
     double *boxes = malloc((size_t)nt * 6 * sizeof *boxes);
@@ -261,7 +280,7 @@ fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con, d
     s.model = model;
     s.con = con;
     s.h = h;
-    s.guard2 = (FM_LATTICE_GUARD_FACTOR * h) * (FM_LATTICE_GUARD_FACTOR * h);
+    s.guard2 = FM_LATTICE_GUARD_FACTOR * FM_LATTICE_GUARD_FACTOR;
     s.out = out;
     fm_status st = fm_octree_build(boxes, nt, FM_OCTREE_LEAF_SIZE, FM_OCTREE_MAX_DEPTH,
                                    &s.tree);

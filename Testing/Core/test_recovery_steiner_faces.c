@@ -15,8 +15,10 @@
  *     and its internal counter (FM_RETRI_STEINER; fm_statistics has no field for it)
  *     says that at least one triangle with Steiner points was re-triangulated;
  *   - the model validates and meshes (fm_mesh_build), with the encoded options and again
- *     without lattice and improvement (the run above), and the statistics count at least
- *     one local recovery;
+ *     without lattice and improvement (the run above), and the statistics of the run
+ *     without lattice count at least one local recovery (with a cubic or hexagonal
+ *     lattice the boundary sizing splits the folded faces before recovery, which may then
+ *     need none);
  *   - the independent checker (support_mesh_check.h) passes on both meshes: exact
  *     orientation, face sharing, every constrained triangle a tet face, conformity of
  *     every input face (on its plane, inside it, areas), no mesh edge crossing an input
@@ -149,7 +151,7 @@ static void check_build(const char *name, const decoded *d, const fm_model *m,
     printf("    %lld points (Steiner: %lld on edges, %lld on faces), %lld local recoveries\n",
            (long long)fm_mesh_num_points(mesh), (long long)stats.steiner[FM_POINT_EDGE],
            (long long)stats.steiner[FM_POINT_FACE], (long long)local);
-    CHECK(local >= 1);
+    CHECK(local >= 1 || options->lattice != FM_LATTICE_NONE);
     fm_mesh_free(mesh);
 }
 

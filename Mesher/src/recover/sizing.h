@@ -35,8 +35,10 @@
 #include "model/model.h"
 #include "recover/constraints.h"
 
-/* An edge is split when longer than this many spacings (a piece of ~h stays whole). */
-#define FM_SIZING_EDGE_RATIO 1.5
+/* An edge is split when longer than this many spacings: the pass is for input triangles
+ * much larger than the lattice, and splitting edges of ~2 h once only perturbed meshes
+ * that were good already (t16: 4 unforced bad tets after improvement at 1.5, 0 at 2). */
+#define FM_SIZING_EDGE_RATIO 2.0
 /* Face points keep this many spacings from their triangle's edges: above the 0.5 of a
  * subsegment's diametral ball, below the 0.87 of a grid row, so that the first row of an
  * edge is kept. */

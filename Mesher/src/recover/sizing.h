@@ -19,9 +19,13 @@
  *     plane, rows parallel to its longest edge, that are >= FM_SIZING_FACE_MARGIN x h
  *     from its three edges (a subsegment of length ~h then has no face point in its
  *     diametral ball, and no face point is near a corner);
- *   - a candidate closer than FM_LATTICE_GUARD_FACTOR x h to an input triangle it does
- *     not lie on is dropped, as lattice points are: it would make a short edge to that
- *     triangle (a small feature), and dropping a point never breaks recovery.
+ *   - a face point closer than FM_LATTICE_GUARD_FACTOR x h to an input triangle it does
+ *     not lie on is dropped, as lattice points are (it would make a short edge to that
+ *     triangle: a small feature); an edge gets none of its points when one of them would
+ *     be that close to a triangle it does not lie on or to another edge of a triangle it
+ *     does (a needle, edges meeting at a small angle): recovery protects those with its
+ *     own shells, and a gap in the edge's points would put a subsegment next to an input
+ *     vertex that does not end on a shell. Dropping points never breaks recovery.
  * Each point is recorded with its kind (FM_POINT_EDGE, owner the edge id of the
  * constraint record; FM_POINT_FACE, owner the input triangle) so that recovery and the
  * improvement treat it as lying on that edge or triangle. Coordinates are the rounded

@@ -27,6 +27,7 @@ set(FRAGMESH_CORE_SOURCES
   src/model/lattice_guard.c
   src/model/lattice_inside.c
   src/recover/constraints.c
+  src/recover/sizing.c
   src/recover/edges.c
   src/recover/cover.c
   src/recover/faces.c

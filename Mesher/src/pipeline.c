@@ -59,9 +59,10 @@ void fm_mesh_free(fm_mesh *mesh)
  * improvement's own quality function, so that a count does not depend on whether the
  * improvement ran. */
 static int64_t dihedral_histograms(const fm_mesh *r, int64_t *min_hist, int64_t *max_hist,
-                                   double bad_min, double bad_max)
+                                   double bad_min, double bad_max, double *smallest)
 {
     int64_t bad = 0;
+    *smallest = 180;
     for (int64_t t = 0; t < r->num_tets; t++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)
@@ -70,6 +71,7 @@ static int64_t dihedral_histograms(const fm_mesh *r, int64_t *min_hist, int64_t 
         fm_tet_dihedral_range(p, &lo, &hi);
         bad += fm_dihedral_is_bad(lo, hi, bad_min, bad_max);
         fm_dihedral_histogram_add(lo, hi, min_hist, max_hist);
+        *smallest = fmin(*smallest, lo);
     }
     return bad;
 }
@@ -208,19 +210,8 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
     out->tet_forced = calloc((size_t)(nt ? nt : 1), 1);
     out->tet_forced_kind = calloc((size_t)(nt ? nt : 1), 1);
-    out->tet_forced_ids = malloc((size_t)(nt ? nt : 1) * 2 * sizeof *out->tet_forced_ids);
-    int64_t nc = con->count;
-    out->num_triangles = nc;
-    out->triangles = malloc((size_t)(nc ? nc : 1) * 3 * sizeof *out->triangles);
-    out->triangle_faces = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_faces);
-    out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
-    out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
-    out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
-    out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
     if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
-        !out->tet_forced_kind || !out->tet_forced_ids ||
-        !out->triangles || !out->triangle_faces || !out->triangle_fragments ||
-        !out->triangle_positive || !out->triangle_negative || !out->triangle_inputs) {
+        !out->tet_forced_kind) {
         free(map);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory writing the result (%lld tets)", (long long)nt);
@@ -231,22 +222,57 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
         memcpy(&out->points[3 * map[v]], fm_vertex(m, (int32_t)v), 3 * sizeof(double));
         out->kinds[map[v]] = imp ? imp->kind[v] : r->con->kind[v];
     }
+    /* the forced tets (few) as (result tet, slot) pairs, for their causes' ids below */
+    int64_t *forced = NULL, nforced = 0, forced_cap = 0;
     int64_t k = 0;
     for (uint32_t t = 0; t < m->num_slots; t++) {
         if (fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t) || region[t] < 0)
             continue;
         for (int i = 0; i < 4; i++)
             out->tets[4 * k + i] = map[m->tets[t].v[i]];
-        /* the certificate: a cause's points are input vertices or edge ends, never
-         * swallowed by the improvement */
         out->tet_forced_kind[k] = imp ? imp->forced[t] : FM_FORCED_NONE;
         out->tet_forced[k] = out->tet_forced_kind[k] != FM_FORCED_NONE;
-        for (int i = 0; i < 2; i++) {
-            const int64_t id = imp ? imp->forced_ids[2 * t + i] : -1;
-            out->tet_forced_ids[2 * k + i] = id < 0 ? -1 : map[id];
+        if (out->tet_forced[k]) {
+            if (!fm_grow((void **)&forced, &forced_cap, 2 * (nforced + 1), sizeof *forced)) {
+                free(map);
+                free(forced);
+                return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+            }
+            forced[2 * nforced] = k;
+            forced[2 * nforced++ + 1] = t;
         }
         out->tet_regions[k++] = region[t];
     }
+    /* Nothing reads the kernel's tets past this point: they go before the rest of the
+     * result is allocated, so that the peak holds the tets once plus what copying needs. */
+    fm_tetmesh_release_tets(m);
+    int64_t nc = con->count;
+    out->num_triangles = nc;
+    out->tet_forced_ids = malloc((size_t)(nt ? nt : 1) * 2 * sizeof *out->tet_forced_ids);
+    out->triangles = malloc((size_t)(nc ? nc : 1) * 3 * sizeof *out->triangles);
+    out->triangle_faces = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_faces);
+    out->triangle_fragments = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_positive = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_negative = malloc((size_t)(nc ? nc : 1) * sizeof(int32_t));
+    out->triangle_inputs = malloc((size_t)(nc ? nc : 1) * sizeof *out->triangle_inputs);
+    if (!out->tet_forced_ids || !out->triangles || !out->triangle_faces ||
+        !out->triangle_fragments || !out->triangle_positive || !out->triangle_negative ||
+        !out->triangle_inputs) {
+        free(map);
+        free(forced);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory writing the result (%lld tets)", (long long)nt);
+    }
+    for (int64_t i = 0; i < 2 * nt; i++)
+        out->tet_forced_ids[i] = -1;
+    /* the certificate: a cause's points are input vertices or edge ends, never swallowed
+     * by the improvement */
+    for (int64_t f = 0; f < nforced; f++)
+        for (int i = 0; i < 2; i++) {
+            const int64_t id = imp->forced_ids[2 * forced[2 * f + 1] + i];
+            out->tet_forced_ids[2 * forced[2 * f] + i] = id < 0 ? -1 : map[id];
+        }
+    free(forced);
     for (int64_t i = 0; i < nc; i++) {
         int64_t tri = con->triangle[i];
         int64_t face = r->con->tri_face[tri];
@@ -506,20 +532,6 @@ static fm_status make_output(build *b, fm_error *error)
 
 static int improves(const fm_options *options) { return options->improve; }
 
-/* The smallest dihedral angle of the result's tets, degrees (180 when there is none). */
-static double smallest_dihedral(const fm_mesh *r)
-{
-    double lo = 180;
-    double *angle = malloc((size_t)(r->num_tets ? r->num_tets : 1) * sizeof *angle);
-    if (!angle)
-        return 0; /* unknown: reported as the worst */
-    fm_mesh_tet_dihedral_range(r, angle, NULL);
-    for (int64_t t = 0; t < r->num_tets; t++)
-        lo = fmin(lo, angle[t]);
-    free(angle);
-    return lo;
-}
-
 /* The statistics counted on the result (the improvement adds and removes points); without
  * the improvement, which measures before and after itself, the quality is measured here. */
 static void finish_statistics(build *b)
@@ -530,12 +542,11 @@ static void finish_statistics(build *b)
     if (!options->improve) {
         st->bad_before = st->bad_after = dihedral_histograms(
             b->result, st->min_dihedral_before, st->max_dihedral_before,
-            options->bad_min_dihedral, options->bad_max_dihedral);
+            options->bad_min_dihedral, options->bad_max_dihedral, &st->min_dihedral_unforced);
         memcpy(st->min_dihedral_after, st->min_dihedral_before, sizeof st->min_dihedral_after);
         memcpy(st->max_dihedral_after, st->max_dihedral_before, sizeof st->max_dihedral_after);
         /* no certificate without the improvement: every bad tet is unforced */
         st->bad_by_cause[FM_FORCED_NONE] = st->bad_after;
-        st->min_dihedral_unforced = smallest_dihedral(b->result);
     }
     int32_t max_fragment = -1;
     for (int64_t f = 0; f < b->model->num_faces; f++)

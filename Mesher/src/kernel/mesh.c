@@ -87,6 +87,20 @@ void fm_tetmesh_clear(fm_tetmesh *m)
     fm_tetmesh_init(m);
 }
 
+void fm_tetmesh_release_tets(fm_tetmesh *m)
+{
+    free(m->tets_block);
+    free(m->tet_mark);
+    free(m->vertex_tet);
+    m->tets_block = NULL;
+    m->tets = NULL;
+    m->tet_mark = NULL;
+    m->vertex_tet = NULL;
+    m->num_slots = m->slot_capacity = 0;
+    m->free_head = FM_NOREF;
+    m->num_free = 0;
+}
+
 static uint64_t bytes_in_use(int64_t vcap, int64_t tcap)
 {
     return (uint64_t)vcap * (3 * sizeof(double) + sizeof(uint32_t)) +

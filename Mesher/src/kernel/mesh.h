@@ -65,6 +65,9 @@ void *fm_big_realloc(void *old, size_t bytes);
 void fm_tetmesh_init(fm_tetmesh *m);
 /* Releases every array of the mesh. */
 void fm_tetmesh_clear(fm_tetmesh *m);
+/* Releases the tets, their marks and the vertex hints; the vertices stay (the mesh then
+ * has no tet: for a caller that has copied the tets out and reads only coordinates). */
+void fm_tetmesh_release_tets(fm_tetmesh *m);
 /* Ensures room for at least `vertices` vertices and `tets` tet slots. */
 fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_error *error);
 /* Appends a vertex; returns its index through *index. */

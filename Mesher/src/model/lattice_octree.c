@@ -17,14 +17,8 @@
 
 static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size, int64_t parent)
 {
-    if (t->n == t->cap) {
-        int64_t cap = t->cap ? 2 * t->cap : 4096;
-        cell *v = realloc(t->v, (size_t)cap * sizeof *v);
-        if (!v)
-            return -1;
-        t->v = v;
-        t->cap = cap;
-    }
+    if (!fm_grow((void **)&t->v, &t->cap, t->n + 1, sizeof *t->v))
+        return -1;
     memcpy(t->v[t->n].lo, lo, sizeof t->v[t->n].lo);
     t->v[t->n].size = size;
     t->v[t->n].child = -1;
@@ -35,14 +29,8 @@ static int add_cell(cell_tree *t, const int32_t lo[3], int32_t size, int64_t par
 
 static int push_work(cell_tree *t, int64_t id)
 {
-    if (t->nwork == t->capwork) {
-        int64_t cap = t->capwork ? 2 * t->capwork : 4096;
-        int64_t *w = realloc(t->work, (size_t)cap * sizeof *w);
-        if (!w)
-            return -1;
-        t->work = w;
-        t->capwork = cap;
-    }
+    if (!fm_grow((void **)&t->work, &t->capwork, t->nwork + 1, sizeof *t->work))
+        return -1;
     t->work[t->nwork++] = id;
     return 0;
 }

@@ -7,14 +7,8 @@
 
 static int push_candidate(cand_buf *b, const int32_t ijk[3], double s)
 {
-    if (b->n == b->cap) {
-        int64_t cap = b->cap ? 2 * b->cap : 1024;
-        candidate *v = realloc(b->v, (size_t)cap * sizeof *v);
-        if (!v)
-            return -1;
-        b->v = v;
-        b->cap = cap;
-    }
+    if (!fm_grow((void **)&b->v, &b->cap, b->n + 1, sizeof *b->v))
+        return -1;
     memcpy(b->v[b->n].ijk, ijk, sizeof b->v[b->n].ijk);
     b->v[b->n++].s = s;
     return 0;

@@ -267,11 +267,17 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
         out->tet_forced_ids[i] = -1;
     /* the certificate: a cause's points are input vertices or edge ends, never swallowed
      * by the improvement */
-    for (int64_t f = 0; f < nforced; f++)
+    for (int64_t f = 0, j = 0; f < nforced; f++) {
+        /* both lists are in slot order */
+        while (j < imp->num_forced && imp->forced_at[j] < forced[2 * f + 1])
+            j++;
+        if (j == imp->num_forced || imp->forced_at[j] != forced[2 * f + 1])
+            continue; /* cannot happen: every forced slot is listed */
         for (int i = 0; i < 2; i++) {
-            const int64_t id = imp->forced_ids[2 * forced[2 * f + 1] + i];
+            const int64_t id = imp->forced_ids[2 * j + i];
             out->tet_forced_ids[2 * forced[2 * f] + i] = id < 0 ? -1 : map[id];
         }
+    }
     free(forced);
     for (int64_t i = 0; i < nc; i++) {
         int64_t tri = con->triangle[i];

@@ -134,12 +134,15 @@ void fm_improve_result_free(fm_improve_result *out);
  * orientation are trusted). The mesh keeps its vertex numbering: inserted points are
  * appended, swallowed ones stay as unused vertices marked in out->removed; *region may be
  * reallocated (it is valid on return, also on failure) and covers every slot.
- * out->forced and out->forced_ids are per slot. The vertex hints of the mesh are rebuilt. */
+ * out->forced is per slot; the causes' ids are listed for the forced slots only (few), in
+ * slot order. The vertex hints of the mesh are rebuilt. */
 typedef struct fm_improve_tetmesh_result {
     uint8_t *kind;               /* per vertex after: inserted points FM_POINT_VOLUME */
     uint8_t *removed;            /* per vertex: 1 when point insertion swallowed it */
     uint8_t *forced;             /* per slot: the fm_forced_kind of a bad tet, 0 if none */
-    int64_t *forced_ids;         /* 2 per slot: the cause's vertex indices (-1: none) */
+    int64_t num_forced;          /* slots with forced != 0 */
+    int64_t *forced_at;          /* those slots, ascending */
+    int64_t *forced_ids;         /* 2 per entry of forced_at: the cause's vertex indices */
     fm_improve_stats stats;
 } fm_improve_tetmesh_result;
 fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,

@@ -367,6 +367,7 @@ void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out)
     free(out->kind);
     free(out->removed);
     free(out->forced);
+    free(out->forced_at);
     free(out->forced_ids);
     memset(out, 0, sizeof *out);
 }
@@ -398,11 +399,25 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
     if (s == FM_OK) {
         const size_t slots = (size_t)fm_im_slots(&m) + 1;
         out->forced = calloc(slots, 1);
-        out->forced_ids = malloc(slots * 2 * sizeof *out->forced_ids);
-        if (!out->forced || !out->forced_ids)
+        if (!out->forced)
             s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         else
-            fm_im_collect(&m, &stats, 1, NULL, out->forced, out->forced_ids);
+            fm_im_collect(&m, &stats, 1, NULL, out->forced, NULL);
+    }
+    /* the causes' ids of the (few) forced tets only: per slot they would cost 16 bytes */
+    for (int64_t t = 0; t < fm_im_slots(&m) && s == FM_OK; t++)
+        out->num_forced += out->forced[t] != 0;
+    if (s == FM_OK && out->num_forced) {
+        out->forced_at = malloc((size_t)out->num_forced * sizeof *out->forced_at);
+        out->forced_ids = malloc((size_t)out->num_forced * 2 * sizeof *out->forced_ids);
+        if (!out->forced_at || !out->forced_ids)
+            s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        for (int64_t t = 0, k = 0; t < fm_im_slots(&m) && s == FM_OK; t++)
+            if (out->forced[t]) {
+                out->forced_at[k] = t;
+                fm_im_forced_cause(&m, t, &out->forced_ids[2 * k]);
+                k++;
+            }
     }
     fm_im_sharp_clear(&sharp);
     int64_t points = 0;

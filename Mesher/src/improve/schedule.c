@@ -65,8 +65,9 @@ static int out_of_time(run_state *rs)
     return rs->stopped;
 }
 
-/* One attempt on bad tet t in the order of the issue: smoothing, 3-2, 4-4, 2-3, peel.
- * Returns 1 when something was applied, 0 when nothing helped, -1 out of memory. */
+/* One attempt on bad tet t: smoothing, flips 3-2, 4-4 and 2-3, point insertion, and last peel-off
+ * (it changes the meshed volume). Returns 1 when something was applied, 0 when nothing
+ * helped, -1 out of memory. */
 static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
 {
     int r;

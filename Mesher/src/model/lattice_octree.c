@@ -38,14 +38,8 @@ static int push_work(cell_tree *t, int64_t id)
 /* Splits leaf id into 8 children (bit 0 of the child index: x, bit 1: y, bit 2: z). */
 static int split_cell(cell_tree *t, int64_t id)
 {
-    if (t->n + 8 > t->cap) {
-        int64_t cap = t->cap ? 2 * t->cap : 4096;
-        cell *v = realloc(t->v, (size_t)cap * sizeof *v);
-        if (!v)
-            return -1;
-        t->v = v;
-        t->cap = cap;
-    }
+    if (!fm_grow((void **)&t->v, &t->cap, t->n + 8, sizeof *t->v))
+        return -1;
     const int32_t half = t->v[id].size / 2;
     int32_t base[3];
     memcpy(base, t->v[id].lo, sizeof base);

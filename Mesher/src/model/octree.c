@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common.h"
 #include "model/octree.h"
 
 /* Only what queries read: a node's cube is passed down while building. */
@@ -38,14 +39,8 @@ struct fm_octree {
 
 static int64_t new_node(fm_octree *t)
 {
-    if (t->num_nodes == t->cap_nodes) {
-        int64_t c = t->cap_nodes ? 2 * t->cap_nodes : 64;
-        octree_node *q = realloc(t->nodes, (size_t)c * sizeof *q);
-        if (!q)
-            return -1;
-        t->nodes = q;
-        t->cap_nodes = c;
-    }
+    if (!fm_grow((void **)&t->nodes, &t->cap_nodes, t->num_nodes + 1, sizeof *t->nodes))
+        return -1;
     octree_node *nd = &t->nodes[t->num_nodes];
     nd->child = -1;
     nd->nchild = 0;

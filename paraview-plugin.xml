@@ -176,6 +176,15 @@
         </Documentation>
       </IdTypeVectorProperty>
 
+      <IntVectorProperty name="Threads" label="Threads" command="SetThreads"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="64"/>
+        <Documentation>
+          Worker threads of the mesher; 0 means one per core. The mesh is the same for every
+          number of threads.
+        </Documentation>
+      </IntVectorProperty>
+
       <PropertyGroup label="Input">
         <Property name="Input"/>
         <Property name="SeedPoints"/>
@@ -197,6 +206,7 @@
       <PropertyGroup label="Output">
         <Property name="RandomSeed"/>
         <Property name="MemoryLimit"/>
+        <Property name="Threads"/>
       </PropertyGroup>
 
       <OutputPort name="Tetrahedra" index="0"/>

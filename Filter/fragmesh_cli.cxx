@@ -261,6 +261,9 @@ std::vector<Flag> CoreFlags()
     &M::SetMemoryLimit, &M::GetMemoryLimit, 0, VTK_INT_MAX));
   flags.push_back(IntegerFlag("--seed", "N", "randomisation seed (the mesh is deterministic per seed)",
     &M::SetSeed, &M::GetSeed, 0, VTK_ID_MAX));
+  flags.push_back(IntegerFlag("--threads", "N",
+    "worker threads (0: the cores present; the mesh is the same for every N)", &M::SetThreads,
+    &M::GetThreads, 0, 64));
   return flags;
 }
 

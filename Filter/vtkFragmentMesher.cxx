@@ -59,7 +59,8 @@ constexpr uint64_t BytesPerMiB = 1024u * 1024u;
   X(ImproveSeconds, improve_seconds, 1)                                                            \
   X(ImprovePasses, improve_passes, 1)                                                              \
   X(MemoryLimit, memory_limit, BytesPerMiB)                                                        \
-  X(Seed, seed, 1)
+  X(Seed, seed, 1)                                                                                 \
+  X(Threads, threads, 1)
 
 template <typename Core, typename Property>
 Core ToCore(Property value, uint64_t unit)

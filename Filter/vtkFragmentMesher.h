@@ -147,6 +147,15 @@ public:
   vtkGetMacro(Seed, vtkIdType);
   ///@}
 
+  ///@{
+  /**
+   * Worker threads of the core (0 = the cores present). The mesh is bit-identical for every
+   * value.
+   */
+  vtkSetClampMacro(Threads, int, 0, 64);
+  vtkGetMacro(Threads, int);
+  ///@}
+
   /**
    * Convenience for port 1: the seed points.
    */
@@ -179,6 +188,7 @@ protected:
   int ImprovePasses;
   int MemoryLimit;
   vtkIdType Seed;
+  int Threads;
 
   int LastStatus;
   std::string LastErrorMessage;

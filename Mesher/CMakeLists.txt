@@ -5,6 +5,7 @@ find_library(GMP_LIBRARY gmp REQUIRED)
 # One stage or operator per file, in the order of the pipeline (shared/DESIGN.md).
 set(FRAGMESH_CORE_SOURCES
   src/api.c
+  src/parallel.c
   src/kernel/predicates.c
   src/kernel/exact.c
   src/kernel/mesh.c
@@ -55,7 +56,8 @@ add_library(fragmesh_core STATIC ${FRAGMESH_CORE_SOURCES})
 target_include_directories(fragmesh_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GMP_INCLUDE_DIR})
-target_link_libraries(fragmesh_core PUBLIC ${GMP_LIBRARY} m)
+find_package(Threads REQUIRED)
+target_link_libraries(fragmesh_core PUBLIC ${GMP_LIBRARY} m Threads::Threads)
 set_target_properties(fragmesh_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(fragmesh_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow
   $<$<CONFIG:Release>:-O2>)

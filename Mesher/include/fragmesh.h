@@ -208,6 +208,8 @@ typedef struct fm_options {
     int improve_passes;        /* pass budget of the improvement */
     uint64_t memory_limit;     /* bytes, 0: no limit */
     uint64_t seed;             /* randomisation seed (results are deterministic per seed) */
+    int threads;               /* worker threads; <= 0: the cores present. The result is
+                                  bit-identical for every value */
     fm_progress_fn progress;   /* may be NULL */
     void *progress_user;
 } fm_options;

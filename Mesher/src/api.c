@@ -72,6 +72,7 @@ void fm_options_default(fm_options *o)
     o->improve_passes = 20;
     o->memory_limit = 0;
     o->seed = 1;
+    o->threads = 0;
 }
 
 void fm_error_clear(fm_error *error)

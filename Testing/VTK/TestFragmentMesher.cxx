@@ -933,13 +933,14 @@ void Properties()
   m->SetImprovePasses(17);
   m->SetMemoryLimit(333);
   m->SetSeed(4242);
+  m->SetThreads(3);
   std::ostringstream os;
   m->Print(os);
   const std::string text = os.str();
   const char* expected[] = { "Lattice: 2", "Spacing: 0.125", "RelativeSpacing: 0.0625",
     "LatticeCoarse: 0.75", "LatticeGuard: 0.375",
     "Improve: 0", "BadMinDihedral: 11.5", "BadMaxDihedral: 161.5", "ImproveSeconds: 2.5",
-    "ImprovePasses: 17", "MemoryLimit: 333", "Seed: 4242" };
+    "ImprovePasses: 17", "MemoryLimit: 333", "Seed: 4242", "Threads: 3" };
   for (const char* e : expected)
   {
     CHECK(text.find(e) != std::string::npos, "PrintSelf lacks '%s'", e);

@@ -109,7 +109,7 @@ p = run(["--help"], code=0)
 for flag in ("--lattice", "--spacing", "--relative-spacing", "--no-improve", "--bad-min-dihedral",
              "--bad-max-dihedral", "--stats-json", "--seed", "--memory-limit",
              "--improve-seconds", "--improve-passes", "--lattice-coarse", "--lattice-guard",
-             "--format", "-o", "--compress"):
+             "--format", "-o", "--compress", "--threads"):
     check(flag in p.stdout, "--help does not mention %s" % flag)
 for a, what in ((["--no-such-flag"], "unknown option"), (["--lattice", "square"], "bad value"),
                 (["--bad-min-dihedral", "abc"], "bad value"), (["--spacing"], "needs a value"),

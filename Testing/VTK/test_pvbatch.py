@@ -84,7 +84,7 @@ def printed(obj):
 state = printed(vtk_object)
 for prop, name in (("Improve", "Improve"), ("RelativeSpacing", "RelativeSpacing"),
                    ("BadMinDihedral", "BadMinDihedral"), ("ImprovePasses", "ImprovePasses"),
-                   ("RandomSeed", "Seed")):
+                   ("RandomSeed", "Seed"), ("Threads", "Threads")):
     check(name in state and float(state[name]) == float(m.GetPropertyValue(prop)),
           "proxy default %s = %s, the filter's %s" % (prop, m.GetPropertyValue(prop),
                                                       state.get(name)))

@@ -3,7 +3,6 @@
 #include "fragmeshReaderSupport.h"
 
 #include "vtkCellData.h"
-#include "vtkErrorCode.h"
 #include "vtkFieldData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -371,13 +370,15 @@ void SkipSection(LineReader& in, const std::string& section)
 
 vtkGmshSurfaceReader::vtkGmshSurfaceReader()
 {
-  this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(1);
 }
 
-vtkGmshSurfaceReader::~vtkGmshSurfaceReader()
+vtkGmshSurfaceReader::~vtkGmshSurfaceReader() = default;
+
+void vtkGmshSurfaceReader::ResetOutcome()
 {
-  this->SetFileName(nullptr);
+  this->FileVersion = 0;
+  this->NumberOfSkippedElements = 0;
 }
 
 int vtkGmshSurfaceReader::CanReadFile(const char* fileName)
@@ -386,202 +387,169 @@ int vtkGmshSurfaceReader::CanReadFile(const char* fileName)
     fileName, false, [](const LineReader& in) { return in.Token(0) == "$MeshFormat"; });
 }
 
-int vtkGmshSurfaceReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+void vtkGmshSurfaceReader::ReadFile(const std::string& path, vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  output->Initialize();
-  this->SetErrorCode(vtkErrorCode::NoError);
-  this->FileVersion = 0;
-  this->NumberOfMergedPoints = 0;
-  this->NumberOfUnusedPoints = 0;
-  this->NumberOfFragments = 0;
-  this->NumberOfSkippedElements = 0;
-  if (!this->FileName || !*this->FileName)
+  LineReader in(path, false);
+  in.SetProgress(fragmesh_readers::ParseProgress(this));
+
+  in.Require("$MeshFormat");
+  if (in.Size() != 1 || in.Token(0) != "$MeshFormat")
   {
-    vtkErrorMacro("No FileName set.");
-    this->SetErrorCode(vtkErrorCode::NoFileNameError);
-    return 0;
+    in.Fail("not a Gmsh .msh file: expected $MeshFormat, found '" +
+      LineReader::Shown(in.Token(0)) + "'");
   }
-  const std::string path = this->FileName;
-
-  try
+  in.Require("the format version line");
+  in.ExpectTokens(3, 3, "format version line");
+  const double version = in.Real(0, "format version");
+  if (in.Int(1, "file type") != 0)
   {
-    LineReader in(path, false);
-    in.SetProgress(fragmesh_readers::ParseProgress(this));
+    in.Fail("binary .msh files are not supported, only ASCII (file type " +
+      std::string(in.Token(1)) + ")");
+  }
+  in.Int(2, "data size");
+  const bool v4 = version == 4.1;
+  if (!v4 && !(version >= 2 && version < 3))
+  {
+    in.Fail("format version " + std::string(in.Token(0)) +
+      " is not supported (2.2 and 4.1 are)");
+  }
+  ExpectEnd(in, "MeshFormat");
 
-    in.Require("$MeshFormat");
-    if (in.Size() != 1 || in.Token(0) != "$MeshFormat")
+  Mesh mesh;
+  bool haveNodes = false, haveElements = false;
+  while (in.Next())
+  {
+    std::string_view head = in.Token(0);
+    if (in.Size() != 1 || head.size() < 2 || head[0] != '$' || head.substr(0, 4) == "$End")
     {
-      in.Fail("not a Gmsh .msh file: expected $MeshFormat, found '" +
-        LineReader::Shown(in.Token(0)) + "'");
+      in.Fail("expected a section ($Nodes, $Elements...), found '" + LineReader::Shown(head) + "'");
     }
-    in.Require("the format version line");
-    in.ExpectTokens(3, 3, "format version line");
-    const double version = in.Real(0, "format version");
-    if (in.Int(1, "file type") != 0)
-    {
-      in.Fail("binary .msh files are not supported, only ASCII (file type " +
-        std::string(in.Token(1)) + ")");
-    }
-    in.Int(2, "data size");
-    const bool v4 = version == 4.1;
-    if (!v4 && !(version >= 2 && version < 3))
-    {
-      in.Fail("format version " + std::string(in.Token(0)) +
-        " is not supported (2.2 and 4.1 are)");
-    }
-    ExpectEnd(in, "MeshFormat");
-
-    Mesh mesh;
-    bool haveNodes = false, haveElements = false;
-    while (in.Next())
-    {
-      std::string_view head = in.Token(0);
-      if (in.Size() != 1 || head.size() < 2 || head[0] != '$' || head.substr(0, 4) == "$End")
+    const std::string section(head.substr(1));
+    auto once = [&in, &section](bool& seen) {
+      if (seen)
       {
-        in.Fail("expected a section ($Nodes, $Elements...), found '" + LineReader::Shown(head) + "'");
+        in.Fail("a second $" + section + " section");
       }
-      const std::string section(head.substr(1));
-      auto once = [&in, &section](bool& seen) {
-        if (seen)
-        {
-          in.Fail("a second $" + section + " section");
-        }
-        seen = true;
-      };
-      if (section == "PhysicalNames")
-      {
-        ReadPhysicalNames(in, mesh);
-      }
-      else if (section == "Entities" && v4)
-      {
-        if (mesh.HaveEntities)
-        {
-          in.Fail("a second $Entities section");
-        }
-        if (haveElements)
-        {
-          in.Fail("$Entities must come before $Elements");
-        }
-        ReadEntities(in, mesh);
-      }
-      else if (section == "PartitionedEntities")
-      {
-        in.Fail("partitioned meshes are not supported");
-      }
-      else if (section == "Nodes")
-      {
-        once(haveNodes);
-        v4 ? ReadNodes4(in, mesh) : ReadNodes2(in, mesh);
-      }
-      else if (section == "Elements")
-      {
-        once(haveElements);
-        v4 ? ReadElements4(in, mesh) : ReadElements2(in, mesh);
-      }
-      else
-      {
-        SkipSection(in, section);
-      }
-    }
-    if (!haveNodes || !haveElements)
-    {
-      in.Fail(std::string("the file has no $") + (haveNodes ? "Elements" : "Nodes") + " section");
-    }
-
-    // Resolve node tags now: Gmsh allows $Nodes after $Elements.
-    fragmesh_readers::RawPolygons polys;
-    std::vector<vtkIdType> corners;
-    const size_t nsurf = mesh.Line.size();
-    bool allPhysical = nsurf > 0, allEntity = nsurf > 0;
-    for (size_t e = 0; e < nsurf; ++e)
-    {
-      corners.clear();
-      for (vtkIdType k = mesh.CornerOffsets[e]; k < mesh.CornerOffsets[e + 1]; ++k)
-      {
-        auto it = mesh.NodeOfTag.find(mesh.CornerTags[k]);
-        if (it == mesh.NodeOfTag.end())
-        {
-          throw ReadError(path, mesh.Line[e],
-            "element " + std::to_string(mesh.Number[e]) + " refers to node " +
-              std::to_string(mesh.CornerTags[k]) + ", which $Nodes does not define");
-        }
-        corners.push_back(it->second);
-      }
-      polys.Add(corners);
-      allPhysical = allPhysical && mesh.Physical[e] != NoTag;
-      allEntity = allEntity && mesh.Entity[e] != NoTag;
-    }
-
-    vtkNew<vtkPolyData> result;
-    fragmesh_readers::CompactResult c = fragmesh_readers::CompactSurface(mesh.Xyz, polys, result);
-    auto toInt = [&](const std::vector<long long>& tags) {
-      std::vector<int> v(tags.size());
-      for (size_t e = 0; e < tags.size(); ++e)
-      {
-        if (tags[e] < std::numeric_limits<int>::min() || tags[e] > std::numeric_limits<int>::max())
-        {
-          throw ReadError(path, mesh.Line[e], "tag " + std::to_string(tags[e]) +
-              " does not fit in a 32-bit integer");
-        }
-        v[e] = static_cast<int>(tags[e]);
-      }
-      return v;
+      seen = true;
     };
-    int nfrag = 0;
-    if (allEntity)
+    if (section == "PhysicalNames")
     {
-      fragmesh_readers::AddCellArray(result, EntityTagName, toInt(mesh.Entity));
+      ReadPhysicalNames(in, mesh);
     }
-    if (allPhysical || allEntity)
+    else if (section == "Entities" && v4)
     {
-      std::vector<int> source = toInt(allPhysical ? mesh.Physical : mesh.Entity);
-      std::vector<int> distinct;
-      fragmesh_readers::AddCellArray(
-        result, FragmentIdName, fragmesh_readers::DenseRenumber(source, &distinct));
-      result->GetCellData()->SetActiveScalars(FragmentIdName);
-      nfrag = static_cast<int>(distinct.size());
-      if (allPhysical)
+      if (mesh.HaveEntities)
       {
-        fragmesh_readers::AddCellArray(result, PhysicalTagName, source);
-        vtkNew<vtkStringArray> names;
-        names->SetName(FragmentNameName);
-        for (int tag : distinct)
-        {
-          auto it = mesh.SurfaceNames.find(tag);
-          names->InsertNextValue(it == mesh.SurfaceNames.end() ? std::string() : it->second);
-        }
-        result->GetFieldData()->AddArray(names);
+        in.Fail("a second $Entities section");
       }
+      if (haveElements)
+      {
+        in.Fail("$Entities must come before $Elements");
+      }
+      ReadEntities(in, mesh);
     }
-
-    output->ShallowCopy(result);
-    this->FileVersion = v4 ? 4.1 : version;
-    this->NumberOfMergedPoints = c.Merged;
-    this->NumberOfUnusedPoints = c.Unused;
-    this->NumberOfFragments = nfrag;
-    this->NumberOfSkippedElements = mesh.Skipped;
-    this->UpdateProgress(1.0);
-    return 1;
+    else if (section == "PartitionedEntities")
+    {
+      in.Fail("partitioned meshes are not supported");
+    }
+    else if (section == "Nodes")
+    {
+      once(haveNodes);
+      v4 ? ReadNodes4(in, mesh) : ReadNodes2(in, mesh);
+    }
+    else if (section == "Elements")
+    {
+      once(haveElements);
+      v4 ? ReadElements4(in, mesh) : ReadElements2(in, mesh);
+    }
+    else
+    {
+      SkipSection(in, section);
+    }
   }
-  catch (const std::exception&)
+  if (!haveNodes || !haveElements)
   {
-    const fragmesh_readers::ReadFailure failure = fragmesh_readers::CurrentFailure(path);
-    vtkErrorMacro(<< failure.Message);
-    this->SetErrorCode(failure.Code);
+    in.Fail(std::string("the file has no $") + (haveNodes ? "Elements" : "Nodes") + " section");
   }
-  output->Initialize();
-  return 0;
+
+  // Resolve node tags now: Gmsh allows $Nodes after $Elements.
+  fragmesh_readers::RawPolygons polys;
+  std::vector<vtkIdType> corners;
+  const size_t nsurf = mesh.Line.size();
+  bool allPhysical = nsurf > 0, allEntity = nsurf > 0;
+  for (size_t e = 0; e < nsurf; ++e)
+  {
+    corners.clear();
+    for (vtkIdType k = mesh.CornerOffsets[e]; k < mesh.CornerOffsets[e + 1]; ++k)
+    {
+      auto it = mesh.NodeOfTag.find(mesh.CornerTags[k]);
+      if (it == mesh.NodeOfTag.end())
+      {
+        throw ReadError(path, mesh.Line[e],
+          "element " + std::to_string(mesh.Number[e]) + " refers to node " +
+            std::to_string(mesh.CornerTags[k]) + ", which $Nodes does not define");
+      }
+      corners.push_back(it->second);
+    }
+    polys.Add(corners);
+    allPhysical = allPhysical && mesh.Physical[e] != NoTag;
+    allEntity = allEntity && mesh.Entity[e] != NoTag;
+  }
+
+  vtkNew<vtkPolyData> result;
+  fragmesh_readers::CompactResult c = fragmesh_readers::CompactSurface(mesh.Xyz, polys, result);
+  auto toInt = [&](const std::vector<long long>& tags) {
+    std::vector<int> v(tags.size());
+    for (size_t e = 0; e < tags.size(); ++e)
+    {
+      if (tags[e] < std::numeric_limits<int>::min() || tags[e] > std::numeric_limits<int>::max())
+      {
+        throw ReadError(path, mesh.Line[e], "tag " + std::to_string(tags[e]) +
+            " does not fit in a 32-bit integer");
+      }
+      v[e] = static_cast<int>(tags[e]);
+    }
+    return v;
+  };
+  int nfrag = 0;
+  if (allEntity)
+  {
+    fragmesh_readers::AddCellArray(result, EntityTagName, toInt(mesh.Entity));
+  }
+  if (allPhysical || allEntity)
+  {
+    std::vector<int> source = toInt(allPhysical ? mesh.Physical : mesh.Entity);
+    std::vector<int> distinct;
+    fragmesh_readers::AddCellArray(
+      result, FragmentIdName, fragmesh_readers::DenseRenumber(source, &distinct));
+    result->GetCellData()->SetActiveScalars(FragmentIdName);
+    nfrag = static_cast<int>(distinct.size());
+    if (allPhysical)
+    {
+      fragmesh_readers::AddCellArray(result, PhysicalTagName, source);
+      vtkNew<vtkStringArray> names;
+      names->SetName(FragmentNameName);
+      for (int tag : distinct)
+      {
+        auto it = mesh.SurfaceNames.find(tag);
+        names->InsertNextValue(it == mesh.SurfaceNames.end() ? std::string() : it->second);
+      }
+      result->GetFieldData()->AddArray(names);
+    }
+  }
+
+  output->ShallowCopy(result);
+  this->FileVersion = v4 ? 4.1 : version;
+  this->NumberOfMergedPoints = c.Merged;
+  this->NumberOfUnusedPoints = c.Unused;
+  this->NumberOfFragments = nfrag;
+  this->NumberOfSkippedElements = mesh.Skipped;
 }
 
 void vtkGmshSurfaceReader::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "FileVersion: " << this->FileVersion << "\n";
-  os << indent << "NumberOfMergedPoints: " << this->NumberOfMergedPoints << "\n";
-  os << indent << "NumberOfUnusedPoints: " << this->NumberOfUnusedPoints << "\n";
-  os << indent << "NumberOfFragments: " << this->NumberOfFragments << "\n";
   os << indent << "NumberOfSkippedElements: " << this->NumberOfSkippedElements << "\n";
 }

@@ -25,22 +25,14 @@
 #define vtkGmshSurfaceReader_h
 
 #include "fragmeshFilterModule.h" // for export macro
-#include "vtkPolyDataAlgorithm.h"
+#include "vtkFragmentFileReader.h"
 
-class FRAGMESHFILTER_EXPORT vtkGmshSurfaceReader : public vtkPolyDataAlgorithm
+class FRAGMESHFILTER_EXPORT vtkGmshSurfaceReader : public vtkFragmentFileReader
 {
 public:
   static vtkGmshSurfaceReader* New();
-  vtkTypeMacro(vtkGmshSurfaceReader, vtkPolyDataAlgorithm)
+  vtkTypeMacro(vtkGmshSurfaceReader, vtkFragmentFileReader)
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /**
-   * The .msh file to read.
-   */
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
 
   /**
    * 1 if the file starts with a $MeshFormat section, else 0.
@@ -49,14 +41,11 @@ public:
 
   ///@{
   /**
-   * Outcome of the last read: the format version (2.2 or 4.1; 0 before a successful read),
-   * merged and dropped nodes, fragments, and the elements skipped because they are not surface
+   * Outcome of the last read, besides vtkFragmentFileReader's: the format version (2.2 or 4.1;
+   * 0 before a successful read) and the elements skipped because they are not surface
    * triangles or quadrangles.
    */
   vtkGetMacro(FileVersion, double);
-  vtkGetMacro(NumberOfMergedPoints, vtkIdType);
-  vtkGetMacro(NumberOfUnusedPoints, vtkIdType);
-  vtkGetMacro(NumberOfFragments, int);
   vtkGetMacro(NumberOfSkippedElements, vtkIdType);
   ///@}
 
@@ -64,13 +53,10 @@ protected:
   vtkGmshSurfaceReader();
   ~vtkGmshSurfaceReader() override;
 
-  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  void ReadFile(const std::string& path, vtkInformationVector* outputVector) override;
+  void ResetOutcome() override;
 
-  char* FileName = nullptr;
   double FileVersion = 0;
-  vtkIdType NumberOfMergedPoints = 0;
-  vtkIdType NumberOfUnusedPoints = 0;
-  int NumberOfFragments = 0;
   vtkIdType NumberOfSkippedElements = 0;
 
 private:

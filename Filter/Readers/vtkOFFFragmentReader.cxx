@@ -3,7 +3,6 @@
 #include "fragmeshReaderSupport.h"
 
 #include "vtkCellData.h"
-#include "vtkErrorCode.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
@@ -125,14 +124,10 @@ void CheckTrailingNumbers(const LineReader& in, size_t from, const std::string& 
 
 vtkOFFFragmentReader::vtkOFFFragmentReader()
 {
-  this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(1);
 }
 
-vtkOFFFragmentReader::~vtkOFFFragmentReader()
-{
-  this->SetFileName(nullptr);
-}
+vtkOFFFragmentReader::~vtkOFFFragmentReader() = default;
 
 int vtkOFFFragmentReader::CanReadFile(const char* fileName)
 {
@@ -142,141 +137,105 @@ int vtkOFFFragmentReader::CanReadFile(const char* fileName)
   });
 }
 
-int vtkOFFFragmentReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+void vtkOFFFragmentReader::ReadFile(const std::string& path, vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  output->Initialize();
-  this->SetErrorCode(vtkErrorCode::NoError);
-  this->NumberOfMergedPoints = 0;
-  this->NumberOfUnusedPoints = 0;
-  this->NumberOfFragments = 0;
-  if (!this->FileName || !*this->FileName)
+  LineReader in(path, true);
+  in.SetProgress(fragmesh_readers::ParseProgress(this));
+
+  in.Require("the OFF header");
+  size_t first = 0;
+  if (ParseKeyword(in, in.Token(0)))
   {
-    vtkErrorMacro("No FileName set.");
-    this->SetErrorCode(vtkErrorCode::NoFileNameError);
-    return 0;
+    if (in.Size() > 1 && in.Token(1) == "BINARY")
+    {
+      in.Fail("binary OFF is not supported, only ASCII");
+    }
+    first = 1;
+    if (in.Size() == 1)
+    {
+      in.Require("the vertex, face and edge counts");
+      first = 0;
+    }
   }
-  const std::string path = this->FileName;
-
-  try
+  else if (long long unused = 0; in.Size() > 3 || !LineReader::ParseInt(in.Token(0), unused))
   {
-    LineReader in(path, true);
-    in.SetProgress(fragmesh_readers::ParseProgress(this));
-
-    in.Require("the OFF header");
-    size_t first = 0;
-    if (ParseKeyword(in, in.Token(0)))
-    {
-      if (in.Size() > 1 && in.Token(1) == "BINARY")
-      {
-        in.Fail("binary OFF is not supported, only ASCII");
-      }
-      first = 1;
-      if (in.Size() == 1)
-      {
-        in.Require("the vertex, face and edge counts");
-        first = 0;
-      }
-    }
-    else if (long long unused = 0; in.Size() > 3 || !LineReader::ParseInt(in.Token(0), unused))
-    {
-      in.Fail("not an OFF file: expected a header keyword (OFF, COFF, NOFF...) or the counts, found '" +
-        LineReader::Shown(in.Token(0)) + "'");
-    }
-    // The edge count is optional and means nothing.
-    if (in.Size() - first < 2 || in.Size() - first > 3)
-    {
-      in.Fail("expected the vertex, face and edge counts, found " +
-        std::to_string(in.Size() - first) + " values");
-    }
-    const long long nv = in.Count(first, "vertex count");
-    const long long nf = in.Count(first + 1, "face count");
-    if (in.Size() - first == 3)
-    {
-      in.Count(first + 2, "edge count");
-    }
-
-    std::vector<double> xyz;
-    for (long long v = 0; v < nv; ++v)
-    {
-      const std::string what = "vertex " + std::to_string(v);
-      in.Require(what + " (the header declares " + std::to_string(nv) + " vertices)");
-      in.ExpectTokens(3, std::numeric_limits<size_t>::max(), what);
-      for (size_t c = 0; c < 3; ++c)
-      {
-        xyz.push_back(in.Real(c, what));
-      }
-      CheckTrailingNumbers(in, 3, what);
-    }
-
-    fragmesh_readers::RawPolygons polys;
-    std::vector<vtkIdType> corners;
-    for (long long f = 0; f < nf; ++f)
-    {
-      const std::string what = "face " + std::to_string(f);
-      in.Require(what + " (the header declares " + std::to_string(nf) + " faces)");
-      const long long n = in.Count(0, what + " corner count");
-      if (n < 3)
-      {
-        in.Fail(what + " has " + std::to_string(n) + " corners; a face needs at least 3");
-      }
-      // A face line may end with a colour: a colour-map index, RGB or RGBA.
-      const size_t extra = in.Size() - 1 < static_cast<size_t>(n) ? 0 : in.Size() - 1 - n;
-      if (in.Size() - 1 < static_cast<size_t>(n) || extra == 2 || extra > 4)
-      {
-        in.Fail(what + " declares " + std::to_string(n) + " corners but the line holds " +
-          std::to_string(in.Size() - 1) + " values after the count");
-      }
-      corners.clear();
-      for (long long k = 0; k < n; ++k)
-      {
-        long long idx = in.Int(1 + k, what + " corner " + std::to_string(k));
-        if (idx < 0 || idx >= nv)
-        {
-          in.Fail(what + " corner " + std::to_string(k) + ": vertex index " + std::to_string(idx) +
-            " is out of range (the file has " + std::to_string(nv) + " vertices)");
-        }
-        corners.push_back(static_cast<vtkIdType>(idx));
-      }
-      CheckTrailingNumbers(in, 1 + n, what + " colour");
-      polys.Add(corners);
-    }
-    if (in.Next())
-    {
-      in.Fail("unexpected data after the last face (the header declares " + std::to_string(nv) +
-        " vertices and " + std::to_string(nf) + " faces)");
-    }
-
-    vtkNew<vtkPolyData> result;
-    fragmesh_readers::CompactResult c = fragmesh_readers::CompactSurface(xyz, polys, result);
-    int nfrag = 0;
-    std::vector<int> fragment = EdgeComponents(result, nfrag);
-    fragmesh_readers::AddCellArray(result, FragmentIdName, fragment);
-    result->GetCellData()->SetActiveScalars(FragmentIdName);
-
-    output->ShallowCopy(result);
-    this->NumberOfMergedPoints = c.Merged;
-    this->NumberOfUnusedPoints = c.Unused;
-    this->NumberOfFragments = nfrag;
-    this->UpdateProgress(1.0);
-    return 1;
+    in.Fail("not an OFF file: expected a header keyword (OFF, COFF, NOFF...) or the counts, found '" +
+      LineReader::Shown(in.Token(0)) + "'");
   }
-  catch (const std::exception&)
+  // The edge count is optional and means nothing.
+  if (in.Size() - first < 2 || in.Size() - first > 3)
   {
-    const fragmesh_readers::ReadFailure failure = fragmesh_readers::CurrentFailure(path);
-    vtkErrorMacro(<< failure.Message);
-    this->SetErrorCode(failure.Code);
+    in.Fail("expected the vertex, face and edge counts, found " +
+      std::to_string(in.Size() - first) + " values");
   }
-  output->Initialize();
-  return 0;
-}
+  const long long nv = in.Count(first, "vertex count");
+  const long long nf = in.Count(first + 1, "face count");
+  if (in.Size() - first == 3)
+  {
+    in.Count(first + 2, "edge count");
+  }
 
-void vtkOFFFragmentReader::PrintSelf(ostream& os, vtkIndent indent)
-{
-  this->Superclass::PrintSelf(os, indent);
-  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
-  os << indent << "NumberOfMergedPoints: " << this->NumberOfMergedPoints << "\n";
-  os << indent << "NumberOfUnusedPoints: " << this->NumberOfUnusedPoints << "\n";
-  os << indent << "NumberOfFragments: " << this->NumberOfFragments << "\n";
+  std::vector<double> xyz;
+  for (long long v = 0; v < nv; ++v)
+  {
+    const std::string what = "vertex " + std::to_string(v);
+    in.Require(what + " (the header declares " + std::to_string(nv) + " vertices)");
+    in.ExpectTokens(3, std::numeric_limits<size_t>::max(), what);
+    for (size_t c = 0; c < 3; ++c)
+    {
+      xyz.push_back(in.Real(c, what));
+    }
+    CheckTrailingNumbers(in, 3, what);
+  }
+
+  fragmesh_readers::RawPolygons polys;
+  std::vector<vtkIdType> corners;
+  for (long long f = 0; f < nf; ++f)
+  {
+    const std::string what = "face " + std::to_string(f);
+    in.Require(what + " (the header declares " + std::to_string(nf) + " faces)");
+    const long long n = in.Count(0, what + " corner count");
+    if (n < 3)
+    {
+      in.Fail(what + " has " + std::to_string(n) + " corners; a face needs at least 3");
+    }
+    // A face line may end with a colour: a colour-map index, RGB or RGBA.
+    const size_t extra = in.Size() - 1 < static_cast<size_t>(n) ? 0 : in.Size() - 1 - n;
+    if (in.Size() - 1 < static_cast<size_t>(n) || extra == 2 || extra > 4)
+    {
+      in.Fail(what + " declares " + std::to_string(n) + " corners but the line holds " +
+        std::to_string(in.Size() - 1) + " values after the count");
+    }
+    corners.clear();
+    for (long long k = 0; k < n; ++k)
+    {
+      long long idx = in.Int(1 + k, what + " corner " + std::to_string(k));
+      if (idx < 0 || idx >= nv)
+      {
+        in.Fail(what + " corner " + std::to_string(k) + ": vertex index " + std::to_string(idx) +
+          " is out of range (the file has " + std::to_string(nv) + " vertices)");
+      }
+      corners.push_back(static_cast<vtkIdType>(idx));
+    }
+    CheckTrailingNumbers(in, 1 + n, what + " colour");
+    polys.Add(corners);
+  }
+  if (in.Next())
+  {
+    in.Fail("unexpected data after the last face (the header declares " + std::to_string(nv) +
+      " vertices and " + std::to_string(nf) + " faces)");
+  }
+
+  vtkNew<vtkPolyData> result;
+  fragmesh_readers::CompactResult c = fragmesh_readers::CompactSurface(xyz, polys, result);
+  int nfrag = 0;
+  std::vector<int> fragment = EdgeComponents(result, nfrag);
+  fragmesh_readers::AddCellArray(result, FragmentIdName, fragment);
+  result->GetCellData()->SetActiveScalars(FragmentIdName);
+
+  output->ShallowCopy(result);
+  this->NumberOfMergedPoints = c.Merged;
+  this->NumberOfUnusedPoints = c.Unused;
+  this->NumberOfFragments = nfrag;
 }

@@ -23,22 +23,13 @@
 #define vtkOFFFragmentReader_h
 
 #include "fragmeshFilterModule.h" // for export macro
-#include "vtkPolyDataAlgorithm.h"
+#include "vtkFragmentFileReader.h"
 
-class FRAGMESHFILTER_EXPORT vtkOFFFragmentReader : public vtkPolyDataAlgorithm
+class FRAGMESHFILTER_EXPORT vtkOFFFragmentReader : public vtkFragmentFileReader
 {
 public:
   static vtkOFFFragmentReader* New();
-  vtkTypeMacro(vtkOFFFragmentReader, vtkPolyDataAlgorithm)
-  void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /**
-   * The OFF file to read.
-   */
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
+  vtkTypeMacro(vtkOFFFragmentReader, vtkFragmentFileReader)
 
   /**
    * 1 if the file starts like an OFF file (a header keyword ending in OFF), else 0.
@@ -46,26 +37,11 @@ public:
    */
   static int CanReadFile(const char* fileName);
 
-  ///@{
-  /**
-   * Outcome of the last read: vertices equal to an earlier vertex, distinct vertices used by no
-   * face, and the number of fragments (connected components).
-   */
-  vtkGetMacro(NumberOfMergedPoints, vtkIdType);
-  vtkGetMacro(NumberOfUnusedPoints, vtkIdType);
-  vtkGetMacro(NumberOfFragments, int);
-  ///@}
-
 protected:
   vtkOFFFragmentReader();
   ~vtkOFFFragmentReader() override;
 
-  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
-
-  char* FileName = nullptr;
-  vtkIdType NumberOfMergedPoints = 0;
-  vtkIdType NumberOfUnusedPoints = 0;
-  int NumberOfFragments = 0;
+  void ReadFile(const std::string& path, vtkInformationVector* outputVector) override;
 
 private:
   vtkOFFFragmentReader(const vtkOFFFragmentReader&) = delete;

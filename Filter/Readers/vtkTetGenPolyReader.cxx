@@ -5,7 +5,6 @@
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDoubleArray.h"
-#include "vtkErrorCode.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -229,13 +228,15 @@ vtkSmartPointer<vtkPolyData> SeedPolyData(const Seeds& seeds)
 
 vtkTetGenPolyReader::vtkTetGenPolyReader()
 {
-  this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(2);
 }
 
-vtkTetGenPolyReader::~vtkTetGenPolyReader()
+vtkTetGenPolyReader::~vtkTetGenPolyReader() = default;
+
+void vtkTetGenPolyReader::ResetOutcome()
 {
-  this->SetFileName(nullptr);
+  this->NumberOfSkippedPolygons = 0;
+  this->NumberOfFacetHoles = 0;
 }
 
 int vtkTetGenPolyReader::CanReadFile(const char* fileName)
@@ -253,189 +254,152 @@ int vtkTetGenPolyReader::CanReadFile(const char* fileName)
   return f.good() ? 1 : 0;
 }
 
-int vtkTetGenPolyReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+void vtkTetGenPolyReader::ReadFile(const std::string& path, vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
   vtkPolyData* seedOutput = vtkPolyData::GetData(outputVector, 1);
-  output->Initialize();
-  seedOutput->Initialize();
-  this->SetErrorCode(vtkErrorCode::NoError);
-  this->NumberOfMergedPoints = 0;
-  this->NumberOfUnusedPoints = 0;
-  this->NumberOfFragments = 0;
-  this->NumberOfSkippedPolygons = 0;
-  this->NumberOfFacetHoles = 0;
-  if (!this->FileName || !*this->FileName)
-  {
-    vtkErrorMacro("No FileName set.");
-    this->SetErrorCode(vtkErrorCode::NoFileNameError);
-    return 0;
-  }
-  const std::string path = this->FileName;
   const bool smesh = LowerExtension(path) == ".smesh";
   const auto progress = fragmesh_readers::ParseProgress(this);
+  LineReader in(path, true);
+  in.SetProgress(progress);
 
-  try
+  Nodes nodes;
+  in.Require("the node list header");
+  if (ReadNodeList(in, nodes) == 0)
   {
-    LineReader in(path, true);
-    in.SetProgress(progress);
-
-    Nodes nodes;
-    in.Require("the node list header");
-    if (ReadNodeList(in, nodes) == 0)
+    LineReader nodeFile(NodeFileOf(path), true);
+    nodeFile.SetProgress(progress);
+    nodeFile.Require("the node list header");
+    ReadNodeList(nodeFile, nodes);
+    if (nodeFile.Next())
     {
-      LineReader nodeFile(NodeFileOf(path), true);
-      nodeFile.SetProgress(progress);
-      nodeFile.Require("the node list header");
-      ReadNodeList(nodeFile, nodes);
-      if (nodeFile.Next())
-      {
-        nodeFile.Fail("unexpected data after the last node");
-      }
+      nodeFile.Fail("unexpected data after the last node");
     }
+  }
 
-    in.Require("the facet list header");
-    in.ExpectTokens(1, 2, "facet list header");
-    const long long nfacets = in.Count(0, "facet count");
-    const long long markers = in.Size() > 1 ? in.Count(1, "facet boundary marker flag") : 0;
-    if (markers > 1)
+  in.Require("the facet list header");
+  in.ExpectTokens(1, 2, "facet list header");
+  const long long nfacets = in.Count(0, "facet count");
+  const long long markers = in.Size() > 1 ? in.Count(1, "facet boundary marker flag") : 0;
+  if (markers > 1)
+  {
+    in.Fail("facet boundary marker flag must be 0 or 1, found " + std::to_string(markers));
+  }
+
+  fragmesh_readers::RawPolygons polys;
+  std::vector<int> polygonMarker;
+  std::vector<vtkIdType> corners;
+  // Reads "<#corners> <corner>..." from the current line, starting at token `at`.
+  auto readPolygon = [&](size_t at, const std::string& what) {
+    const long long n = in.Count(at, what + " corner count");
+    if (in.Size() < at + 1 + static_cast<size_t>(n))
     {
-      in.Fail("facet boundary marker flag must be 0 or 1, found " + std::to_string(markers));
+      in.Fail(what + " declares " + std::to_string(n) + " corners but the line holds " +
+        std::to_string(in.Size() - at - 1));
     }
-
-    fragmesh_readers::RawPolygons polys;
-    std::vector<int> polygonMarker;
-    std::vector<vtkIdType> corners;
-    // Reads "<#corners> <corner>..." from the current line, starting at token `at`.
-    auto readPolygon = [&](size_t at, const std::string& what) {
-      const long long n = in.Count(at, what + " corner count");
-      if (in.Size() < at + 1 + static_cast<size_t>(n))
-      {
-        in.Fail(what + " declares " + std::to_string(n) + " corners but the line holds " +
-          std::to_string(in.Size() - at - 1));
-      }
-      corners.clear();
-      for (long long k = 0; k < n; ++k)
-      {
-        corners.push_back(NodeIndex(in, at + 1 + k, nodes, what + " corner " + std::to_string(k)));
-      }
-      return static_cast<size_t>(at + 1 + n);
-    };
-
-    for (long long f = 0; f < nfacets; ++f)
+    corners.clear();
+    for (long long k = 0; k < n; ++k)
     {
-      const std::string facet = "facet " + std::to_string(f);
-      in.Require(facet + " (the facet list declares " + std::to_string(nfacets) + " facets)");
-      if (smesh)
+      corners.push_back(NodeIndex(in, at + 1 + k, nodes, what + " corner " + std::to_string(k)));
+    }
+    return static_cast<size_t>(at + 1 + n);
+  };
+
+  for (long long f = 0; f < nfacets; ++f)
+  {
+    const std::string facet = "facet " + std::to_string(f);
+    in.Require(facet + " (the facet list declares " + std::to_string(nfacets) + " facets)");
+    if (smesh)
+    {
+      // <#corners> <corner>... [marker]
+      size_t end = readPolygon(0, facet);
+      if (in.Size() > end + static_cast<size_t>(markers))
       {
-        // <#corners> <corner>... [marker]
-        size_t end = readPolygon(0, facet);
-        if (in.Size() > end + static_cast<size_t>(markers))
-        {
-          in.Fail(facet + ": " + std::to_string(in.Size() - end) +
-            " values after the corners, expected " + (markers ? "at most 1 (the marker)" : "none"));
-        }
-        int marker = in.Size() > end
-          ? fragmesh_readers::TagValue(in, in.Int(end, facet + " marker"), "facet marker")
-          : 0;
-        if (corners.size() < 3)
-        {
-          ++this->NumberOfSkippedPolygons;
-          continue;
-        }
-        polys.Add(corners);
-        polygonMarker.push_back(marker);
+        in.Fail(facet + ": " + std::to_string(in.Size() - end) +
+          " values after the corners, expected " + (markers ? "at most 1 (the marker)" : "none"));
+      }
+      int marker = in.Size() > end
+        ? fragmesh_readers::TagValue(in, in.Int(end, facet + " marker"), "facet marker")
+        : 0;
+      if (corners.size() < 3)
+      {
+        ++this->NumberOfSkippedPolygons;
         continue;
       }
-      // <#polygons> [#holes] [marker], then the polygons, then the hole points.
-      in.ExpectTokens(1, 2 + static_cast<size_t>(markers), facet + " header");
-      const long long npoly = in.Count(0, facet + " polygon count");
-      const long long nholes = in.Size() > 1 ? in.Count(1, facet + " hole count") : 0;
-      const int marker = in.Size() > 2
-        ? fragmesh_readers::TagValue(in, in.Int(2, facet + " marker"), "facet marker")
-        : 0;
-      for (long long p = 0; p < npoly; ++p)
-      {
-        const std::string what = facet + " polygon " + std::to_string(p);
-        in.Require(what + " (the facet declares " + std::to_string(npoly) + " polygons)");
-        size_t end = readPolygon(0, what);
-        if (in.Size() != end)
-        {
-          in.Fail(what + " declares " + std::to_string(corners.size()) +
-            " corners but the line holds " + std::to_string(in.Size() - 1));
-        }
-        if (corners.size() < 3)
-        {
-          ++this->NumberOfSkippedPolygons;
-          continue;
-        }
-        polys.Add(corners);
-        polygonMarker.push_back(marker);
-      }
-      for (long long h = 0; h < nholes; ++h)
-      {
-        const std::string what = facet + " hole " + std::to_string(h);
-        in.Require(what + " (the facet declares " + std::to_string(nholes) + " holes)");
-        in.ExpectTokens(4, 4, what);
-        in.Int(0, what + " number");
-        for (size_t c = 1; c <= 3; ++c)
-        {
-          in.Real(c, what);
-        }
-        ++this->NumberOfFacetHoles;
-      }
+      polys.Add(corners);
+      polygonMarker.push_back(marker);
+      continue;
     }
-
-    Seeds seeds;
-    ReadVolumeHoles(in, seeds);
-    ReadRegions(in, seeds);
-    if (in.Next())
+    // <#polygons> [#holes] [marker], then the polygons, then the hole points.
+    in.ExpectTokens(1, 2 + static_cast<size_t>(markers), facet + " header");
+    const long long npoly = in.Count(0, facet + " polygon count");
+    const long long nholes = in.Size() > 1 ? in.Count(1, facet + " hole count") : 0;
+    const int marker = in.Size() > 2
+      ? fragmesh_readers::TagValue(in, in.Int(2, facet + " marker"), "facet marker")
+      : 0;
+    for (long long p = 0; p < npoly; ++p)
     {
-      in.Fail("unexpected data after the region list");
+      const std::string what = facet + " polygon " + std::to_string(p);
+      in.Require(what + " (the facet declares " + std::to_string(npoly) + " polygons)");
+      size_t end = readPolygon(0, what);
+      if (in.Size() != end)
+      {
+        in.Fail(what + " declares " + std::to_string(corners.size()) +
+          " corners but the line holds " + std::to_string(in.Size() - 1));
+      }
+      if (corners.size() < 3)
+      {
+        ++this->NumberOfSkippedPolygons;
+        continue;
+      }
+      polys.Add(corners);
+      polygonMarker.push_back(marker);
     }
-
-    vtkNew<vtkPolyData> result;
-    fragmesh_readers::CompactResult c =
-      fragmesh_readers::CompactSurface(nodes.Xyz, polys, result);
-    int nfrag = 0;
-    if (markers)
+    for (long long h = 0; h < nholes; ++h)
     {
-      std::vector<int> distinct;
-      fragmesh_readers::AddCellArray(
-        result, FragmentIdName, fragmesh_readers::DenseRenumber(polygonMarker, &distinct));
-      fragmesh_readers::AddCellArray(result, FacetMarkerName, polygonMarker);
-      result->GetCellData()->SetActiveScalars(FragmentIdName);
-      nfrag = static_cast<int>(distinct.size());
+      const std::string what = facet + " hole " + std::to_string(h);
+      in.Require(what + " (the facet declares " + std::to_string(nholes) + " holes)");
+      in.ExpectTokens(4, 4, what);
+      in.Int(0, what + " number");
+      for (size_t c = 1; c <= 3; ++c)
+      {
+        in.Real(c, what);
+      }
+      ++this->NumberOfFacetHoles;
     }
-    output->ShallowCopy(result);
-    seedOutput->ShallowCopy(SeedPolyData(seeds));
-    this->NumberOfMergedPoints = c.Merged;
-    this->NumberOfUnusedPoints = c.Unused;
-    this->NumberOfFragments = nfrag;
-    this->UpdateProgress(1.0);
-    return 1;
   }
-  catch (const std::exception&)
+
+  Seeds seeds;
+  ReadVolumeHoles(in, seeds);
+  ReadRegions(in, seeds);
+  if (in.Next())
   {
-    const fragmesh_readers::ReadFailure failure = fragmesh_readers::CurrentFailure(path);
-    vtkErrorMacro(<< failure.Message);
-    this->SetErrorCode(failure.Code);
+    in.Fail("unexpected data after the region list");
   }
-  output->Initialize();
-  seedOutput->Initialize();
-  this->NumberOfSkippedPolygons = 0;
-  this->NumberOfFacetHoles = 0;
-  return 0;
+
+  vtkNew<vtkPolyData> result;
+  fragmesh_readers::CompactResult c =
+    fragmesh_readers::CompactSurface(nodes.Xyz, polys, result);
+  int nfrag = 0;
+  if (markers)
+  {
+    std::vector<int> distinct;
+    fragmesh_readers::AddCellArray(
+      result, FragmentIdName, fragmesh_readers::DenseRenumber(polygonMarker, &distinct));
+    fragmesh_readers::AddCellArray(result, FacetMarkerName, polygonMarker);
+    result->GetCellData()->SetActiveScalars(FragmentIdName);
+    nfrag = static_cast<int>(distinct.size());
+  }
+  output->ShallowCopy(result);
+  seedOutput->ShallowCopy(SeedPolyData(seeds));
+  this->NumberOfMergedPoints = c.Merged;
+  this->NumberOfUnusedPoints = c.Unused;
+  this->NumberOfFragments = nfrag;
 }
 
 void vtkTetGenPolyReader::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
-  os << indent << "NumberOfMergedPoints: " << this->NumberOfMergedPoints << "\n";
-  os << indent << "NumberOfUnusedPoints: " << this->NumberOfUnusedPoints << "\n";
-  os << indent << "NumberOfFragments: " << this->NumberOfFragments << "\n";
   os << indent << "NumberOfSkippedPolygons: " << this->NumberOfSkippedPolygons << "\n";
   os << indent << "NumberOfFacetHoles: " << this->NumberOfFacetHoles << "\n";
 }

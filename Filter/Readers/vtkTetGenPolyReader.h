@@ -27,23 +27,14 @@
 #define vtkTetGenPolyReader_h
 
 #include "fragmeshFilterModule.h" // for export macro
-#include "vtkPolyDataAlgorithm.h"
+#include "vtkFragmentFileReader.h"
 
-class FRAGMESHFILTER_EXPORT vtkTetGenPolyReader : public vtkPolyDataAlgorithm
+class FRAGMESHFILTER_EXPORT vtkTetGenPolyReader : public vtkFragmentFileReader
 {
 public:
   static vtkTetGenPolyReader* New();
-  vtkTypeMacro(vtkTetGenPolyReader, vtkPolyDataAlgorithm)
+  vtkTypeMacro(vtkTetGenPolyReader, vtkFragmentFileReader)
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /**
-   * The .poly or .smesh file to read (the format is chosen by the extension, case-insensitive;
-   * any other extension is read as .poly).
-   */
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
 
   /**
    * 1 if the name ends in .poly or .smesh and the file opens, else 0.
@@ -54,9 +45,6 @@ public:
   /**
    * Outcome of the last read (see the class description).
    */
-  vtkGetMacro(NumberOfMergedPoints, vtkIdType);
-  vtkGetMacro(NumberOfUnusedPoints, vtkIdType);
-  vtkGetMacro(NumberOfFragments, int);
   vtkGetMacro(NumberOfSkippedPolygons, vtkIdType);
   vtkGetMacro(NumberOfFacetHoles, vtkIdType);
   ///@}
@@ -65,12 +53,9 @@ protected:
   vtkTetGenPolyReader();
   ~vtkTetGenPolyReader() override;
 
-  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  void ReadFile(const std::string& path, vtkInformationVector* outputVector) override;
+  void ResetOutcome() override;
 
-  char* FileName = nullptr;
-  vtkIdType NumberOfMergedPoints = 0;
-  vtkIdType NumberOfUnusedPoints = 0;
-  int NumberOfFragments = 0;
   vtkIdType NumberOfSkippedPolygons = 0;
   vtkIdType NumberOfFacetHoles = 0;
 

@@ -156,7 +156,28 @@ vtkSmartPointer<ArrayT> MakeArray(const char* name, const T* values, vtkIdType n
   return array;
 }
 
-vtkSmartPointer<vtkCellArray> MakeCells(const int64_t* connectivity, vtkIdType n, int size)
+// A result array of the core, handed over by fm_mesh_take_array, as the storage of a VTK
+// array: adopted, not copied (VTK frees it with free()), so that the output does not hold the
+// mesh a second time beside the core's result.
+static_assert(sizeof(vtkIdType) == sizeof(int64_t), "the core's ids are adopted as vtkIdType");
+template <typename ArrayT>
+vtkSmartPointer<ArrayT> AdoptArray(
+  const char* name, fm_mesh* mesh, fm_mesh_array which, vtkIdType n, int components)
+{
+  using Value = typename ArrayT::ValueType;
+  auto array = vtkSmartPointer<ArrayT>::New();
+  array->SetName(name);
+  array->SetNumberOfComponents(components);
+  Value* values = static_cast<Value*>(fm_mesh_take_array(mesh, which));
+  if (values)
+  {
+    array->SetArray(values, n * components, 0, vtkAbstractArray::VTK_DATA_ARRAY_FREE);
+  }
+  return array;
+}
+
+// Cells of one size whose connectivity is the core's array `which` (adopted).
+vtkSmartPointer<vtkCellArray> AdoptCells(fm_mesh* mesh, fm_mesh_array which, vtkIdType n, int size)
 {
   vtkNew<vtkIdTypeArray> offsets;
   offsets->SetNumberOfValues(n + 1);
@@ -164,9 +185,8 @@ vtkSmartPointer<vtkCellArray> MakeCells(const int64_t* connectivity, vtkIdType n
   {
     offsets->SetValue(i, i * size);
   }
-  auto conn = MakeArray<vtkIdTypeArray>("", connectivity, n * size, 1);
   auto cells = vtkSmartPointer<vtkCellArray>::New();
-  cells->SetData(offsets, conn);
+  cells->SetData(offsets, AdoptArray<vtkIdTypeArray>("", mesh, which, n * size, 1));
   return cells;
 }
 
@@ -182,9 +202,10 @@ struct vtkFragmentMesher::Internals
 
   static bool ConvertInput(vtkFragmentMesher* self, vtkInformationVector* inputs, ConvertedModel& out);
   static fm_options MakeCoreOptions(vtkFragmentMesher* self);
-  static void ConvertTets(
-    const fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* output);
-  static void ConvertTriangles(const fm_mesh* mesh, const ConvertedModel& model,
+  // Each hands the core's arrays it can use as they are over to the output (the mesh keeps
+  // the others, which are copied with their ids mapped to the input's).
+  static void ConvertTets(fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* output);
+  static void ConvertTriangles(fm_mesh* mesh, const ConvertedModel& model,
     vtkUnstructuredGrid* tets, vtkPolyData* output);
   static bool ApplySeeds(vtkFragmentMesher* self, vtkPointSet* seeds, bool labelled,
     fm_mesh* mesh, RegionSeeds& seedOf);
@@ -271,6 +292,7 @@ int vtkFragmentMesher::RequestData(
   std::memset(&error, 0, sizeof error);
   const fm_status status = fm_mesh_build(model.Model.get(), &options, &built, &error);
   std::unique_ptr<fm_mesh, MeshDeleter> mesh(built);
+  model.Model.reset(); // the core keeps no reference to it; the id maps are what is left to use
   if (status != FM_OK || !mesh)
   {
     const std::string message = error.message[0] ? error.message : "(no message)";
@@ -492,17 +514,10 @@ bool vtkFragmentMesher::Internals::ConvertInput(
 
 //------------------------------------------------------------------------------
 void vtkFragmentMesher::Internals::ConvertTets(
-  const fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* output)
+  fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* output)
 {
   const vtkIdType np = fm_mesh_num_points(mesh);
   const vtkIdType nt = fm_mesh_num_tets(mesh);
-  const double* xyz = fm_mesh_points(mesh);
-  const int64_t* tets = fm_mesh_tets(mesh);
-
-  vtkNew<vtkPoints> points;
-  points->SetData(MakeArray<vtkDoubleArray>("Points", xyz, np, 3));
-  output->SetPoints(points);
-  output->SetCells(VTK_TETRA, MakeCells(tets, nt, 4));
 
   const uint8_t* kinds = fm_mesh_point_kinds(mesh);
   vtkNew<vtkIdTypeArray> inputVertex;
@@ -518,7 +533,7 @@ void vtkFragmentMesher::Internals::ConvertTets(
   if (kinds)
   {
     output->GetPointData()->AddArray(
-      MakeArray<vtkUnsignedCharArray>(fragmesh::PointKindName, kinds, np, 1));
+      AdoptArray<vtkUnsignedCharArray>(fragmesh::PointKindName, mesh, FM_ARRAY_POINT_KINDS, np, 1));
   }
   const int64_t* pointEdge = fm_mesh_point_edge(mesh);
   const int64_t* pointFace = fm_mesh_point_face(mesh);
@@ -548,13 +563,18 @@ void vtkFragmentMesher::Internals::ConvertTets(
     output->GetPointData()->AddArray(face);
   }
 
-  output->GetCellData()->AddArray(
-    MakeArray<vtkTypeInt32Array>(fragmesh::RegionIdName, fm_mesh_tet_regions(mesh), nt, 1));
   vtkNew<vtkDoubleArray> angle;
   angle->SetName(fragmesh::MinDihedralAngleName);
   angle->SetNumberOfValues(nt);
   fm_mesh_tet_dihedral_range(mesh, angle->GetPointer(0), nullptr);
   output->GetCellData()->AddArray(angle);
+  // What needs the points and tets is done: hand them over.
+  vtkNew<vtkPoints> points;
+  points->SetData(AdoptArray<vtkDoubleArray>("Points", mesh, FM_ARRAY_POINTS, np, 3));
+  output->SetPoints(points);
+  output->SetCells(VTK_TETRA, AdoptCells(mesh, FM_ARRAY_TETS, nt, 4));
+  output->GetCellData()->AddArray(
+    AdoptArray<vtkTypeInt32Array>(fragmesh::RegionIdName, mesh, FM_ARRAY_TET_REGIONS, nt, 1));
 
   // The certificate of each forced bad tet; its ids are input point ids like InputVertexId.
   const uint8_t* causeKind = fm_mesh_tet_forced_kind(mesh);
@@ -580,20 +600,20 @@ void vtkFragmentMesher::Internals::ConvertTets(
   output->GetCellData()->AddArray(ids);
 }
 
-void vtkFragmentMesher::Internals::ConvertTriangles(const fm_mesh* mesh,
-  const ConvertedModel& model, vtkUnstructuredGrid* tets, vtkPolyData* output)
+void vtkFragmentMesher::Internals::ConvertTriangles(
+  fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* tets, vtkPolyData* output)
 {
   const vtkIdType n = fm_mesh_num_triangles(mesh);
   output->SetPoints(tets->GetPoints());
-  output->SetPolys(MakeCells(fm_mesh_triangles(mesh), n, 3));
+  output->SetPolys(AdoptCells(mesh, FM_ARRAY_TRIANGLES, n, 3));
   output->GetPointData()->AddArray(tets->GetPointData()->GetArray(fragmesh::InputVertexIdName));
   vtkCellData* cd = output->GetCellData();
-  cd->AddArray(MakeArray<vtkTypeInt32Array>(
-    fragmesh::FragmentIdName, fm_mesh_triangle_fragments(mesh), n, 1));
-  cd->AddArray(MakeArray<vtkTypeInt32Array>(
-    fragmesh::RegionPositiveName, fm_mesh_triangle_region_positive(mesh), n, 1));
-  cd->AddArray(MakeArray<vtkTypeInt32Array>(
-    fragmesh::RegionNegativeName, fm_mesh_triangle_region_negative(mesh), n, 1));
+  cd->AddArray(AdoptArray<vtkTypeInt32Array>(
+    fragmesh::FragmentIdName, mesh, FM_ARRAY_TRIANGLE_FRAGMENTS, n, 1));
+  cd->AddArray(AdoptArray<vtkTypeInt32Array>(
+    fragmesh::RegionPositiveName, mesh, FM_ARRAY_TRIANGLE_REGION_POSITIVE, n, 1));
+  cd->AddArray(AdoptArray<vtkTypeInt32Array>(
+    fragmesh::RegionNegativeName, mesh, FM_ARRAY_TRIANGLE_REGION_NEGATIVE, n, 1));
   const int64_t* faces = fm_mesh_triangle_faces(mesh);
   vtkNew<vtkIdTypeArray> inputFace;
   inputFace->SetName(fragmesh::InputFaceIdName);

@@ -311,6 +311,30 @@ const int32_t *fm_mesh_triangle_region_positive(const fm_mesh *mesh);
 const int32_t *fm_mesh_triangle_region_negative(const fm_mesh *mesh);
 void fm_mesh_statistics(const fm_mesh *mesh, fm_statistics *stats);
 
+/* The result arrays an adapter can adopt as they are (their element type and layout are
+ * those of the accessors above). */
+typedef enum fm_mesh_array {
+    FM_ARRAY_POINTS = 0,                  /* double, 3 per point */
+    FM_ARRAY_POINT_KINDS,                 /* uint8_t per point */
+    FM_ARRAY_TETS,                        /* int64_t, 4 per tet */
+    FM_ARRAY_TET_REGIONS,                 /* int32_t per tet */
+    FM_ARRAY_TRIANGLES,                   /* int64_t, 3 per constrained triangle */
+    FM_ARRAY_TRIANGLE_FRAGMENTS,          /* int32_t per constrained triangle */
+    FM_ARRAY_TRIANGLE_REGION_POSITIVE,    /* int32_t per constrained triangle */
+    FM_ARRAY_TRIANGLE_REGION_NEGATIVE,    /* int32_t per constrained triangle */
+    FM_ARRAY_COUNT
+} fm_mesh_array;
+
+/* Hands one result array over to the caller, who frees it with free(): an adapter adopts
+ * it instead of copying it, so that the process holds the mesh once, not twice. The mesh
+ * keeps its counts, its statistics and its other arrays; the accessor of a taken array
+ * returns NULL from then on, fm_mesh_locate_points refuses with FM_ERR_ARGUMENT once the
+ * points, tets or tet regions are taken, fm_mesh_apply_region_seeds once those or a
+ * triangle array is, and
+ * fm_mesh_tet_dihedral_range writes NaN once the points or tets are. NULL when mesh is
+ * NULL, which is out of range, or the array was taken before. */
+void *fm_mesh_take_array(fm_mesh *mesh, fm_mesh_array which);
+
 /* ------------------------------------------------------------------------------------
  * Preparing a model: merged vertices and patch fragments
  * ---------------------------------------------------------------------------------- */

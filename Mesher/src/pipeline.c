@@ -677,6 +677,27 @@ void fm_mesh_statistics(const fm_mesh *m, fm_statistics *stats)
         *stats = m->stats;
 }
 
+void *fm_mesh_take_array(fm_mesh *m, fm_mesh_array which)
+{
+    if (!m)
+        return NULL;
+    void **slot[FM_ARRAY_COUNT] = {
+        [FM_ARRAY_POINTS] = (void **)&m->points,
+        [FM_ARRAY_POINT_KINDS] = (void **)&m->kinds,
+        [FM_ARRAY_TETS] = (void **)&m->tets,
+        [FM_ARRAY_TET_REGIONS] = (void **)&m->tet_regions,
+        [FM_ARRAY_TRIANGLES] = (void **)&m->triangles,
+        [FM_ARRAY_TRIANGLE_FRAGMENTS] = (void **)&m->triangle_fragments,
+        [FM_ARRAY_TRIANGLE_REGION_POSITIVE] = (void **)&m->triangle_positive,
+        [FM_ARRAY_TRIANGLE_REGION_NEGATIVE] = (void **)&m->triangle_negative,
+    };
+    if ((int)which < 0 || which >= FM_ARRAY_COUNT)
+        return NULL;
+    void *array = *slot[which];
+    *slot[which] = NULL;
+    return array;
+}
+
 /* ---- The result operations' view (result/result.h): the arrays and counts by address.
  * Kept next to the struct so that result/ never depends on its layout. ---- */
 #include "result/result.h"

@@ -415,6 +415,58 @@ static void test_dihedral_range(void)
     fm_mesh_free(mesh);
 }
 
+/* fm_mesh_take_array hands over the very arrays the accessors show, once, keeps the rest of
+ * the mesh, and the operations that need a taken array refuse instead of reading it. One
+ * fresh mesh per array, so that each refusal is that array's. */
+static void test_take_arrays(void)
+{
+    const fm_mesh_array uses_locate[] = { FM_ARRAY_POINTS, FM_ARRAY_TETS, FM_ARRAY_TET_REGIONS };
+    CHECK(fm_mesh_take_array(NULL, FM_ARRAY_POINTS) == NULL);
+    for (int k = 0; k < FM_ARRAY_COUNT; k++) {
+        fm_mesh *mesh = build("two_cubes", 1, FM_LATTICE_HEXAGONAL);
+        if (!mesh)
+            return;
+        const int64_t np = fm_mesh_num_points(mesh), nt = fm_mesh_num_tets(mesh);
+        const int64_t nc = fm_mesh_num_triangles(mesh);
+        const void *shown[FM_ARRAY_COUNT] = {
+            fm_mesh_points(mesh), fm_mesh_point_kinds(mesh), fm_mesh_tets(mesh),
+            fm_mesh_tet_regions(mesh), fm_mesh_triangles(mesh), fm_mesh_triangle_fragments(mesh),
+            fm_mesh_triangle_region_positive(mesh), fm_mesh_triangle_region_negative(mesh),
+        };
+        const size_t bytes[FM_ARRAY_COUNT] = {
+            (size_t)np * 3 * sizeof(double), (size_t)np, (size_t)nt * 4 * sizeof(int64_t),
+            (size_t)nt * sizeof(int32_t), (size_t)nc * 3 * sizeof(int64_t),
+            (size_t)nc * sizeof(int32_t), (size_t)nc * sizeof(int32_t), (size_t)nc * sizeof(int32_t),
+        };
+        CHECK(shown[k] != NULL && fm_mesh_take_array(mesh, FM_ARRAY_COUNT) == NULL);
+        void *copy = malloc(bytes[k]);
+        memcpy(copy, shown[k], bytes[k]);
+        void *taken = fm_mesh_take_array(mesh, (fm_mesh_array)k);
+        CHECK(taken == shown[k] && !memcmp(taken, copy, bytes[k]));
+        CHECK(fm_mesh_take_array(mesh, (fm_mesh_array)k) == NULL); /* once */
+        CHECK(fm_mesh_num_points(mesh) == np && fm_mesh_num_tets(mesh) == nt &&
+              fm_mesh_num_triangles(mesh) == nc);
+        int locates = 1;
+        for (size_t u = 0; u < sizeof uses_locate / sizeof uses_locate[0]; u++)
+            locates &= k != (int)uses_locate[u];
+        const double x[3] = { 0.5, 0.5, 0.5 };
+        int64_t where = -1;
+        fm_seed_result r;
+        fm_error e;
+        CHECK((fm_mesh_locate_points(mesh, x, 1, &where, &e) == FM_OK) == locates);
+        CHECK(locates ? where >= 0 : e.status == FM_ERR_ARGUMENT);
+        const int seeds = k == FM_ARRAY_POINT_KINDS;
+        CHECK((fm_mesh_apply_region_seeds(mesh, x, NULL, 1, 0, &r, &e) == FM_OK) == seeds);
+        CHECK(seeds || e.status == FM_ERR_ARGUMENT);
+        double lo = 0;
+        fm_mesh_tet_dihedral_range(mesh, &lo, NULL);
+        CHECK((k == FM_ARRAY_POINTS || k == FM_ARRAY_TETS) ? lo != lo : lo > 0 && lo < 90);
+        free(copy);
+        free(taken);
+        fm_mesh_free(mesh); /* frees only what it still holds */
+    }
+}
+
 int main(void)
 {
     test_locate();
@@ -423,5 +475,6 @@ int main(void)
     test_rename();
     test_shared_id();
     test_dihedral_range();
+    test_take_arrays();
     return ref_report("test_mesh_seeds");
 }

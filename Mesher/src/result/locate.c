@@ -7,6 +7,7 @@
  * barycentric coordinate of that vertex. The predicates are exact, so a point on a face,
  * edge or vertex is in every tet that shares it, and in no other.
  */
+#include <math.h>
 #include <stdlib.h>
 
 #include "common.h"
@@ -40,6 +41,11 @@ fm_status fm_locate_points(const fm_mesh *mesh, const double *xyz, int64_t n, in
     if (!mesh || (n > 0 && (!xyz || !tet)) || n < 0)
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "point location needs a mesh, the points and an output array");
+    if ((fm_mesh_num_points(mesh) > 0 && !fm_mesh_points(mesh)) ||
+        (fm_mesh_num_tets(mesh) > 0 && (!fm_mesh_tets(mesh) || !fm_mesh_tet_regions(mesh))))
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "point location needs the mesh's points, tets and tet regions, and one "
+                       "of them was handed over (fm_mesh_take_array)");
     by_x *order = malloc((size_t)(n ? n : 1) * sizeof *order);
     if (!order)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
@@ -119,6 +125,15 @@ void fm_mesh_tet_dihedral_range(const fm_mesh *mesh, double *min_degrees, double
 {
     const double *points = fm_mesh_points(mesh);
     const int64_t *tets = fm_mesh_tets(mesh);
+    if (!points || !tets) {
+        for (int64_t t = 0; t < fm_mesh_num_tets(mesh); t++) {
+            if (min_degrees)
+                min_degrees[t] = NAN;
+            if (max_degrees)
+                max_degrees[t] = NAN;
+        }
+        return;
+    }
     for (int64_t t = 0; t < fm_mesh_num_tets(mesh); t++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)

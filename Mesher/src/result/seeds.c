@@ -239,6 +239,13 @@ fm_status fm_mesh_apply_region_seeds(fm_mesh *mesh, const double *xyz, const int
         return FM_OK;
     fm_mesh_arrays a;
     fm_mesh_arrays_of(mesh, &a);
+    if ((*a.num_tets > 0 && (!a.tets || !a.tet_regions)) ||
+        (*a.num_triangles > 0 && (!a.triangles || !a.triangle_fragments ||
+                                  !a.triangle_positive || !a.triangle_negative)))
+        return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                       "region seeds need the mesh's tets, tet regions and constrained "
+                       "triangles, and one of their arrays was handed over "
+                       "(fm_mesh_take_array)");
     int64_t *tet = malloc((size_t)n * 2 * sizeof *tet); /* the seed's tet, then other[] */
     region_table r;
     fm_status s = region_table_build(&a, &r, error);

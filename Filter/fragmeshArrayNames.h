@@ -18,6 +18,8 @@ constexpr const char* InputFaceIdName = "InputFaceId";
 // Seed points (point data) and tet output (cell data).
 constexpr const char* RegionIdName = "RegionId";
 constexpr const char* MinDihedralAngleName = "MinDihedralAngle";
+// Tet output, cell data: the largest dihedral angle of each tet (degrees).
+constexpr const char* MaxDihedralAngleName = "MaxDihedralAngle";
 // Tet output, cell data: the certificate of a forced bad tet, its fm_forced_kind (0 none,
 // 1 input face angle, 2 input dihedral) and the cause's ids, 2 components (the input vertex
 // and -1, or the input edge's two input vertices, as InputVertexId numbers them; -1 -1).

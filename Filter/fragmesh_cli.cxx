@@ -8,6 +8,7 @@
  * input/output file that cannot be read or written.
  */
 #include "fragmeshArrayNames.h"
+#include "vtkFragmentMeshReport.h"
 #include "vtkFragmentMesher.h"
 #include "vtkGmshMeshWriter.h"
 
@@ -273,6 +274,7 @@ struct Arguments
   std::string Output;
   std::string Format;
   std::string StatsJson;
+  std::string Report;
   std::string Seeds;
   std::string Compress = "lz4";
   bool Quiet = false;
@@ -309,6 +311,8 @@ void PrintHelp(const std::vector<Flag>& flags, vtkFragmentMesher* defaults)
   std::printf("  %-40s %s\n", "--compress lz4|zlib|none",
     "compression of the .vtu/.vtp arrays, appended raw binary (default: lz4)");
   std::printf("  %-40s %s\n", "--stats-json FILE", "write the run statistics as JSON");
+  std::printf("  %-40s %s\n", "--report FILE.html",
+    "write a quality report: Table I row, dihedral histograms, regions, forced tets");
   std::printf("  %-40s %s\n", "-q, --quiet", "no progress, no table");
   std::printf("  %-40s %s\n", "-h, --help", "this text");
   std::printf("\nmesher options:\n");
@@ -375,6 +379,10 @@ Arguments ParseArguments(int argc, char** argv, vtkFragmentMesher* mesher)
     else if (arg == "--stats-json")
     {
       args.StatsJson = next(arg);
+    }
+    else if (arg == "--report")
+    {
+      args.Report = next(arg);
     }
     else if (arg == "--seeds")
     {
@@ -1010,6 +1018,15 @@ int main(int argc, char** argv)
   if (!args.StatsJson.empty())
   {
     WriteJson(args.StatsJson, ReportJson(input, out, report));
+  }
+  if (!args.Report.empty())
+  {
+    vtkNew<vtkFragmentMeshReport> html;
+    html->SetTitle(fs::path(input).filename().string().c_str());
+    if (!html->Write(mesher, args.Report.c_str()))
+    {
+      Fail(ExitUsage, "cannot write the report " + args.Report);
+    }
   }
   std::error_code ec;
   std::fprintf(stderr, "fragmesh: wrote %s and %s\n", fs::absolute(out.Mesh, ec).c_str(),

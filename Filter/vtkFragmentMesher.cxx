@@ -550,11 +550,15 @@ void vtkFragmentMesher::Internals::ConvertTets(
 
   output->GetCellData()->AddArray(
     MakeArray<vtkTypeInt32Array>(fragmesh::RegionIdName, fm_mesh_tet_regions(mesh), nt, 1));
-  vtkNew<vtkDoubleArray> angle;
-  angle->SetName(fragmesh::MinDihedralAngleName);
-  angle->SetNumberOfValues(nt);
-  fm_mesh_tet_dihedral_range(mesh, angle->GetPointer(0), nullptr);
-  output->GetCellData()->AddArray(angle);
+  vtkNew<vtkDoubleArray> minAngle;
+  minAngle->SetName(fragmesh::MinDihedralAngleName);
+  minAngle->SetNumberOfValues(nt);
+  vtkNew<vtkDoubleArray> maxAngle;
+  maxAngle->SetName(fragmesh::MaxDihedralAngleName);
+  maxAngle->SetNumberOfValues(nt);
+  fm_mesh_tet_dihedral_range(mesh, minAngle->GetPointer(0), maxAngle->GetPointer(0));
+  output->GetCellData()->AddArray(minAngle);
+  output->GetCellData()->AddArray(maxAngle);
 
   // The certificate of each forced bad tet; its ids are input point ids like InputVertexId.
   const uint8_t* causeKind = fm_mesh_tet_forced_kind(mesh);

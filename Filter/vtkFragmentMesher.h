@@ -18,7 +18,8 @@
  * is ignored with a warning.
  *
  * Output port 0: vtkUnstructuredGrid of VTK_TETRA with cell data RegionId (Int32), the seed
- * attributes, MinDihedralAngle (degrees); point data InputVertexId (-1 for Steiner points)
+ * attributes, MinDihedralAngle and MaxDihedralAngle (degrees), ForcedCause and ForcedCauseIds
+ * (fragmeshArrayNames.h); point data InputVertexId (-1 for Steiner points)
  * and PointKind (fm_point_kind); field data with the run statistics (fragmeshArrayNames.h).
  * Output port 1: vtkPolyData of the constrained triangles with cell data FragmentId,
  * RegionPositive, RegionNegative, InputFaceId.

@@ -1,7 +1,7 @@
 # The fragmesh::fragmeshFilter VTK module (added by vtk_module_build or paraview_add_plugin). The
 # sources live one folder up, beside the readers in ../Readers; this folder exists because
 # the module build needs a directory of its own.
-set(classes ../vtkFragmentMesher ../vtkGmshMeshWriter)
+set(classes ../vtkFragmentMesher ../vtkFragmentMeshReport ../vtkGmshMeshWriter)
 foreach(reader IN LISTS FRAGMESH_READER_CLASSES)
   list(APPEND classes ../Readers/${reader})
 endforeach()

@@ -34,6 +34,16 @@ if(FRAGMESH_PYTHON)
   endforeach()
 endif()
 
+# The quality report, from Python and from the CLI, against the written .vtu and the input.
+if(FRAGMESH_PYTHON)
+  get_filename_component(_shared_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+  add_test(NAME python_test_report
+    COMMAND ${FRAGMESH_TEST_PYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/test_report.py"
+      --fragmesh "$<TARGET_FILE:fragmesh>" --data "${_data}" --shared "${_shared_data}"
+      --scratch "${_scratch}/report")
+  set_tests_properties(python_test_report PROPERTIES LABELS "python;cli" ENVIRONMENT "${_python_env}")
+endif()
+
 # The CLI.
 add_test(NAME cli_fragmesh
   COMMAND ${FRAGMESH_TEST_PYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py"

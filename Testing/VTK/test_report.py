@@ -266,9 +266,11 @@ if args.shared and os.path.exists(shared_vtp):
 else:
     print("test_report: no shared model %s; only the Data/ model is checked" % shared_vtp)
 
+meshers = {}
 for name, vtp in models:
     sidecar = load_sidecar(vtp)
     mesher, report, page, vtu = python_run(name, vtp)
+    meshers[name] = mesher
     py_text = check_report(name + " (python)", page, vtu, vtp, sidecar)
     # the same page again from the same mesher: the same bytes
     again = os.path.join(S, name + ".again.html")
@@ -298,11 +300,7 @@ for name, vtp in models:
                   "%s: the page of the .vtu: total s %s, tets %s" % (name, row["SecondsTotal"], row["Tets"]))
 
 # A cap below the count: the rows stop there and the rest is a count.
-reader = vtkXMLPolyDataReader()
-reader.SetFileName(models[0][1])
-mesher = fragmesh.vtkFragmentMesher()
-mesher.SetInputConnection(reader.GetOutputPort())
-mesher.Update()
+mesher = meshers["cad_needle_slot"]
 capped = fragmesh.vtkFragmentMeshReport()
 capped.SetMaxForcedListed(3)
 page = os.path.join(S, "capped.html")
@@ -315,7 +313,9 @@ if root is not None and check(forced > 3, "cad_needle_slot: %d forced tets, the 
     check(len(rows) == 3 and more is not None and int(more.get("data-count")) == forced - 3,
           "capped: %d rows, 'more' %s, %d forced" % (len(rows), None if more is None else more.get("data-count"), forced))
 
-# Unwritable paths: Python gets False and the path in the message; the CLI exits 2 naming it.
+# Unwritable paths: Python gets False and the path in the message; the CLI exits 2 naming it
+# (after meshing a small model).
+cube = os.path.join(args.data, "cube.vtp")
 bad_paths = [os.path.join(S, "no_such_folder", "r.html"), S]
 for bad in bad_paths:
     r = fragmesh.vtkFragmentMeshReport()
@@ -323,11 +323,11 @@ for bad in bad_paths:
     ok = r.Write(mesher, bad)
     check(not ok and bad in r.GetLastErrorMessage(),
           "Write(%s): %s, message '%s'" % (bad, ok, r.GetLastErrorMessage()))
-    p = subprocess.run([args.fragmesh, models[0][1], "-o", os.path.join(S, "bad.vtu"), "--report",
+    p = subprocess.run([args.fragmesh, cube, "-o", os.path.join(S, "bad.vtu"), "--report",
                         bad, "-q"], capture_output=True, text=True, timeout=600)
     check(p.returncode == EXIT_FILE and "cannot write" in p.stderr and bad in p.stderr,
           "--report %s: exit %d, stderr %s" % (bad, p.returncode, p.stderr))
-p = subprocess.run([args.fragmesh, models[0][1], "--report"], capture_output=True, text=True)
+p = subprocess.run([args.fragmesh, cube, "--report"], capture_output=True, text=True)
 check(p.returncode == EXIT_FILE and "--report needs a value" in p.stderr,
       "--report without a value: exit %d, stderr %s" % (p.returncode, p.stderr))
 

@@ -4,7 +4,7 @@
  * (fm_tet_dihedral_range + fm_dihedral_is_bad, improve/improve.h).
  *
  *   bench_improve mesh [--lattice none|cubic|hexagonal|adaptive] [--spacing REL]
- *                      [--bad-min DEG] [--bad-max DEG] MODEL.vtp
+ *                      [--bad-min DEG] [--bad-max DEG] [--vtu OUT.vtu] MODEL.vtp
  *       Meshes with fm_options_default (plus the overrides), prints the options in effect
  *       and fragmesh's row from fm_statistics, then recounts the bad and forced tets of
  *       the output from fm_mesh_tets / fm_mesh_tet_forced and reports any mismatch.
@@ -14,10 +14,12 @@
  *       surface per fragment, tag = fragment + 1) and PREFIX.geo (merges the .msh as
  *       discrete surfaces, one volume per region bounded by the fragments with that region
  *       on exactly one side, dangling fragments embedded in their region's volume).
- *   bench_improve quality tetgen PREFIX | msh2 FILE.msh | medit FILE.mesh  [NAME]
+ *   bench_improve quality tetgen PREFIX | msh2 FILE.msh | medit FILE.mesh  [NAME [OUT.vtu]]
  *       Reads a peer's tetrahedra (TetGen PREFIX.node/PREFIX.ele, Gmsh MSH 2.2 ASCII, or a
  *       Medit .mesh) and prints its vertex and tet counts, bad tets, min/max dihedral and
  *       volume. Vtx counts the vertices that some tet uses.
+ *   OUT.vtu: the tets as an ASCII VTK XML file (RegionId: fragmesh's regions, 0 for a peer),
+ *       for the independent checkers (shared/tools/unforced_bad.py, verify_mesh.py).
  *
  * Machine-readable lines start with "ROW " (whitespace-separated fields, see print_row);
  * everything else is commentary. Built and run by bench_improve.sh. Not a test.
@@ -85,6 +87,41 @@ static void print_row(const char *mesher, const quality *q, const char *before,
            q->max_dihedral, q->volume, gen, imp);
 }
 
+/* The tets as an ASCII .vtu with coordinates in 17 digits (exact round trip). */
+static int write_vtu(const char *path, const double *xyz, int64_t nv, const int64_t *tets,
+                     int64_t nt, const int32_t *regions)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return fprintf(stderr, "bench_improve: cannot write %s\n", path), 1;
+    fprintf(fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+                "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n"
+                "<Piece NumberOfPoints=\"%lld\" NumberOfCells=\"%lld\">\n<Points>\n"
+                "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+            (long long)nv, (long long)nt);
+    for (int64_t i = 0; i < nv; i++)
+        fprintf(fp, "%.17g %.17g %.17g\n", xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    fprintf(fp, "</DataArray>\n</Points>\n<Cells>\n"
+                "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    for (int64_t t = 0; t < nt; t++)
+        fprintf(fp, "%lld %lld %lld %lld\n", (long long)tets[4 * t], (long long)tets[4 * t + 1],
+                (long long)tets[4 * t + 2], (long long)tets[4 * t + 3]);
+    fprintf(fp, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for (int64_t t = 0; t < nt; t++)
+        fprintf(fp, "%lld\n", (long long)(4 * t + 4));
+    fprintf(fp, "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for (int64_t t = 0; t < nt; t++)
+        fputs("10\n", fp);
+    fprintf(fp, "</DataArray>\n</Cells>\n<CellData>\n"
+                "<DataArray type=\"Int32\" Name=\"RegionId\" format=\"ascii\">\n");
+    for (int64_t t = 0; t < nt; t++)
+        fprintf(fp, "%d\n", regions ? (int)regions[t] : 0);
+    fprintf(fp, "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    if (fclose(fp) != 0)
+        return fprintf(stderr, "bench_improve: cannot write %s\n", path), 1;
+    return 0;
+}
+
 static int load(const char *path, fm_model **m)
 {
     char err[512];
@@ -99,9 +136,11 @@ static int run_mesh(int argc, char **argv)
 {
     fm_options o;
     fm_options_default(&o);
-    const char *path = NULL;
+    const char *path = NULL, *vtu = NULL;
     for (int a = 0; a < argc; a++) {
-        if (strcmp(argv[a], "--lattice") == 0 && a + 1 < argc) {
+        if (strcmp(argv[a], "--vtu") == 0 && a + 1 < argc) {
+            vtu = argv[++a];
+        } else if (strcmp(argv[a], "--lattice") == 0 && a + 1 < argc) {
             int k = 0;
             while (k < 4 && strcmp(argv[a + 1], lattice_names[k]) != 0)
                 k++;
@@ -167,12 +206,17 @@ static int run_mesh(int argc, char **argv)
         forced_not_bad += forced[t] != 0 && !bad[t];
     }
     free(bad);
-    printf("statistics: points %lld tets %lld bad_before %lld bad_after %lld bad_forced %lld "
-           "lattice_inserted %lld seconds_total %.3f seconds_improve %.3f\n",
-           (long long)st.points, (long long)st.tets, (long long)st.bad_before,
-           (long long)st.bad_after, (long long)st.bad_forced, (long long)st.lattice_inserted,
-           st.seconds_total, st.seconds_improve);
     int mismatch = 0;
+    printf("statistics: points %lld tets %lld bad_before %lld bad_after %lld bad_forced %lld "
+           "unforced %lld min_dihedral_unforced %.2f lattice_inserted %lld seconds_total %.3f "
+           "seconds_improve %.3f\n",
+           (long long)st.points, (long long)st.tets, (long long)st.bad_before,
+           (long long)st.bad_after, (long long)st.bad_forced,
+           (long long)st.bad_by_cause[FM_FORCED_NONE], st.min_dihedral_unforced,
+           (long long)st.lattice_inserted, st.seconds_total, st.seconds_improve);
+    if (vtu && write_vtu(vtu, fm_mesh_points(r), fm_mesh_num_points(r), fm_mesh_tets(r), nt,
+                         fm_mesh_tet_regions(r)))
+        mismatch = 1;
     if (st.points != q.vtx || st.tets != q.tets || st.bad_after != q.bad ||
         st.bad_forced != nforced || forced_not_bad != 0) {
         mismatch = 1;
@@ -570,7 +614,8 @@ static int read_msh2(const char *path, double **xyz, int64_t *nv, int64_t **tets
     return 0;
 }
 
-static int run_quality(const char *format, const char *path, const char *mesher)
+static int run_quality(const char *format, const char *path, const char *mesher,
+                       const char *vtu)
 {
     double *xyz = NULL;
     int64_t *tets = NULL, nv = 0, nt = 0;
@@ -607,10 +652,11 @@ static int run_quality(const char *format, const char *path, const char *mesher)
     printf("quality %s: %lld tets of negative volume in our convention (orientation only)\n",
            mesher, (long long)q.inverted);
     print_row(mesher, &q, "-", "-", "-", "-");
+    const int rc = vtu ? write_vtu(vtu, xyz, nv, tets, nt, NULL) : 0;
     free(used);
     free(xyz);
     free(tets);
-    return 0;
+    return rc;
 }
 
 int main(int argc, char **argv)
@@ -619,10 +665,11 @@ int main(int argc, char **argv)
         return run_mesh(argc - 2, argv + 2);
     if (argc == 4 && strcmp(argv[1], "export") == 0)
         return run_export(argv[2], argv[3]);
-    if ((argc == 4 || argc == 5) && strcmp(argv[1], "quality") == 0)
-        return run_quality(argv[2], argv[3], argc == 5 ? argv[4] : argv[2]);
-    fprintf(stderr, "usage: bench_improve mesh [--lattice K] [--spacing REL] MODEL.vtp\n"
+    if (argc >= 4 && argc <= 6 && strcmp(argv[1], "quality") == 0)
+        return run_quality(argv[2], argv[3], argc >= 5 ? argv[4] : argv[2],
+                           argc == 6 ? argv[5] : NULL);
+    fprintf(stderr, "usage: bench_improve mesh [--lattice K] [--spacing REL] [--vtu OUT.vtu] MODEL.vtp\n"
                     "       bench_improve export MODEL.vtp PREFIX\n"
-                    "       bench_improve quality tetgen PREFIX|msh2 FILE.msh|medit FILE.mesh [NAME]\n");
+                    "       bench_improve quality tetgen PREFIX|msh2 FILE.msh|medit FILE.mesh [NAME [OUT.vtu]]\n");
     return 2;
 }

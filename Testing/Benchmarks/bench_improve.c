@@ -4,7 +4,8 @@
  * (fm_tet_dihedral_range + fm_dihedral_is_bad, improve/improve.h).
  *
  *   bench_improve mesh [--lattice none|cubic|hexagonal|adaptive] [--spacing REL]
- *                      [--bad-min DEG] [--bad-max DEG] [--vtu OUT.vtu] MODEL.vtp
+ *                      [--bad-min DEG] [--bad-max DEG] [--vtu OUT.vtu] [--boundary OUT.vtp]
+ *                      MODEL.vtp
  *       Meshes with fm_options_default (plus the overrides), prints the options in effect
  *       and fragmesh's row from fm_statistics, then recounts the bad and forced tets of
  *       the output from fm_mesh_tets / fm_mesh_tet_forced and reports any mismatch.
@@ -19,7 +20,8 @@
  *       Medit .mesh) and prints its vertex and tet counts, bad tets, min/max dihedral and
  *       volume. Vtx counts the vertices that some tet uses.
  *   OUT.vtu: the tets as an ASCII VTK XML file (RegionId: fragmesh's regions, 0 for a peer),
- *       for the independent checkers (shared/tools/unforced_bad.py, verify_mesh.py).
+ *       OUT.vtp: fragmesh's constrained triangles, for the independent checkers
+ *       (shared/tools/unforced_bad.py, verify_mesh.py --boundary).
  *
  * Machine-readable lines start with "ROW " (whitespace-separated fields, see print_row);
  * everything else is commentary. Built and run by bench_improve.sh. Not a test.
@@ -87,36 +89,47 @@ static void print_row(const char *mesher, const quality *q, const char *before,
            q->max_dihedral, q->volume, gen, imp);
 }
 
-/* The tets as an ASCII .vtu with coordinates in 17 digits (exact round trip). */
-static int write_vtu(const char *path, const double *xyz, int64_t nv, const int64_t *tets,
-                     int64_t nt, const int32_t *regions)
+/* Cells of `size` points as an ASCII VTK XML file with coordinates in 17 digits (exact round
+ * trip): tets (size 4) as a .vtu with the cell array RegionId (0 everywhere when regions is
+ * NULL), triangles (size 3) as a .vtp. */
+static int write_vtk_xml(const char *path, const double *xyz, int64_t nv, const int64_t *cells,
+                         int64_t nc, int size, const int32_t *regions)
 {
     FILE *fp = fopen(path, "w");
     if (!fp)
         return fprintf(stderr, "bench_improve: cannot write %s\n", path), 1;
-    fprintf(fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
-                "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n"
-                "<Piece NumberOfPoints=\"%lld\" NumberOfCells=\"%lld\">\n<Points>\n"
+    const int tets = size == 4;
+    const char *type = tets ? "UnstructuredGrid" : "PolyData";
+    fprintf(fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"%s\" version=\"1.0\" "
+                "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<%s>\n"
+                "<Piece NumberOfPoints=\"%lld\" %s=\"%lld\">\n<Points>\n"
                 "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
-            (long long)nv, (long long)nt);
+            type, type, (long long)nv, tets ? "NumberOfCells" : "NumberOfPolys", (long long)nc);
     for (int64_t i = 0; i < nv; i++)
         fprintf(fp, "%.17g %.17g %.17g\n", xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-    fprintf(fp, "</DataArray>\n</Points>\n<Cells>\n"
-                "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
-    for (int64_t t = 0; t < nt; t++)
-        fprintf(fp, "%lld %lld %lld %lld\n", (long long)tets[4 * t], (long long)tets[4 * t + 1],
-                (long long)tets[4 * t + 2], (long long)tets[4 * t + 3]);
+    fprintf(fp, "</DataArray>\n</Points>\n<%s>\n"
+                "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n",
+            tets ? "Cells" : "Polys");
+    for (int64_t c = 0; c < nc; c++)
+        for (int k = 0; k < size; k++)
+            fprintf(fp, "%lld%c", (long long)cells[size * c + k], k + 1 < size ? ' ' : '\n');
     fprintf(fp, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
-    for (int64_t t = 0; t < nt; t++)
-        fprintf(fp, "%lld\n", (long long)(4 * t + 4));
-    fprintf(fp, "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
-    for (int64_t t = 0; t < nt; t++)
-        fputs("10\n", fp);
-    fprintf(fp, "</DataArray>\n</Cells>\n<CellData>\n"
-                "<DataArray type=\"Int32\" Name=\"RegionId\" format=\"ascii\">\n");
-    for (int64_t t = 0; t < nt; t++)
-        fprintf(fp, "%d\n", regions ? (int)regions[t] : 0);
-    fprintf(fp, "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    for (int64_t c = 0; c < nc; c++)
+        fprintf(fp, "%lld\n", (long long)(size * c + size));
+    fprintf(fp, "</DataArray>\n");
+    if (tets) {
+        fprintf(fp, "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+        for (int64_t c = 0; c < nc; c++)
+            fputs("10\n", fp);
+        fprintf(fp, "</DataArray>\n</Cells>\n<CellData>\n"
+                    "<DataArray type=\"Int32\" Name=\"RegionId\" format=\"ascii\">\n");
+        for (int64_t c = 0; c < nc; c++)
+            fprintf(fp, "%d\n", regions ? (int)regions[c] : 0);
+        fprintf(fp, "</DataArray>\n</CellData>\n");
+    } else {
+        fprintf(fp, "</Polys>\n");
+    }
+    fprintf(fp, "</Piece>\n</%s>\n</VTKFile>\n", type);
     if (fclose(fp) != 0)
         return fprintf(stderr, "bench_improve: cannot write %s\n", path), 1;
     return 0;
@@ -136,10 +149,12 @@ static int run_mesh(int argc, char **argv)
 {
     fm_options o;
     fm_options_default(&o);
-    const char *path = NULL, *vtu = NULL;
+    const char *path = NULL, *vtu = NULL, *boundary = NULL;
     for (int a = 0; a < argc; a++) {
         if (strcmp(argv[a], "--vtu") == 0 && a + 1 < argc) {
             vtu = argv[++a];
+        } else if (strcmp(argv[a], "--boundary") == 0 && a + 1 < argc) {
+            boundary = argv[++a];
         } else if (strcmp(argv[a], "--lattice") == 0 && a + 1 < argc) {
             int k = 0;
             while (k < 4 && strcmp(argv[a + 1], lattice_names[k]) != 0)
@@ -214,8 +229,11 @@ static int run_mesh(int argc, char **argv)
            (long long)st.bad_after, (long long)st.bad_forced,
            (long long)st.bad_by_cause[FM_FORCED_NONE], st.min_dihedral_unforced,
            (long long)st.lattice_inserted, st.seconds_total, st.seconds_improve);
-    if (vtu && write_vtu(vtu, fm_mesh_points(r), fm_mesh_num_points(r), fm_mesh_tets(r), nt,
-                         fm_mesh_tet_regions(r)))
+    if (vtu && write_vtk_xml(vtu, fm_mesh_points(r), fm_mesh_num_points(r), fm_mesh_tets(r), nt,
+                             4, fm_mesh_tet_regions(r)))
+        mismatch = 1;
+    if (boundary && write_vtk_xml(boundary, fm_mesh_points(r), fm_mesh_num_points(r),
+                                  fm_mesh_triangles(r), fm_mesh_num_triangles(r), 3, NULL))
         mismatch = 1;
     if (st.points != q.vtx || st.tets != q.tets || st.bad_after != q.bad ||
         st.bad_forced != nforced || forced_not_bad != 0) {
@@ -652,7 +670,7 @@ static int run_quality(const char *format, const char *path, const char *mesher,
     printf("quality %s: %lld tets of negative volume in our convention (orientation only)\n",
            mesher, (long long)q.inverted);
     print_row(mesher, &q, "-", "-", "-", "-");
-    const int rc = vtu ? write_vtu(vtu, xyz, nv, tets, nt, NULL) : 0;
+    const int rc = vtu ? write_vtk_xml(vtu, xyz, nv, tets, nt, 4, NULL) : 0;
     free(used);
     free(xyz);
     free(tets);
@@ -668,7 +686,8 @@ int main(int argc, char **argv)
     if (argc >= 4 && argc <= 6 && strcmp(argv[1], "quality") == 0)
         return run_quality(argv[2], argv[3], argc >= 5 ? argv[4] : argv[2],
                            argc == 6 ? argv[5] : NULL);
-    fprintf(stderr, "usage: bench_improve mesh [--lattice K] [--spacing REL] [--vtu OUT.vtu] MODEL.vtp\n"
+    fprintf(stderr, "usage: bench_improve mesh [--lattice K] [--spacing REL] [--vtu OUT.vtu] "
+                    "[--boundary OUT.vtp] MODEL.vtp\n"
                     "       bench_improve export MODEL.vtp PREFIX\n"
                     "       bench_improve quality tetgen PREFIX|msh2 FILE.msh|medit FILE.mesh [NAME [OUT.vtu]]\n");
     return 2;

@@ -68,11 +68,14 @@ status=0
 timed() { awk 'END{ if (NF >= 4) printf "%s %.0f %.2f", $(NF-3), $(NF-2)/1024, $(NF-1)+$NF; else print "- - -" }' "$1"; }
 tf="%e %M %U %S"
 # The independent checkers on one mesh: "unforced min_unforced_dihedral check".
+# min_unforced_dihedral: the smallest dihedral of the tets no sharp input feature excuses:
+# that of the unexcused bad tets when there are any, else the mesh's smallest when no tet is
+# excused, else only its bound (">=10": every unexcused tet is good).
 # check: "ok" when every verify_mesh.py check asked for holds, else the failing ones.
-checked() { # MODEL.vtp MESH.vtu [MODEL.json: also boundary and regions]
+checked() { # MODEL.vtp MESH.vtu [MODEL.json BOUNDARY.vtp: also boundary and regions]
   local u v
   u=$(/usr/bin/python3 "$tools/unforced_bad.py" "$1" "$2" 2>/dev/null | tail -1)
-  if [ -n "${3:-}" ]; then v=$(/usr/bin/python3 "$tools/verify_mesh.py" "$1" "$2" --json "$3" --quiet 2>/dev/null | tail -1)
+  if [ -n "${3:-}" ]; then v=$(/usr/bin/python3 "$tools/verify_mesh.py" "$1" "$2" --json "$3" --boundary "$4" --quiet 2>/dev/null | tail -1)
   else v=$(/usr/bin/python3 "$tools/verify_mesh.py" "$1" "$2" --quiet 2>/dev/null | tail -1); fi
   /usr/bin/python3 -c '
 import json, sys
@@ -83,7 +86,11 @@ except ValueError: v = {}
 keys = ["valid", "conforming"] + (["boundary", "regions"] if sys.argv[3] else [])
 bad = [k for k in keys if not v.get(k)]
 m = u.get("min_dihedral_unexcused")
-print(u.get("unexcused", "-"), "%.2f" % m if m is not None else "-", ",".join(bad) or "ok")
+if m is not None: m = "%.2f" % m
+elif u.get("excused") == 0 and u.get("min_dihedral") is not None: m = "%.2f" % u["min_dihedral"]
+elif u: m = ">=10"
+else: m = "-"
+print(u.get("unexcused", "-"), m, ",".join(bad) or "ok")
 ' "$u" "$v" "${3:-}"
 }
 for m in "${models[@]}"; do
@@ -95,7 +102,7 @@ for m in "${models[@]}"; do
   "$exe" export "$in" "$d/$m" || { echo "bench_improve: export of $m failed"; status=1; continue; }
 
   # fragmesh: gen/imp from its statistics; wall/RSS/CPU of the whole process (read + mesh).
-  timeout "$limit" /usr/bin/time -o "$d/fm.time" -f "$tf" "$exe" mesh "${fmopts[@]}" --vtu "$d/fm.vtu" "$in" >"$d/fm.out" 2>&1
+  timeout "$limit" /usr/bin/time -o "$d/fm.time" -f "$tf" "$exe" mesh "${fmopts[@]}" --vtu "$d/fm.vtu" --boundary "$d/fm.boundary.vtp" "$in" >"$d/fm.out" 2>&1
   rc=$?
   grep -E '^(options|statistics|crosscheck|MISMATCH|WARNING)' "$d/fm.out" | sed "s/^/  $m fragmesh: /"
   grep -q '^MISMATCH' "$d/fm.out" && status=1
@@ -103,9 +110,9 @@ for m in "${models[@]}"; do
   if [ $rc = 124 ]; then rows+=("$m fragmesh timeout"); else
     r=$(grep -m1 '^ROW ' "$d/fm.out" | cut -d' ' -f2-)
     if [ -n "$r" ] && [ -f "$d/fm.vtu" ]; then
-      rows+=("$m $r $w $rss $vol $cpu $(checked "$in" "$d/fm.vtu" "$sidecar")")
+      rows+=("$m $r $w $rss $vol $cpu $(checked "$in" "$d/fm.vtu" "$sidecar" "$d/fm.boundary.vtp")")
     else rows+=("$m fragmesh failed(rc=$rc)"); fi
-    [ $keep = 1 ] || rm -f "$d/fm.vtu"
+    [ $keep = 1 ] || rm -f "$d/fm.vtu" "$d/fm.boundary.vtp"
   fi
 
   # TetGen: gen = total running seconds - optimization - output; imp = optimization.
@@ -147,7 +154,8 @@ echo
 echo "Table I (bad: min dihedral < 10 or max > 165 degrees, by fm_tet_dihedral_range/fm_dihedral_is_bad"
 echo "for every mesher; forced/unforc: fragmesh's own classification; chk unf / chk min: the bad tets"
 echo "no sharp input feature excuses and their smallest dihedral, by shared/tools/unforced_bad.py on"
-echo "every mesher's output; check: verify_mesh.py (valid, conforming; fragmesh also boundary and"
+echo "every mesher's output (chk min \">=10\": no unexcused bad tet, some excused ones); check:"
+echo "verify_mesh.py (valid, conforming; fragmesh also boundary, with its constrained triangles, and"
 echo "regions against the sidecar: the peers' output carries no regions); share: bad after / tets;"
 echo "vol: meshed volume / model volume; cpu s: user + system of the whole process)"
 printf "%-19s %-16s %8s %8s %7s %6s %6s %6s %7s %7s %7s %8s %7s %7s %7s %8s %8s %8s %7s %5s\n" model mesher Vtx Tet \

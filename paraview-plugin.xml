@@ -15,8 +15,9 @@
         are found by flood fill. Several inputs are appended and their coincident points merged.
         Optional seed points carry a point array RegionId and further arrays that are copied to every
         tet of the region the point lies in. The first output is the tet mesh with cell data
-        RegionId and MinDihedralAngle, point data InputVertexId (-1 for Steiner points) and the run
-        statistics as field data; the second output holds the constrained triangles with FragmentId,
+        RegionId, MinDihedralAngle, MaxDihedralAngle and the forced-tet causes (ForcedCause,
+        ForcedCauseIds), point data InputVertexId (-1 for Steiner points), PointKind,
+        ConstraintEdge and ConstraintFace, and the run statistics as field data; the second output holds the constrained triangles with FragmentId,
         RegionPositive, RegionNegative and InputFaceId, the faces a solver sets boundary conditions on.
       </Documentation>
 

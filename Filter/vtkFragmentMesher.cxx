@@ -563,18 +563,22 @@ void vtkFragmentMesher::Internals::ConvertTets(
     output->GetPointData()->AddArray(face);
   }
 
-  vtkNew<vtkDoubleArray> angle;
-  angle->SetName(fragmesh::MinDihedralAngleName);
-  angle->SetNumberOfValues(nt);
-  fm_mesh_tet_dihedral_range(mesh, angle->GetPointer(0), nullptr);
-  output->GetCellData()->AddArray(angle);
+  output->GetCellData()->AddArray(
+    AdoptArray<vtkTypeInt32Array>(fragmesh::RegionIdName, mesh, FM_ARRAY_TET_REGIONS, nt, 1));
+  vtkNew<vtkDoubleArray> minAngle;
+  minAngle->SetName(fragmesh::MinDihedralAngleName);
+  minAngle->SetNumberOfValues(nt);
+  vtkNew<vtkDoubleArray> maxAngle;
+  maxAngle->SetName(fragmesh::MaxDihedralAngleName);
+  maxAngle->SetNumberOfValues(nt);
+  fm_mesh_tet_dihedral_range(mesh, minAngle->GetPointer(0), maxAngle->GetPointer(0));
+  output->GetCellData()->AddArray(minAngle);
+  output->GetCellData()->AddArray(maxAngle);
   // What needs the points and tets is done: hand them over.
   vtkNew<vtkPoints> points;
   points->SetData(AdoptArray<vtkDoubleArray>("Points", mesh, FM_ARRAY_POINTS, np, 3));
   output->SetPoints(points);
   output->SetCells(VTK_TETRA, AdoptCells(mesh, FM_ARRAY_TETS, nt, 4));
-  output->GetCellData()->AddArray(
-    AdoptArray<vtkTypeInt32Array>(fragmesh::RegionIdName, mesh, FM_ARRAY_TET_REGIONS, nt, 1));
 
   // The certificate of each forced bad tet; its ids are input point ids like InputVertexId.
   const uint8_t* causeKind = fm_mesh_tet_forced_kind(mesh);

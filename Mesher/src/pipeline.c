@@ -13,6 +13,7 @@
 #include "model/lattice.h"
 #include "model/model.h"
 #include "model/validate.h"
+#include "parallel.h"
 #include "recover/classify.h"
 #include "recover/sizing.h"
 
@@ -611,6 +612,7 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     b.st.input_faces = model->num_faces;
     fm_tetmesh_init(&b.mesh);
     b.mesh.memory_limit = options->memory_limit;
+    b.mesh.threads = fm_threads_resolve(options->threads);
     fm_dt_init(&b.dt, &b.mesh);
 
     fm_status s = FM_OK;

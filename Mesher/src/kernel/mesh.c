@@ -73,6 +73,7 @@ void fm_tetmesh_init(fm_tetmesh *m)
 {
     memset(m, 0, sizeof *m);
     m->free_head = FM_NOREF;
+    m->threads = 1;
     fm_predicates_init(&m->pred);
 }
 

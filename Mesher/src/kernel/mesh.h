@@ -52,6 +52,8 @@ typedef struct fm_tetmesh {
     uint32_t free_head;     /* first free slot, FM_NOREF when none */
     uint32_t num_free;
     uint64_t memory_limit;  /* bytes, 0: none */
+    int threads;            /* the workers a stage on this mesh may use (parallel.h), >= 1;
+                             * 1 after init. No result depends on it. */
     fm_predicates pred;
 } fm_tetmesh;
 

@@ -10,6 +10,7 @@
 #include "recover/classify.h"
 #include "model/model.h"
 #include "recover/cover.h"
+#include "parallel.h"
 
 static uint64_t triple_hash(int64_t a, int64_t b, int64_t c)
 {
@@ -145,6 +146,34 @@ typedef struct {
     int labelled;            /* 0: regions are the components found by flood fill */
 } face_labels;
 
+/* Slots per chunk of the constrained-face marks. */
+#define MARK_CHUNK 4096
+
+typedef struct mark_job {
+    const fm_tetmesh *m;
+    const fm_constrained *con;
+    uint8_t *constrained;   /* per slot: bit f set when face f is a constrained triangle */
+} mark_job;
+
+static void mark_range(void *context, int64_t begin, int64_t end, int worker)
+{
+    (void)worker;
+    const mark_job *job = context;
+    for (int64_t t = begin; t < end; t++) {
+        uint8_t bits = 0;
+        if (!fm_tet_is_dead(job->m, (uint32_t)t)) {
+            const int32_t *tv = job->m->tets[t].v;
+            for (int f = 0; f < 4; f++) {
+                const int32_t a = tv[(f + 1) & 3], b = tv[(f + 2) & 3], d = tv[(f + 3) & 3];
+                /* faces through the infinite vertex are free */
+                if (a >= 0 && b >= 0 && d >= 0 && constrained_find(job->con, a, b, d) >= 0)
+                    bits |= (uint8_t)(1u << f);
+            }
+        }
+        job->constrained[t] = bits;
+    }
+}
+
 /* Flood-fills the tets between constrained faces and labels each component: from the
  * labels of the constrained faces that bound it (checked to agree), or, unlabelled,
  * by discovery order. The component of the infinite tets is the exterior.
@@ -156,11 +185,16 @@ static fm_status flood_fill(fm_recovery *r, const fm_constrained *con, const fac
     uint32_t n = m->num_slots;
     int32_t *comp = malloc((size_t)(n ? n : 1) * sizeof *comp);
     uint32_t *stack = malloc((size_t)(n ? n : 1) * sizeof *stack);
+    uint8_t *constrained = malloc((size_t)(n ? n : 1));
     component *cs = NULL;
     int64_t ncomp = 0, ccap = 0;
     fm_status st = FM_OK;
-    if (!comp || !stack)
+    if (!comp || !stack || !constrained)
         goto oom;
+    /* which faces are constrained, on the workers: the fill below looks each face up once
+     * from each side, and only the constrained ones need their triangle */
+    mark_job marks = {m, con, constrained};
+    fm_parallel_for(m->threads, n, MARK_CHUNK, mark_range, &marks);
     for (uint32_t t = 0; t < n; t++)
         comp[t] = -1;
     for (uint32_t seed = 0; seed < n && st == FM_OK; seed++) {
@@ -185,11 +219,7 @@ static fm_status flood_fill(fm_recovery *r, const fm_constrained *con, const fac
             if (inf)
                 c->infinite = 1;
             for (int f = 0; f < 4; f++) {
-                int64_t k = -1;
-                int32_t a = tv[(f + 1) & 3], b = tv[(f + 2) & 3], d = tv[(f + 3) & 3];
-                if (a >= 0 && b >= 0 && d >= 0) /* faces through the infinite vertex are free */
-                    k = constrained_find(con, a, b, d);
-                if (k < 0) {
+                if (!(constrained[t] >> f & 1)) {
                     uint32_t nb = fm_ref_tet(m->tets[t].n[f]);
                     if (comp[nb] < 0) {
                         comp[nb] = (int32_t)ncomp;
@@ -199,6 +229,8 @@ static fm_status flood_fill(fm_recovery *r, const fm_constrained *con, const fac
                 }
                 if (!labels->labelled)
                     continue;
+                const int64_t k = constrained_find(con, tv[(f + 1) & 3], tv[(f + 2) & 3],
+                                                   tv[(f + 3) & 3]);
                 int64_t tri = con->triangle[k];
                 int64_t face = r->con->tri_face[tri];
                 int side = fm_side_of_triangle(m, r->con, t, f, tri);
@@ -248,6 +280,7 @@ oom:
 done:
     free(comp);
     free(stack);
+    free(constrained);
     free(cs);
     return st;
 }

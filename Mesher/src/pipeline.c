@@ -386,7 +386,7 @@ typedef struct build {
  * triangulation the later stages use. */
 static fm_status stage_validate(build *b, fm_error *error)
 {
-    return fm_model_check(b->model, &b->mesh.pred, &b->tris, error);
+    return fm_model_check(b->model, &b->mesh.pred, b->mesh.threads, &b->tris, error);
 }
 
 /* The point set: the constraint record of the model's triangles (from stage_validate),

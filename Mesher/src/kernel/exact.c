@@ -74,6 +74,21 @@ void fm_predicates_clear(fm_predicates *p)
     }
 }
 
+void fm_predicates_absorb(fm_predicates *into, fm_predicates *worker)
+{
+    fm_predicate_counts *a = &into->counts;
+    const fm_predicate_counts *b = &worker->counts;
+    a->orient3d_calls += b->orient3d_calls;
+    a->orient3d_exact += b->orient3d_exact;
+    a->insphere_calls += b->insphere_calls;
+    a->insphere_exact += b->insphere_exact;
+    a->other_calls += b->other_calls;
+    a->other_exact += b->other_exact;
+    a->perturbed += b->perturbed;
+    fm_predicates_clear(worker);
+    worker->counts = (fm_predicate_counts){0};
+}
+
 /* The scratch of p, created on first use. GMP itself aborts on exhausted memory, so a
  * failed malloc here is treated the same way GMP would treat it. */
 static fm_exact_scratch *scratch(fm_predicates *p)

@@ -41,6 +41,9 @@ typedef struct fm_predicates {
 /* Initialises a context (no allocation) and releases its scratch. */
 void fm_predicates_init(fm_predicates *p);
 void fm_predicates_clear(fm_predicates *p);
+/* A worker's context (parallel.h: one per worker, since contexts are not shared) handed
+ * back: its counters are added to into's, its scratch released, its counters zeroed. */
+void fm_predicates_absorb(fm_predicates *into, fm_predicates *worker);
 
 /* Exact signs (-1, 0, +1) by GMP; the filtered versions below call these. */
 int fm_orient3d_exact(fm_predicates *p, const double *a, const double *b, const double *c,

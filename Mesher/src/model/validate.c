@@ -19,6 +19,7 @@
 #include "kernel/radix.h"
 #include "model/validate.h"
 #include "model/validate_internal.h"
+#include "parallel.h"
 
 /* ------------------------------------------------------------------------------------
  * Per-face and per-vertex checks
@@ -366,8 +367,8 @@ static fm_status check_coincident(fm_check_ctx *c)
  * The entry point
  * ---------------------------------------------------------------------------------- */
 
-fm_status fm_model_check(const fm_model *m, fm_predicates *p, fm_model_triangles *out,
-                         fm_error *error)
+fm_status fm_model_check(const fm_model *m, fm_predicates *p, int threads,
+                         fm_model_triangles *out, fm_error *error)
 {
     fm_error_clear(error);
     if (out)
@@ -377,7 +378,7 @@ fm_status fm_model_check(const fm_model *m, fm_predicates *p, fm_model_triangles
     if (m->num_faces == 0)
         return fm_fail(error, FM_ERR_EMPTY_MODEL, -1, -1, -1, -1, -1,
                        "the model has no faces (%lld vertices)", (long long)m->num_vertices);
-    fm_check_ctx c = {.m = m, .p = p, .error = error};
+    fm_check_ctx c = {.m = m, .p = p, .error = error, .threads = threads > 1 ? threads : 1};
     fm_model_triangles tri = {0};
     fm_model_edges edges = {0};
     int unlabelled = 0;
@@ -424,7 +425,7 @@ fm_status fm_model_validate(const fm_model *m, fm_error *error)
 {
     fm_predicates p;
     fm_predicates_init(&p);
-    const fm_status st = fm_model_check(m, &p, NULL, error);
+    const fm_status st = fm_model_check(m, &p, fm_threads_resolve(0), NULL, error);
     fm_predicates_clear(&p);
     return st;
 }

@@ -17,6 +17,7 @@ typedef struct fm_check_ctx {
     const fm_model *m;
     fm_predicates *p;
     fm_error *error;
+    int threads;          /* workers for the checks that use them (parallel.h), >= 1 */
 } fm_check_ctx;
 
 static inline const double *X(const fm_check_ctx *c, int64_t v)

@@ -4,6 +4,8 @@
  * lying on a face. Every decision is an exact predicate.
  */
 #include <math.h>
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +13,7 @@
 #include "kernel/intersect.h"
 #include "model/octree.h"
 #include "model/validate_internal.h"
+#include "parallel.h"
 
 static void triangle_points(const fm_check_ctx *c, const fm_model_triangles *t, int64_t i,
                             const double *out[3])
@@ -299,6 +302,117 @@ static fm_status report_intersection(fm_check_ctx *c, const fm_model_triangles *
                    at[2]);
 }
 
+/* The runs' tests run on the workers, RUNS_PER_CHUNK runs per chunk, each worker with its
+ * own gathered list and predicates. Each run keeps its own first hit; the failure reported
+ * is that of the first run with one (its first triangle with a hit, and that triangle's
+ * first hit), which is the one the runs taken in order would find first. A worker skips
+ * the runs after the first run known to fail: none of them can be the first. */
+#define RUNS_PER_CHUNK 4
+
+typedef struct run_job {
+    fm_check_ctx *c;
+    const fm_model_triangles *t;
+    const int64_t *group;
+    const double *boxes;
+    const fm_octree *tree;
+    const int64_t *run_start;       /* num_runs + 1 */
+    int64_t *hit;                   /* per run: 2 (i, j), -1 -1 without a hit; -2 -2: out
+                                       of memory */
+    atomic_int_fast64_t first_failed;   /* the smallest run known to fail */
+    gathered g[FM_MAX_THREADS];
+    fm_predicates p[FM_MAX_THREADS];
+} run_job;
+
+static void run_range(void *context, int64_t begin, int64_t end, int worker)
+{
+    run_job *job = context;
+    gathered *g = &job->g[worker];
+    fm_check_ctx c = *job->c;
+    c.p = &job->p[worker];
+    for (int64_t run = begin; run < end; run++) {
+        int64_t *hit = &job->hit[2 * run];
+        hit[0] = hit[1] = -1;
+        if (run > atomic_load(&job->first_failed))
+            continue;
+        const int64_t i0 = job->run_start[run], i1 = job->run_start[run + 1];
+        double u[6];
+        run_end(job->boxes, i0, i1, u);
+        g->n = 0;
+        fm_octree_query(job->tree, u, u + 3, gather, g);
+        if (g->oom) {
+            g->oom = 0;
+            hit[0] = hit[1] = -2;
+        }
+        for (int64_t i = i0; i < i1 && hit[0] == -1; i++) {
+            const int64_t j = first_hit(&c, job->t, job->group, job->boxes, g, i);
+            if (j >= 0) {
+                hit[0] = i;
+                hit[1] = j;
+            }
+        }
+        if (hit[0] != -1) {
+            int_fast64_t known = atomic_load(&job->first_failed);
+            while (run < known && !atomic_compare_exchange_weak(&job->first_failed, &known, run))
+                ;
+        }
+    }
+}
+
+/* The runs of triangles (run_end), cut in order; the number of runs, -1 when out of
+ * memory. */
+static int64_t cut_runs(const double *boxes, int64_t n, int64_t **run_start)
+{
+    int64_t *start = malloc((size_t)(n + 1) * sizeof *start), runs = 0;
+    if (!start)
+        return -1;
+    for (int64_t i0 = 0; i0 < n;) {
+        double u[6];
+        start[runs++] = i0;
+        i0 = run_end(boxes, i0, n, u);
+    }
+    start[runs] = n;
+    *run_start = start;
+    return runs;
+}
+
+/* The first intersecting pair in the order of the triangles and of their queries,
+ * reported; FM_OK when there is none. */
+static fm_status first_intersection(fm_check_ctx *c, const fm_model_triangles *t,
+                                    const int64_t *group, const double *boxes,
+                                    const fm_octree *tree)
+{
+    int64_t *run_start = NULL;
+    const int64_t runs = cut_runs(boxes, t->count, &run_start);
+    run_job *job = calloc(1, sizeof *job);
+    int64_t *hit = runs >= 0 ? malloc((size_t)(2 * runs + 1) * sizeof *hit) : NULL;
+    if (!job || !hit) {
+        free(run_start);
+        free(job);
+        free(hit);
+        return no_memory(c, "intersections");
+    }
+    *job = (run_job){.c = c, .t = t, .group = group, .boxes = boxes, .tree = tree,
+                     .run_start = run_start, .hit = hit};
+    atomic_init(&job->first_failed, INT_FAST64_MAX);
+    for (int w = 0; w < FM_MAX_THREADS; w++)
+        fm_predicates_init(&job->p[w]);
+    fm_parallel_for(c->threads, runs, RUNS_PER_CHUNK, run_range, job);
+    for (int w = 0; w < FM_MAX_THREADS; w++) {
+        fm_predicates_absorb(c->p, &job->p[w]);
+        free(job->g[w].v);
+    }
+    fm_status st = FM_OK;
+    for (int64_t run = 0; run < runs && st == FM_OK; run++)
+        if (hit[2 * run] == -2)
+            st = no_memory(c, "intersections");
+        else if (hit[2 * run] >= 0)
+            st = report_intersection(c, t, hit[2 * run], hit[2 * run + 1]);
+    free(run_start);
+    free(job);
+    free(hit);
+    return st;
+}
+
 /* An unused vertex (a well, a sensor) becomes a mesh vertex; on an input face or edge it
  * would have to split that face, which the model does not say: it must be a corner of the
  * face's polygon instead. */
@@ -390,26 +504,7 @@ fm_status fm_check_intersections(fm_check_ctx *c, const fm_model_triangles *t)
         free(group);
         return no_memory(c, "intersections (octree)");
     }
-    gathered g = {0};
-    for (int64_t i0 = 0; i0 < t->count && st == FM_OK;) {
-        double u[6];
-        const int64_t i1 = run_end(boxes, i0, t->count, u);
-        g.n = 0;
-        fm_octree_query(tree, u, u + 3, gather, &g);
-        if (g.oom) {
-            st = no_memory(c, "intersections");
-            break;
-        }
-        for (int64_t i = i0; i < i1; i++) {
-            const int64_t j = first_hit(c, t, group, boxes, &g, i);
-            if (j >= 0) {
-                st = report_intersection(c, t, i, j);
-                break;
-            }
-        }
-        i0 = i1;
-    }
-    free(g.v);
+    st = first_intersection(c, t, group, boxes, tree);
     if (st == FM_OK)
         st = check_unused_on_faces(c, t, tree);
     fm_octree_free(tree);

@@ -17,6 +17,11 @@
 
 #include "common.h"
 #include "improve/improve_mesh.h"
+#include "parallel.h"
+
+/* Items per chunk of the angle computations on the workers (parallel.h): each item
+ * writes only its own angle, and the angles are combined afterwards in input order. */
+#define ANGLE_CHUNK 1024
 
 /* No feature: larger than any threshold (thresholds are at most 180 degrees). */
 #define NO_ANGLE 360.0
@@ -69,13 +74,39 @@ void fm_im_sharp_clear(fm_im_sharp *s)
     memset(s, 0, sizeof *s);
 }
 
+typedef struct angle_job {
+    const fm_im_mesh *m;
+    const fm_improve_input *in;
+    fm_im_sharp *s;
+    const int64_t *start, *use;   /* the uses of each input edge (edge_angles) */
+    double *corner_angle;         /* 3 per input triangle: its angle at corner k */
+} angle_job;
+
+static void corner_angles(void *context, int64_t begin, int64_t end, int worker)
+{
+    (void)worker;
+    const angle_job *job = context;
+    const int64_t *corner = job->in->input_triangle_corners;
+    for (int64_t t = begin; t < end; t++)
+        for (int k = 0; k < 3; k++) {
+            long double u[3], w[3];
+            const double *x = fm_im_x(job->m, corner[3 * t + k]);
+            sub(fm_im_x(job->m, corner[3 * t + (k + 1) % 3]), x, u);
+            sub(fm_im_x(job->m, corner[3 * t + (k + 2) % 3]), x, w);
+            job->corner_angle[3 * t + k] = angle_between(u, w);
+        }
+}
+
 /* Per point the smallest face angle: the triangles of a face are contiguous, so each
- * face's corner sums are complete when its run of triangles ends. */
+ * face's corner sums are complete when its run of triangles ends. The corner angles come
+ * from the workers; they are summed here in triangle order. */
 static void face_angles(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_input *in,
-                        double *sum)
+                        double *sum, double *corner_angle)
 {
     const int64_t nt = in->num_input_triangles;
     const int64_t *corner = in->input_triangle_corners;
+    angle_job job = {.m = m, .in = in, .s = s, .corner_angle = corner_angle};
+    fm_parallel_for(m->k->threads, nt, ANGLE_CHUNK, corner_angles, &job);
     for (int64_t first = 0, last; first < nt; first = last) {
         const int64_t face = in->input_triangle_face ? in->input_triangle_face[first] : first;
         for (last = first; last < nt; last++) {
@@ -85,13 +116,8 @@ static void face_angles(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_in
                 sum[corner[3 * last + k]] = 0;
         }
         for (int64_t t = first; t < last; t++)
-            for (int k = 0; k < 3; k++) {
-                const int64_t v = corner[3 * t + k];
-                long double u[3], w[3];
-                sub(fm_im_x(m, corner[3 * t + (k + 1) % 3]), fm_im_x(m, v), u);
-                sub(fm_im_x(m, corner[3 * t + (k + 2) % 3]), fm_im_x(m, v), w);
-                sum[v] += angle_between(u, w);
-            }
+            for (int k = 0; k < 3; k++)
+                sum[corner[3 * t + k]] += corner_angle[3 * t + k];
         for (int64_t t = first; t < last; t++)
             for (int k = 0; k < 3; k++) {
                 const int64_t v = corner[3 * t + k];
@@ -100,13 +126,36 @@ static void face_angles(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_in
     }
 }
 
-/* Per input edge the smallest angle between two of its half-planes, from the triangles'
- * uses of it gathered per edge (use: triangle * 3 + local edge). */
+static void edge_range(void *context, int64_t begin, int64_t end, int worker)
+{
+    (void)worker;
+    const angle_job *job = context;
+    const fm_improve_input *in = job->in;
+    const int64_t *corner = in->input_triangle_corners, *start = job->start, *use = job->use;
+    for (int64_t e = begin; e < end; e++) {
+        const double *a = fm_im_x(job->m, in->input_edge_ends[2 * e]);
+        const double *b = fm_im_x(job->m, in->input_edge_ends[2 * e + 1]);
+        double angle = job->s->edge_angle[e];
+        for (int64_t i = start[e]; i < start[e + 1]; i++)
+            for (int64_t j = i + 1; j < start[e + 1]; j++) {
+                long double hi[3], hj[3];
+                const int64_t ti = use[i] / 3, tj = use[j] / 3;
+                half_plane(a, b, fm_im_x(job->m, corner[3 * ti + (use[i] % 3 + 2) % 3]), hi);
+                half_plane(a, b, fm_im_x(job->m, corner[3 * tj + (use[j] % 3 + 2) % 3]), hj);
+                angle = fmin(angle, angle_between(hi, hj));
+            }
+        job->s->edge_angle[e] = angle;
+    }
+}
+
+/* Per input edge the smallest angle between two of its half-planes (on the workers, one
+ * edge per item), from the triangles' uses of it gathered per edge (use: triangle * 3 +
+ * local edge); then per point its edge of smallest angle, in edge order. */
 static void edge_angles(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_input *in,
                         int64_t *start, int64_t *use)
 {
     const int64_t nt = in->num_input_triangles, ne = in->num_input_edges;
-    const int64_t *corner = in->input_triangle_corners, *tedge = in->input_triangle_edges;
+    const int64_t *tedge = in->input_triangle_edges;
     for (int64_t i = 0; i < 3 * nt; i++)
         start[tedge[i] + 1]++;
     for (int64_t e = 0; e < ne; e++)
@@ -116,24 +165,15 @@ static void edge_angles(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_in
     for (int64_t e = ne; e > 0; e--)
         start[e] = start[e - 1];
     start[0] = 0;
-    for (int64_t e = 0; e < ne; e++) {
-        const double *a = fm_im_x(m, in->input_edge_ends[2 * e]);
-        const double *b = fm_im_x(m, in->input_edge_ends[2 * e + 1]);
-        for (int64_t i = start[e]; i < start[e + 1]; i++)
-            for (int64_t j = i + 1; j < start[e + 1]; j++) {
-                long double hi[3], hj[3];
-                const int64_t ti = use[i] / 3, tj = use[j] / 3;
-                half_plane(a, b, fm_im_x(m, corner[3 * ti + (use[i] % 3 + 2) % 3]), hi);
-                half_plane(a, b, fm_im_x(m, corner[3 * tj + (use[j] % 3 + 2) % 3]), hj);
-                s->edge_angle[e] = fmin(s->edge_angle[e], angle_between(hi, hj));
-            }
+    angle_job job = {.m = m, .in = in, .s = s, .start = start, .use = use};
+    fm_parallel_for(m->k->threads, ne, ANGLE_CHUNK, edge_range, &job);
+    for (int64_t e = 0; e < ne; e++)
         for (int k = 0; k < 2; k++) {
             const int64_t v = in->input_edge_ends[2 * e + k];
             if (s->edge_angle[e] < NO_ANGLE &&
                 (s->vertex_edge[v] < 0 || s->edge_angle[e] < s->edge_angle[s->vertex_edge[v]]))
                 s->vertex_edge[v] = e;
         }
-    }
 }
 
 fm_status fm_im_sharp_build(fm_im_sharp *s, const fm_im_mesh *m, const fm_improve_input *in,
@@ -150,10 +190,13 @@ fm_status fm_im_sharp_build(fm_im_sharp *s, const fm_im_mesh *m, const fm_improv
     s->vertex_edge = malloc((size_t)(np ? np : 1) * sizeof *s->vertex_edge);
     s->edge_angle = malloc((size_t)(ne ? ne : 1) * sizeof *s->edge_angle);
     double *sum = malloc((size_t)(np ? np : 1) * sizeof *sum);
+    double *corner_angle = malloc((size_t)(3 * nt + 1) * sizeof *corner_angle);
     int64_t *start = calloc((size_t)ne + 1, sizeof *start);
     int64_t *use = malloc((size_t)(3 * nt + 1) * sizeof *use);
-    if (!s->vertex_angle || !s->vertex_edge || !s->edge_angle || !sum || !start || !use) {
+    if (!s->vertex_angle || !s->vertex_edge || !s->edge_angle || !sum || !corner_angle ||
+        !start || !use) {
         free(sum);
+        free(corner_angle);
         free(start);
         free(use);
         fm_im_sharp_clear(s);
@@ -166,10 +209,11 @@ fm_status fm_im_sharp_build(fm_im_sharp *s, const fm_im_mesh *m, const fm_improv
     }
     for (int64_t e = 0; e < ne; e++)
         s->edge_angle[e] = NO_ANGLE;
-    face_angles(s, m, in, sum);
+    face_angles(s, m, in, sum, corner_angle);
     if (ne)
         edge_angles(s, m, in, start, use);
     free(sum);
+    free(corner_angle);
     free(start);
     free(use);
     return FM_OK;

@@ -56,24 +56,66 @@ void fm_mesh_free(fm_mesh *mesh)
     free(mesh);
 }
 
-/* The dihedral-angle histograms of the result and its bad-tet count, measured by the
- * improvement's own quality function, so that a count does not depend on whether the
- * improvement ran. */
-static int64_t dihedral_histograms(const fm_mesh *r, int64_t *min_hist, int64_t *max_hist,
-                                   double bad_min, double bad_max, double *smallest)
+/* Result tets per chunk of the quality measurement on the workers. */
+#define QUALITY_CHUNK 4096
+
+/* The figures of one chunk of result tets. */
+typedef struct quality_part {
+    int64_t bad, min_hist[FM_HISTOGRAM_BINS], max_hist[FM_HISTOGRAM_BINS];
+    double smallest;
+} quality_part;
+
+typedef struct quality_job {
+    const fm_mesh *r;
+    double bad_min, bad_max;
+    quality_part *parts;   /* one per chunk */
+} quality_job;
+
+static void quality_range(void *context, int64_t begin, int64_t end, int worker)
 {
-    int64_t bad = 0;
-    *smallest = 180;
-    for (int64_t t = 0; t < r->num_tets; t++) {
+    (void)worker;
+    const quality_job *job = context;
+    const fm_mesh *r = job->r;
+    quality_part *part = &job->parts[begin / QUALITY_CHUNK];
+    memset(part, 0, sizeof *part);
+    part->smallest = 180;
+    for (int64_t t = begin; t < end; t++) {
         const double *p[4];
         for (int i = 0; i < 4; i++)
             p[i] = &r->points[3 * r->tets[4 * t + i]];
         double lo, hi;
         fm_tet_dihedral_range(p, &lo, &hi);
-        bad += fm_dihedral_is_bad(lo, hi, bad_min, bad_max);
-        fm_dihedral_histogram_add(lo, hi, min_hist, max_hist);
-        *smallest = fmin(*smallest, lo);
+        part->bad += fm_dihedral_is_bad(lo, hi, job->bad_min, job->bad_max);
+        fm_dihedral_histogram_add(lo, hi, part->min_hist, part->max_hist);
+        part->smallest = fmin(part->smallest, lo);
     }
+}
+
+/* The dihedral-angle histograms of the result and its bad-tet count, measured by the
+ * improvement's own quality function, so that a count does not depend on whether the
+ * improvement ran. The tets are measured on the workers in fixed chunks, merged in chunk
+ * order: the figures do not depend on the thread count. -1 when out of memory. */
+static int64_t dihedral_histograms(const fm_mesh *r, int threads, int64_t *min_hist,
+                                   int64_t *max_hist, double bad_min, double bad_max,
+                                   double *smallest)
+{
+    const int64_t chunks = r->num_tets / QUALITY_CHUNK + 1;
+    quality_job job = {r, bad_min, bad_max, malloc((size_t)chunks * sizeof *job.parts)};
+    if (!job.parts)
+        return -1;
+    fm_parallel_for(threads, r->num_tets, QUALITY_CHUNK, quality_range, &job);
+    int64_t bad = 0;
+    *smallest = 180;
+    for (int64_t c = 0; c * QUALITY_CHUNK < r->num_tets; c++) {
+        const quality_part *part = &job.parts[c];
+        bad += part->bad;
+        for (int i = 0; i < FM_HISTOGRAM_BINS; i++) {
+            min_hist[i] += part->min_hist[i];
+            max_hist[i] += part->max_hist[i];
+        }
+        *smallest = fmin(*smallest, part->smallest);
+    }
+    free(job.parts);
     return bad;
 }
 
@@ -541,15 +583,20 @@ static int improves(const fm_options *options) { return options->improve; }
 
 /* The statistics counted on the result (the improvement adds and removes points); without
  * the improvement, which measures before and after itself, the quality is measured here. */
-static void finish_statistics(build *b)
+static fm_status finish_statistics(build *b, fm_error *error)
 {
     const fm_options *options = b->options;
     const fm_mesh *result = b->result;
     fm_statistics *st = &b->st;
     if (!options->improve) {
         st->bad_before = st->bad_after = dihedral_histograms(
-            b->result, st->min_dihedral_before, st->max_dihedral_before,
-            options->bad_min_dihedral, options->bad_max_dihedral, &st->min_dihedral_unforced);
+            b->result, fm_threads_resolve(options->threads), st->min_dihedral_before,
+            st->max_dihedral_before, options->bad_min_dihedral, options->bad_max_dihedral,
+            &st->min_dihedral_unforced);
+        if (st->bad_after < 0)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                           "out of memory measuring the quality of %lld tets",
+                           (long long)result->num_tets);
         memcpy(st->min_dihedral_after, st->min_dihedral_before, sizeof st->min_dihedral_after);
         memcpy(st->max_dihedral_after, st->max_dihedral_before, sizeof st->max_dihedral_after);
         /* no certificate without the improvement: every bad tet is unforced */
@@ -567,6 +614,7 @@ static void finish_statistics(build *b)
     for (int64_t v = 0; v < result->num_points; v++)
         st->steiner[result->kinds[v] < FM_POINT_KIND_COUNT ? result->kinds[v]
                                                            : FM_POINT_VOLUME]++;
+    return FM_OK;
 }
 
 /* A stage timed by recovery or the improvement itself (they split or measure their own
@@ -630,8 +678,9 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     }
     if (s == FM_OK)
         s = make_output(&b, error);
+    if (s == FM_OK)
+        s = finish_statistics(&b, error);
     if (s == FM_OK) {
-        finish_statistics(&b);
         b.st.seconds_total = fm_seconds() - t_start;
         b.result->stats = b.st;
         fm_report(options, FM_STAGE_DONE, 1);

@@ -11,7 +11,7 @@ SRC=$(grep '^fragmesh_SOURCE_DIR' "$BUILD/CMakeCache.txt" | cut -d= -f2)
 DATA=${FRAGMESH_SHARED_DATA:-$SRC/../shared/data}
 EXE=$BUILD/mesh_digest
 cc -O2 -std=c11 -I"$SRC/Mesher/include" -I"$SRC/Testing/Core" "$here/mesh_digest.c" \
-  "$SRC/Testing/Core/support_vtp_reader.c" "$BUILD/Mesher/libfragmesh_core.a" -lgmp -lm -o "$EXE" || exit 1
+  "$SRC/Testing/Core/support_vtp_reader.c" "$BUILD/Mesher/libfragmesh_core.a" -lgmp -lm -pthread -o "$EXE" || exit 1
 : > "$OUT"
 for f in "$DATA"/*.vtp; do
   n=$(basename "$f" .vtp); case $n in bad_*) continue;; esac

@@ -3,6 +3,8 @@
  * by flood fill between them (the exterior carved away), and the region on each side of
  * every constrained triangle.
  */
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -53,46 +55,203 @@ static void constrained_free(fm_constrained *c)
     memset(c, 0, sizeof *c);
 }
 
-/* Collects the mesh triangles covering every input triangle. FM_ERR_RECOVERY_FAILED
- * when one is not covered (recovery must have finished). */
-static fm_status collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *error)
+/* Input triangles per chunk of the cover collection on the workers. */
+#define COVER_CHUNK 256
+
+/* The covers of one chunk of input triangles, in triangle order, or its first failure. */
+typedef struct cover_part {
+    int64_t *vertices, *triangle;   /* 3 per mesh triangle; its input triangle */
+    int64_t count, vertices_cap, triangle_cap;
+    int64_t failed;                 /* the first input triangle that failed, -1: none */
+    int64_t failure;                /* fm_triangle_cover's answer for it: -1 or -2 */
+} cover_part;
+
+/* What a worker reads the mesh through. fm_triangle_cover marks tets (tet_mark), keeps
+ * scratch in the recovery and may renew a stale vertex hint: worker 0 (the calling thread)
+ * uses the recovery itself; every other worker a copy of the recovery and of the mesh
+ * header with marks, hints, predicates and scratch of its own, the tets and coordinates
+ * shared and only read. */
+typedef struct cover_view {
+    fm_recovery rec;
+    fm_tetmesh mesh;
+} cover_view;
+
+typedef struct cover_job {
+    fm_recovery *r;
+    cover_view *view;               /* per worker; [0] unused */
+    cover_part *parts;              /* per chunk */
+    atomic_int_fast64_t first_failed;   /* the smallest chunk known to fail */
+} cover_job;
+
+static void cover_range(void *context, int64_t begin, int64_t end, int worker)
 {
-    memset(out, 0, sizeof *out);
+    cover_job *job = context;
+    const int64_t chunk = begin / COVER_CHUNK;
+    cover_part *part = &job->parts[chunk];
+    part->failed = -1;
+    if (chunk > atomic_load(&job->first_failed))
+        return; /* a chunk before it fails: this one cannot hold the first failure */
+    fm_recovery *r = worker == 0 ? job->r : &job->view[worker].rec;
     int64_t *cover = NULL, cap = 0;
-    for (int64_t t = 0; t < r->con->num_triangles; t++) {
+    for (int64_t t = begin; t < end && part->failed < 0; t++) {
         int64_t n = fm_triangle_cover(r, t, &cover, &cap);
-        if (n == -2)
-            goto oom;
+        if (n >= 0 && !(fm_grow((void **)&part->vertices, &part->vertices_cap, part->count + n,
+                                3 * sizeof *part->vertices) &&
+                        fm_grow((void **)&part->triangle, &part->triangle_cap, part->count + n,
+                                sizeof *part->triangle)))
+            n = -2;
         if (n < 0) {
-            free(cover);
-            int64_t face = r->con->tri_face[t];
+            part->failed = t;
+            part->failure = n;
+            break;
+        }
+        memcpy(&part->vertices[3 * part->count], cover, (size_t)(3 * n) * sizeof *cover);
+        for (int64_t i = 0; i < n; i++)
+            part->triangle[part->count + i] = t;
+        part->count += n;
+    }
+    free(cover);
+    if (part->failed >= 0) {
+        int_fast64_t known = atomic_load(&job->first_failed);
+        while (chunk < known && !atomic_compare_exchange_weak(&job->first_failed, &known, chunk))
+            ;
+    }
+}
+
+/* The workers' views of r (cover_view); 0 when out of memory. */
+static int open_views(fm_recovery *r, cover_view *view, int workers)
+{
+    const fm_tetmesh *m = r->mesh;
+    for (int w = 1; w < workers; w++) {
+        cover_view *v = &view[w];
+        v->mesh = *m;
+        fm_predicates_init(&v->mesh.pred);
+        v->mesh.tet_mark = calloc((size_t)(m->slot_capacity ? m->slot_capacity : 1), 1);
+        v->mesh.vertex_tet = malloc((size_t)(m->vertex_capacity ? m->vertex_capacity : 1) *
+                                    sizeof *m->vertex_tet);
+        v->rec = *r;
+        v->rec.mesh = &v->mesh;
+        v->rec.chain = NULL;
+        v->rec.chain_cap = 0;
+        v->rec.star = NULL;
+        v->rec.star_cap = 0;
+        if (!v->mesh.tet_mark || !v->mesh.vertex_tet)
+            return 0;
+        memcpy(v->mesh.vertex_tet, m->vertex_tet, (size_t)m->num_vertices * sizeof *m->vertex_tet);
+    }
+    return 1;
+}
+
+/* Whether tet slot t is a live tet with vertex v. */
+static int hint_holds(const fm_tetmesh *m, int64_t v, uint32_t t)
+{
+    if (t == FM_NOREF || t >= m->num_slots || fm_tet_is_dead(m, t))
+        return 0;
+    const int32_t *tv = m->tets[t].v;
+    return tv[0] == v || tv[1] == v || tv[2] == v || tv[3] == v;
+}
+
+/* Hands the views back: their predicate counts go to the mesh's, and a stale vertex hint
+ * that a worker renewed is renewed in the mesh (to the same tet, the first slot with the
+ * vertex, whichever worker found it), as one thread doing every triangle would have. */
+static void close_views(fm_recovery *r, cover_view *view, int workers)
+{
+    fm_tetmesh *m = r->mesh;
+    for (int w = 1; w < workers; w++) {
+        cover_view *v = &view[w];
+        if (v->mesh.vertex_tet && v->mesh.tet_mark)
+            for (int64_t x = 0; x < m->num_vertices; x++)
+                if (v->mesh.vertex_tet[x] != m->vertex_tet[x] && !hint_holds(m, x, m->vertex_tet[x]))
+                    m->vertex_tet[x] = v->mesh.vertex_tet[x];
+        fm_predicates_absorb(&m->pred, &v->mesh.pred);
+        free(v->mesh.tet_mark);
+        free(v->mesh.vertex_tet);
+        free(v->rec.chain);
+        free(v->rec.star);
+    }
+}
+
+/* The chunks' covers, in chunk order, into out; or the first failure, in triangle order. */
+static fm_status merge_covers(fm_recovery *r, cover_part *parts, int64_t chunks,
+                              fm_constrained *out, fm_error *error)
+{
+    int64_t total = 0;
+    for (int64_t c = 0; c < chunks; c++) {
+        if (parts[c].failed >= 0) {
+            const int64_t t = parts[c].failed;
+            if (parts[c].failure == -2)
+                return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                               "out of memory collecting the constrained triangles");
+            const int64_t face = r->con->tri_face[t];
             const int64_t *tv = &r->con->tri_vertices[3 * t];
-            constrained_free(out);
             return fm_fail(error, FM_ERR_RECOVERY_FAILED, face, -1, tv[0], -1, -1,
                            "face %lld (triangle %lld-%lld-%lld) is not covered by mesh "
                            "triangles after recovery",
                            (long long)face, (long long)tv[0], (long long)tv[1],
                            (long long)tv[2]);
         }
-        if (out->count + n > out->capacity) {
-            int64_t c = (out->count + n) * 2 + 64;
-            int64_t *v = realloc(out->vertices, (size_t)c * 3 * sizeof *v);
-            if (!v)
-                goto oom;
-            out->vertices = v;
-            int64_t *tr = realloc(out->triangle, (size_t)c * sizeof *tr);
-            if (!tr)
-                goto oom;
-            out->triangle = tr;
-            out->capacity = c;
-        }
-        memcpy(&out->vertices[3 * out->count], cover, (size_t)(3 * n) * sizeof *cover);
-        for (int64_t i = 0; i < n; i++)
-            out->triangle[out->count + i] = t;
-        out->count += n;
+        total += parts[c].count;
     }
-    free(cover);
-    cover = NULL;
+    out->vertices = malloc((size_t)(total ? total : 1) * 3 * sizeof *out->vertices);
+    out->triangle = malloc((size_t)(total ? total : 1) * sizeof *out->triangle);
+    if (!out->vertices || !out->triangle)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory collecting the constrained triangles");
+    out->capacity = total ? total : 1;
+    for (int64_t c = 0; c < chunks; c++) {
+        const cover_part *p = &parts[c];
+        memcpy(&out->vertices[3 * out->count], p->vertices,
+               (size_t)(3 * p->count) * sizeof *p->vertices);
+        memcpy(&out->triangle[out->count], p->triangle, (size_t)p->count * sizeof *p->triangle);
+        out->count += p->count;
+    }
+    return FM_OK;
+}
+
+/* The mesh triangles covering every input triangle, in input-triangle order, collected on
+ * the mesh's workers by chunks of input triangles. FM_ERR_RECOVERY_FAILED for the first
+ * input triangle that is not covered (recovery must have finished). */
+static fm_status gather_covers(fm_recovery *r, fm_constrained *out, fm_error *error)
+{
+    const int64_t nt = r->con->num_triangles, chunks = (nt + COVER_CHUNK - 1) / COVER_CHUNK;
+    int workers = r->mesh->threads;
+    if (workers > FM_MAX_THREADS)
+        workers = FM_MAX_THREADS;
+    if ((int64_t)workers > chunks)
+        workers = chunks > 0 ? (int)chunks : 1;
+    cover_job job = {.r = r};
+    job.parts = calloc((size_t)(chunks ? chunks : 1), sizeof *job.parts);
+    job.view = calloc((size_t)workers, sizeof *job.view);
+    atomic_init(&job.first_failed, INT_FAST64_MAX);
+    fm_status st = FM_OK;
+    if (!job.parts || !job.view || !open_views(r, job.view, workers))
+        st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                     "out of memory collecting the constrained triangles");
+    if (st == FM_OK) {
+        fm_parallel_for(workers, nt, COVER_CHUNK, cover_range, &job);
+        st = merge_covers(r, job.parts, chunks, out, error);
+    }
+    if (job.view)
+        close_views(r, job.view, workers);
+    for (int64_t c = 0; job.parts && c < chunks; c++) {
+        free(job.parts[c].vertices);
+        free(job.parts[c].triangle);
+    }
+    free(job.parts);
+    free(job.view);
+    return st;
+}
+
+/* Collects the mesh triangles covering every input triangle. FM_ERR_RECOVERY_FAILED
+ * when one is not covered (recovery must have finished). */
+static fm_status collect_constrained(fm_recovery *r, fm_constrained *out, fm_error *error)
+{
+    memset(out, 0, sizeof *out);
+    fm_status st = gather_covers(r, out, error);
+    if (st != FM_OK) {
+        constrained_free(out);
+        return st;
+    }
     int64_t slots = 16;
     while (slots < 2 * out->count + 16)
         slots *= 2;
@@ -128,7 +287,6 @@ static fm_status collect_constrained(fm_recovery *r, fm_constrained *out, fm_err
     }
     return FM_OK;
 oom:
-    free(cover);
     constrained_free(out);
     return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                    "out of memory collecting the constrained triangles");

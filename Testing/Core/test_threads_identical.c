@@ -6,8 +6,8 @@
  * their labels) must be byte-identical to the one-thread mesh, and so must the statistics
  * other than the seconds and the predicate counters (which count the workers' calls, some
  * of which a worker may skip). The models: a representative subset of ../shared/data
- * with the default options (forced tets, Steiner points of every kind, dangling and
- * unlabelled faces), one with no lattice and no improvement (the result's own quality
+ * with the default options (forced tets, Steiner points of every kind, dangling faces),
+ * one of them without its labels (regions by flood fill), one with no lattice and no improvement (the result's own quality
  * measurement), and stress models of Data/.
  *
  * The validation error of a bad model must also be the same for every thread count:
@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "fragmesh.h"
+#include "model/model.h"
 #include "support_vtp_reader.h"
 
 static const int THREADS[] = {1, 2, 3, 8};
@@ -193,6 +194,20 @@ static fm_model *crossing_pairs(int alone, int pairs)
     return m;
 }
 
+/* A copy of m without labels (FM_UNLABELLED on both sides of every face): its regions are
+ * found by flood fill and each triangle's sides read from the tets beside it. */
+static fm_model *unlabelled_copy(const fm_model *m)
+{
+    fm_model *u = NULL;
+    if (fm_model_create(&u) != FM_OK)
+        return NULL;
+    fm_model_add_vertices(u, m->xyz, m->num_vertices);
+    for (int64_t f = 0; f < m->num_faces; f++)
+        fm_model_add_face(u, fm_model_face_vertices(m, f), (int)fm_model_face_size(m, f),
+                          m->fragment[f], FM_UNLABELLED, FM_UNLABELLED);
+    return u;
+}
+
 static fm_model *read_model(const char *dir, const char *name)
 {
     char path[1024], err[512];
@@ -245,6 +260,13 @@ int main(void)
             CHECK(m != NULL, "%s could not be read", shared[i]);
             if (m)
                 check_model(shared[i], m, FM_LATTICE_HEXAGONAL, 1);
+            if (m && i == 0) {
+                fm_model *u = unlabelled_copy(m);
+                CHECK(u != NULL, "the unlabelled copy of %s was not built", shared[i]);
+                if (u)
+                    check_model("elephant (unlabelled)", u, FM_LATTICE_HEXAGONAL, 1);
+                fm_model_free(u);
+            }
             fm_model_free(m);
         }
         fm_model *m = read_model(FRAGMESH_SHARED_DATA, "fandisk");

@@ -171,6 +171,17 @@ static void close_views(fm_recovery *r, cover_view *view, int workers)
     }
 }
 
+/* The workers for chunks chunks on r's mesh (as fm_parallel_for would start them). */
+static int view_workers(const fm_recovery *r, int64_t chunks)
+{
+    int workers = r->mesh->threads;
+    if (workers > FM_MAX_THREADS)
+        workers = FM_MAX_THREADS;
+    if ((int64_t)workers > chunks)
+        workers = chunks > 0 ? (int)chunks : 1;
+    return workers;
+}
+
 /* The chunks' covers, in chunk order, into out; or the first failure, in triangle order. */
 static fm_status merge_covers(fm_recovery *r, cover_part *parts, int64_t chunks,
                               fm_constrained *out, fm_error *error)
@@ -214,11 +225,7 @@ static fm_status merge_covers(fm_recovery *r, cover_part *parts, int64_t chunks,
 static fm_status gather_covers(fm_recovery *r, fm_constrained *out, fm_error *error)
 {
     const int64_t nt = r->con->num_triangles, chunks = (nt + COVER_CHUNK - 1) / COVER_CHUNK;
-    int workers = r->mesh->threads;
-    if (workers > FM_MAX_THREADS)
-        workers = FM_MAX_THREADS;
-    if ((int64_t)workers > chunks)
-        workers = chunks > 0 ? (int)chunks : 1;
+    const int workers = view_workers(r, chunks);
     cover_job job = {.r = r};
     job.parts = calloc((size_t)(chunks ? chunks : 1), sizeof *job.parts);
     job.view = calloc((size_t)workers, sizeof *job.view);
@@ -443,18 +450,28 @@ done:
     return st;
 }
 
-/* For an unlabelled model: the region on each side of every constrained triangle, read
- * from the two tets that share it. */
-static fm_status sides_from_regions(fm_recovery *rec, fm_classification *c, fm_error *error)
+typedef struct sides_job {
+    fm_recovery *r;
+    cover_view *view;        /* per worker; [0] unused */
+    fm_classification *c;
+    atomic_int oom;
+} sides_job;
+
+static void sides_range(void *context, int64_t begin, int64_t end, int worker)
 {
+    sides_job *job = context;
+    fm_recovery *rec = worker == 0 ? job->r : &job->view[worker].rec;
     fm_tetmesh *m = rec->mesh;
+    fm_classification *c = job->c;
     const fm_constrained *con = &c->triangles;
-    for (int64_t i = 0; i < con->count; i++) {
+    for (int64_t i = begin; i < end; i++) {
         const int64_t *v = &con->vertices[3 * i];
         int32_t side[2] = {FM_EXTERIOR, FM_EXTERIOR}; /* negative, positive */
         int64_t n = fm_vertex_star(m, (int32_t)v[0], &rec->star, &rec->star_cap);
-        if (n < 0)
-            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+        if (n < 0) {
+            atomic_store(&job->oom, 1);
+            return;
+        }
         for (int64_t k = 0; k < n; k++) {
             uint32_t t = rec->star[k];
             const int32_t *tv = m->tets[t].v;
@@ -473,6 +490,26 @@ static fm_status sides_from_regions(fm_recovery *rec, fm_classification *c, fm_e
         c->side_negative[i] = side[0];
         c->side_positive[i] = side[1];
     }
+}
+
+/* For an unlabelled model: the region on each side of every constrained triangle, read
+ * from the two tets that share it; on the mesh's workers (each triangle writes its own
+ * sides), through views as the cover collection. */
+static fm_status sides_from_regions(fm_recovery *rec, fm_classification *c, fm_error *error)
+{
+    const int64_t n = c->triangles.count, chunks = (n + COVER_CHUNK - 1) / COVER_CHUNK;
+    const int workers = view_workers(rec, chunks);
+    sides_job job = {.r = rec, .c = c};
+    atomic_init(&job.oom, 0);
+    job.view = calloc((size_t)workers, sizeof *job.view);
+    int ok = job.view && open_views(rec, job.view, workers);
+    if (ok)
+        fm_parallel_for(workers, n, COVER_CHUNK, sides_range, &job);
+    if (job.view)
+        close_views(rec, job.view, workers);
+    free(job.view);
+    if (!ok || atomic_load(&job.oom))
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     return FM_OK;
 }
 

@@ -32,6 +32,7 @@ struct fm_mesh {
     int64_t *triangle_inputs;     /* per constrained triangle: its input triangle */
     int64_t *point_edge, *point_face;
     fm_statistics stats;
+    int threads;                  /* the build's workers, for the result operations */
 };
 
 void fm_mesh_free(fm_mesh *mesh)
@@ -570,6 +571,7 @@ static fm_status make_output(build *b, fm_error *error)
     b->result = calloc(1, sizeof *b->result);
     if (!b->result)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    b->result->threads = b->mesh.threads;
     fm_status s = make_result(&b->rec, &b->cls.triangles, b->model, b->cls.region,
                               b->options->improve ? &b->improved : NULL, b->result, error);
     if (s == FM_OK)
@@ -752,6 +754,11 @@ void *fm_mesh_take_array(fm_mesh *m, fm_mesh_array which)
 /* ---- The result operations' view (result/result.h): the arrays and counts by address.
  * Kept next to the struct so that result/ never depends on its layout. ---- */
 #include "result/result.h"
+
+int fm_mesh_threads(const fm_mesh *m)
+{
+    return m->threads > 0 ? m->threads : 1;
+}
 
 void fm_mesh_arrays_of(fm_mesh *m, fm_mesh_arrays *a)
 {

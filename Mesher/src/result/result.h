@@ -26,6 +26,10 @@ typedef struct fm_mesh_arrays {
     fm_statistics *stats;
 } fm_mesh_arrays;
 
+/* The workers of the build that made mesh (>= 1), for the operations on its result
+ * (parallel.h: no result depends on it). */
+int fm_mesh_threads(const fm_mesh *mesh);
+
 /* Fills *out with the addresses of mesh's arrays and counts (mesh not NULL). */
 void fm_mesh_arrays_of(fm_mesh *mesh, fm_mesh_arrays *out);
 

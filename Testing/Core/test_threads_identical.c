@@ -10,6 +10,10 @@
  * one of them without its labels (regions by flood fill), one with no lattice and no improvement (the result's own quality
  * measurement), and stress models of Data/.
  *
+ * On one model the result operations (fm_mesh_tet_dihedral_range, fm_mesh_locate_points,
+ * which run on the build's workers) must give the same answers for every thread count, and
+ * every mesh vertex must be located in the lowest tet that has it as a corner.
+ *
  * The validation error of a bad model must also be the same for every thread count:
  * the same status, entities and message. A synthetic model of many separate pairs of
  * crossing triangles, the first pair well after the start, checks that the error names
@@ -108,8 +112,57 @@ static void compare_meshes(const char *name, int threads, const fm_mesh *a, cons
           (long long)sb.bad_after, (long long)sa.bad_before, (long long)sa.bad_after);
 }
 
-/* Meshes the model with every thread count and compares with one thread. */
-static void check_model(const char *name, const fm_model *m, fm_lattice lattice, int improve)
+/* The result operations on mesh r (built with `threads`): every tet's dihedral range
+ * must be the one-thread mesh's (a), and each mesh vertex, located, must be in the lowest
+ * tet that has it as a corner (a vertex lies in no other closed tet of a valid mesh). */
+static void check_operations(const char *name, int threads, const fm_mesh *a, const fm_mesh *r)
+{
+    const int64_t nt = fm_mesh_num_tets(r), np = fm_mesh_num_points(r);
+    double *lo_a = malloc((size_t)(nt + 1) * sizeof *lo_a);
+    double *lo_r = malloc((size_t)(nt + 1) * sizeof *lo_r);
+    double *hi_a = malloc((size_t)(nt + 1) * sizeof *hi_a);
+    double *hi_r = malloc((size_t)(nt + 1) * sizeof *hi_r);
+    int64_t *located = malloc((size_t)(np + 1) * sizeof *located);
+    int64_t *lowest = malloc((size_t)(np + 1) * sizeof *lowest);
+    if (!lo_a || !lo_r || !hi_a || !hi_r || !located || !lowest) {
+        CHECK(0, "%s: out of memory", name);
+    } else {
+        fm_mesh_tet_dihedral_range(a, lo_a, hi_a);
+        fm_mesh_tet_dihedral_range(r, lo_r, hi_r);
+        CHECK(memcmp(lo_a, lo_r, (size_t)nt * sizeof *lo_a) == 0 &&
+                  memcmp(hi_a, hi_r, (size_t)nt * sizeof *hi_a) == 0,
+              "%s, %d threads: the tets' dihedral ranges differ from one thread's", name, threads);
+        for (int64_t p = 0; p < np; p++)
+            lowest[p] = -1;
+        const int64_t *tv = fm_mesh_tets(r);
+        for (int64_t t = nt - 1; t >= 0; t--)
+            for (int i = 0; i < 4; i++)
+                lowest[tv[4 * t + i]] = t;
+        fm_error e;
+        const fm_status s = fm_mesh_locate_points(r, fm_mesh_points(r), np, located, &e);
+        CHECK(s == FM_OK, "%s, %d threads: location failed: %s", name, threads, e.message);
+        int64_t wrong = 0, first = -1;
+        for (int64_t p = 0; p < np && s == FM_OK; p++)
+            if (located[p] != lowest[p] && wrong++ == 0)
+                first = p;
+        CHECK(wrong == 0,
+              "%s, %d threads: %lld vertices located in another tet than the lowest with "
+              "them (vertex %lld: tet %lld, expected %lld)", name, threads, (long long)wrong,
+              (long long)first, first >= 0 ? (long long)located[first] : -1LL,
+              first >= 0 ? (long long)lowest[first] : -1LL);
+    }
+    free(lo_a);
+    free(lo_r);
+    free(hi_a);
+    free(hi_r);
+    free(located);
+    free(lowest);
+}
+
+/* Meshes the model with every thread count and compares with one thread (and, with
+ * operations, the result operations too). */
+static void check_model(const char *name, const fm_model *m, fm_lattice lattice, int improve,
+                        int operations)
 {
     fm_mesh *first = NULL;
     for (int k = 0; k < NTHREADS; k++) {
@@ -131,6 +184,8 @@ static void check_model(const char *name, const fm_model *m, fm_lattice lattice,
             continue;
         }
         compare_meshes(name, THREADS[k], first, r);
+        if (operations)
+            check_operations(name, THREADS[k], first, r);
         fm_mesh_free(r);
     }
     fm_mesh_free(first);
@@ -243,7 +298,7 @@ int main(void)
         fm_model *m = read_model(FRAGMESH_DATA_DIR, stress[i]);
         CHECK(m != NULL, "%s could not be read", stress[i]);
         if (m)
-            check_model(stress[i], m, FM_LATTICE_HEXAGONAL, 1);
+            check_model(stress[i], m, FM_LATTICE_HEXAGONAL, 1, 0);
         fm_model_free(m);
     }
 
@@ -259,19 +314,19 @@ int main(void)
             fm_model *m = read_model(FRAGMESH_SHARED_DATA, shared[i]);
             CHECK(m != NULL, "%s could not be read", shared[i]);
             if (m)
-                check_model(shared[i], m, FM_LATTICE_HEXAGONAL, 1);
+                check_model(shared[i], m, FM_LATTICE_HEXAGONAL, 1, i == 0);
             if (m && i == 0) {
                 fm_model *u = unlabelled_copy(m);
                 CHECK(u != NULL, "the unlabelled copy of %s was not built", shared[i]);
                 if (u)
-                    check_model("elephant (unlabelled)", u, FM_LATTICE_HEXAGONAL, 1);
+                    check_model("elephant (unlabelled)", u, FM_LATTICE_HEXAGONAL, 1, 0);
                 fm_model_free(u);
             }
             fm_model_free(m);
         }
         fm_model *m = read_model(FRAGMESH_SHARED_DATA, "fandisk");
         if (m)
-            check_model("fandisk (no lattice, no improvement)", m, FM_LATTICE_NONE, 0);
+            check_model("fandisk (no lattice, no improvement)", m, FM_LATTICE_NONE, 0, 0);
         fm_model_free(m);
         m = read_model(FRAGMESH_SHARED_DATA, "bad_cow");
         if (m) {

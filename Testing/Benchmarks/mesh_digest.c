@@ -8,8 +8,9 @@
  * build prints its status, entities and message instead. On stderr: the build's seconds,
  * and wall and process CPU seconds per stage as the progress callback saw the stages
  * start ("improve" runs to the end, so it includes writing the result). LATTICE is an
- * fm_lattice (0 none .. 3 adaptive), IMPROVE 0 or 1, THREADS fm_options.threads (default
- * 0: the cores present), the others fm_options_default's. Two builds give equal lines for
+ * fm_lattice (0 none .. 3 adaptive), IMPROVE 0 or 1, THREADS fm_options.threads (without
+ * it the environment's FRAGMESH_THREADS, else 0: the cores present), the others
+ * fm_options_default's. Two builds give equal lines for
  * the same mesh, and equal order-independent hashes for the same sets in another order
  * (digest.sh, threads_identity.sh).
  */
@@ -77,7 +78,8 @@ int main(int argc, char **argv)
     fm_options o; fm_options_default(&o);
     o.lattice = (fm_lattice)atoi(argv[2]);
     o.improve = atoi(argv[3]);
-    o.threads = argc > 4 ? atoi(argv[4]) : 0;
+    o.threads = argc > 4 ? atoi(argv[4])
+                         : getenv("FRAGMESH_THREADS") ? atoi(getenv("FRAGMESH_THREADS")) : 0;
     stage_clock clock;
     memset(&clock, 0, sizeof clock);
     clock.last = -1;

@@ -40,6 +40,8 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/smooth.c
   src/improve/flip.c
   src/improve/peel.c
+  src/improve/split.c
+  src/improve/split_simplex.c
   src/improve/insert.c
   src/improve/schedule.c
   src/improve/working_mesh.c

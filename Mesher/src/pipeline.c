@@ -79,10 +79,13 @@ static int64_t dihedral_histograms(const fm_mesh *r, int64_t *min_hist, int64_t 
 /* The per-point constraint of the result from the record: for an EDGE point the ends of
  * its input edge, for a FACE point its input face, for an EDGE point on a polygon's
  * diagonal (an edge whose input triangles, two or more, all belong to one face) that
- * face. point_map (NULL: the identity) takes the record's points to the result's; a
- * result point that no record point maps to is a point the improvement inserted. */
+ * face. point_map (NULL: the identity) takes vertices [0, num_mapped) to the result's
+ * points. After boundary splits (imp->owner) each vertex has its kind and owner in imp;
+ * otherwise the record's vertices are looked at, and a result point that none maps to is
+ * a point the improvement inserted. */
 static fm_status record_point_constraints(fm_mesh *r, const fm_constraints *con,
-                                          const int64_t *point_map, fm_error *error)
+                                          const int64_t *point_map, int64_t num_mapped,
+                                          const fm_improve_tetmesh_result *imp, fm_error *error)
 {
     const size_t np = (size_t)(r->num_points ? r->num_points : 1);
     const size_t ne = (size_t)(con->num_edges ? con->num_edges : 1);
@@ -110,20 +113,24 @@ static fm_status record_point_constraints(fm_mesh *r, const fm_constraints *con,
             edge_face[e] = -1;
     for (int64_t p = 0; p < r->num_points; p++)
         origin[p] = -1;
-    for (int64_t v = 0; v < con->num_vertices; v++) {
+    /* the boundary splits of the improvement extend the record (imp->kind, imp->owner) */
+    const int64_t nrec = imp && imp->owner ? num_mapped : con->num_vertices;
+    for (int64_t v = 0; v < nrec; v++) {
         const int64_t p = point_map ? point_map[v] : v;
         if (p >= 0 && p < r->num_points)
             origin[p] = v;
     }
     for (int64_t p = 0; p < r->num_points; p++) {
         const int64_t v = origin[p];
-        const int kind = v >= 0 ? con->kind[v] : FM_POINT_VOLUME;
+        const int split = imp && imp->owner && v >= 0;
+        const int kind = split ? imp->kind[v] : v >= 0 ? con->kind[v] : FM_POINT_VOLUME;
+        const int64_t owner = split ? imp->owner[v] : v >= 0 ? con->owner[v] : -1;
         r->point_edge[2 * p] = r->point_edge[2 * p + 1] = -1;
         r->point_face[p] = -1;
         if (kind == FM_POINT_FACE) {
-            r->point_face[p] = con->tri_face[con->owner[v]];
+            r->point_face[p] = con->tri_face[owner];
         } else if (kind == FM_POINT_EDGE) {
-            const int64_t e = con->owner[v];
+            const int64_t e = owner;
             for (int k = 0; k < 2; k++) {
                 const int64_t end = con->edge_vertices[2 * e + k];
                 r->point_edge[2 * p + k] = point_map ? point_map[end] : end;
@@ -300,7 +307,7 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
         out->triangle_positive[i] = model->region_positive[face];
         out->triangle_negative[i] = model->region_negative[face];
     }
-    fm_status s = record_point_constraints(out, r->con, map, error);
+    fm_status s = record_point_constraints(out, r->con, map, m->num_vertices, imp, error);
     free(map);
     return s;
 }
@@ -513,11 +520,52 @@ static fm_status stage_classify(build *b, fm_error *error)
     return s;
 }
 
+/* After boundary splits, the constrained triangles of the classification become the
+ * improvement's, each with the input triangle and sides of the one it was split from. */
+static fm_status adopt_split_triangles(fm_classification *cls, fm_improve_tetmesh_result *imp,
+                                       fm_error *error)
+{
+    const int64_t n = imp->num_triangles;
+    int64_t *input = malloc((size_t)(n ? n : 1) * sizeof *input);
+    int32_t *neg = malloc((size_t)(n ? n : 1) * sizeof *neg);
+    int32_t *pos = malloc((size_t)(n ? n : 1) * sizeof *pos);
+    if (!input || !neg || !pos) {
+        free(input);
+        free(neg);
+        free(pos);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
+    for (int64_t i = 0; i < n; i++) {
+        const int64_t o = imp->triangle_origin[i];
+        input[i] = cls->triangles.triangle[o];
+        neg[i] = cls->side_negative[o];
+        pos[i] = cls->side_positive[o];
+    }
+    fm_constrained *t = &cls->triangles;
+    free(t->vertices);
+    free(t->triangle);
+    free(t->slots); /* nothing looks triangles up after the improvement */
+    free(cls->side_negative);
+    free(cls->side_positive);
+    t->vertices = imp->triangles;
+    t->triangle = input;
+    t->count = t->capacity = n;
+    t->slots = NULL;
+    t->slot_count = 0;
+    cls->side_negative = neg;
+    cls->side_positive = pos;
+    imp->triangles = NULL;
+    return FM_OK;
+}
+
 /* The improvement, in place on the classified kernel mesh (it may grow cls.region). */
 static fm_status stage_improve(build *b, fm_error *error)
 {
-    return improve_result(&b->rec, &b->cls.triangles, &b->cls.region, b->options, &b->st,
-                          &b->improved, error);
+    fm_status s = improve_result(&b->rec, &b->cls.triangles, &b->cls.region, b->options,
+                                 &b->st, &b->improved, error);
+    if (s == FM_OK && b->improved.triangles)
+        s = adopt_split_triangles(&b->cls, &b->improved, error);
+    return s;
 }
 
 /* The result arrays, written once from the classified (and improved) kernel mesh; then

@@ -95,12 +95,54 @@ static int load(const char *path, fm_model **m)
     return 0;
 }
 
+/* The points and tets of r as an ASCII VTK unstructured grid (for the independent
+ * checkers); 0 on success. */
+static int write_vtu(const char *name, const fm_mesh *r)
+{
+    FILE *f = fopen(name, "w");
+    if (!f)
+        return 1;
+    const int64_t np = fm_mesh_num_points(r), nt = fm_mesh_num_tets(r);
+    const double *x = fm_mesh_points(r);
+    const int64_t *t = fm_mesh_tets(r);
+    fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\">\n"
+               "<UnstructuredGrid><Piece NumberOfPoints=\"%lld\" NumberOfCells=\"%lld\">\n"
+               "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+            (long long)np, (long long)nt);
+    for (int64_t i = 0; i < 3 * np; i++)
+        fprintf(f, "%.17g\n", x[i]);
+    fprintf(f, "</DataArray></Points>\n<PointData><DataArray type=\"UInt8\" Name=\"PointKind\" "
+               "format=\"ascii\">\n");
+    for (int64_t i = 0; i < np; i++)
+        fprintf(f, "%d\n", fm_mesh_point_kinds(r)[i]);
+    fprintf(f, "</DataArray></PointData>\n<Cells><DataArray type=\"Int64\" Name=\"connectivity\" "
+               "format=\"ascii\">\n");
+    for (int64_t i = 0; i < 4 * nt; i++)
+        fprintf(f, "%lld\n", (long long)t[i]);
+    fprintf(f, "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for (int64_t i = 0; i < nt; i++)
+        fprintf(f, "%lld\n", (long long)(4 * (i + 1)));
+    fprintf(f, "</DataArray><DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for (int64_t i = 0; i < nt; i++)
+        fprintf(f, "10\n");
+    fprintf(f, "</DataArray></Cells>\n<CellData><DataArray type=\"Int32\" Name=\"RegionId\" "
+               "format=\"ascii\">\n");
+    for (int64_t i = 0; i < nt; i++)
+        fprintf(f, "%d\n", fm_mesh_tet_regions(r)[i]);
+    fprintf(f, "</DataArray></CellData></Piece></UnstructuredGrid></VTKFile>\n");
+    return fclose(f) != 0;
+}
+
 static int run_mesh(int argc, char **argv)
 {
     fm_options o;
     fm_options_default(&o);
-    const char *path = NULL;
+    const char *path = NULL, *vtu = NULL;
     for (int a = 0; a < argc; a++) {
+        if (strcmp(argv[a], "--vtu") == 0 && a + 1 < argc) {
+            vtu = argv[++a];
+            continue;
+        }
         if (strcmp(argv[a], "--lattice") == 0 && a + 1 < argc) {
             int k = 0;
             while (k < 4 && strcmp(argv[a + 1], lattice_names[k]) != 0)
@@ -172,6 +214,12 @@ static int run_mesh(int argc, char **argv)
            (long long)st.points, (long long)st.tets, (long long)st.bad_before,
            (long long)st.bad_after, (long long)st.bad_forced, (long long)st.lattice_inserted,
            st.seconds_total, st.seconds_improve);
+    printf("unforced: %lld min_dihedral_unforced %.3f steiner edge %lld face %lld volume %lld\n",
+           (long long)st.bad_by_cause[FM_FORCED_NONE], st.min_dihedral_unforced,
+           (long long)st.steiner[FM_POINT_EDGE], (long long)st.steiner[FM_POINT_FACE],
+           (long long)st.steiner[FM_POINT_VOLUME]);
+    if (vtu && write_vtu(vtu, r))
+        fprintf(stderr, "bench_improve: cannot write %s\n", vtu);
     int mismatch = 0;
     if (st.points != q.vtx || st.tets != q.tets || st.bad_after != q.bad ||
         st.bad_forced != nforced || forced_not_bad != 0) {

@@ -206,7 +206,8 @@ static int excused_point(const features *f, const double *x, long double eps)
 }
 
 /* Meshes m (freed here) with default options (spacing > 0: that lattice spacing) and
- * checks every certificate; forced tets of kind `expect` must be there. */
+ * checks every certificate; forced tets of kind `expect` must be there (expect < 0: no
+ * bad tet may remain at all). */
 /* The dihedral causes certified by an edge point alone (no end of the edge in the tet). */
 static int64_t via_edge_points;
 
@@ -313,7 +314,10 @@ static void check_model(const char *name, fm_model *m, int expect, double spacin
            (long long)by_cause[FM_FORCED_NONE], (long long)unexcused, (long long)false_causes,
            (long long)via_edge_points, (double)lo_unforced);
     CHECK(by_cause[FM_FORCED_NONE] == unexcused);
-    CHECK(by_cause[expect] > 0);
+    if (expect >= 0)
+        CHECK(by_cause[expect] > 0);
+    else
+        CHECK(bad == 0);
     CHECK(st.bad_after == bad);
     CHECK(st.bad_forced == nforced);
     for (int k = 0; k < FM_FORCED_KIND_COUNT; k++)
@@ -378,9 +382,11 @@ int main(void)
     fm_model *m = read_model("cad_needle_slot");
     if (m)
         check_model("cad_needle_slot", m, FM_FORCED_FACE_ANGLE, 0);
+    /* the boundary splits of the improvement remove the tets that its sharp input
+     * vertices would force */
     m = read_model("graded_extrusion");
     if (m)
-        check_model("graded_extrusion", m, FM_FORCED_FACE_ANGLE, 0);
+        check_model("graded_extrusion", m, -1, 0);
     check_model("hinged sheet", hinged_sheet(), FM_FORCED_DIHEDRAL, 0);
     /* a fine lattice: the hinge is split by edge points, which carry its dihedral */
     via_edge_points = 0;

@@ -5,10 +5,12 @@
  * recovered, classified mesh, with the constraint record of recovery), or on plain
  * arrays (fm_improve, which builds a kernel mesh from them and returns new arrays). It
  * climbs hills: every change it accepts raises the worst smallest-sine quality of
- * the tets it touches, so the mesh never gets worse. It never removes, crosses or moves
- * a vertex off a constrained triangle, never changes the boundary or a region's volume
- * (except by peel-off, which is off unless asked for), and keeps every tet positively
- * oriented (exact orient3d).
+ * the tets it touches, so the mesh never gets worse. It never removes or crosses a
+ * constrained triangle nor moves a vertex off one; it may split one with a Steiner point
+ * on it (split.c: the pieces keep its input triangle and sides, the point is recorded on
+ * its input edge or triangle). It never changes the boundary or a region's volume (except
+ * by peel-off, which is off unless asked for, and by the rounding of boundary points to
+ * doubles), and keeps every tet positively oriented (exact orient3d).
  *
  * Quality measure: per tet the smallest sine of its six dihedral angles (negative for an
  * inverted tet). A tet is bad when its smallest dihedral angle is below bad_min_dihedral
@@ -69,6 +71,10 @@ typedef struct fm_improve_input {
                                     17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
+    int split;                   /* Steiner points on constrained edges and faces where
+                                    the interior operations fail (default on; only in
+                                    place, fm_improve_tetmesh: fm_improve's result has no
+                                    constrained triangles to report them in) */
     uint64_t memory_limit;       /* bytes of the kernel mesh and the improvement's arrays
                                     beside it, as they grow; 0: none; exceeding it is
                                     FM_ERR_MEMORY_LIMIT */
@@ -89,6 +95,7 @@ typedef struct fm_improve_stats {
     int64_t max_dihedral_hist_before[FM_HISTOGRAM_BINS], max_dihedral_hist_after[FM_HISTOGRAM_BINS];
     int64_t smoothed, flips23, flips32, flips44, peeled;  /* accepted operations */
     int64_t inserted, removed;               /* points added / swallowed by insertion */
+    int64_t split_edges, split_faces;        /* Steiner points put on input edges / faces */
     int64_t movable_vertices, passes;
     int budget_exhausted;                     /* stopped by time or passes, not by convergence */
     double seconds;
@@ -126,7 +133,8 @@ void fm_improve_result_free(fm_improve_result *out);
 
 /* In place on a kernel mesh (the pipeline's recovered, classified mesh): region holds one
  * region per slot, -1 outside (exterior tets; infinite tets are set to -1); no tet of
- * region -1 is modified (re-triangulated or relabelled), a face towards one is a wall;
+ * region -1 is relabelled or re-triangulated, except combinatorially around a Steiner
+ * point put on the outer boundary (split.c); a face towards one is a wall;
  * a boundary vertex may slide within its input face, so the orientation of the region -1
  * tets at it is not kept (the result leaves them out). Of *in the options, the kinds
  * (per vertex of mesh), the record and the constrained triangles are used (xyz, tets,
@@ -137,12 +145,21 @@ void fm_improve_result_free(fm_improve_result *out);
  * out->forced is per slot; the causes' ids are listed for the forced slots only (few), in
  * slot order. The vertex hints of the mesh are rebuilt. */
 typedef struct fm_improve_tetmesh_result {
-    uint8_t *kind;               /* per vertex after: inserted points FM_POINT_VOLUME */
+    uint8_t *kind;               /* per vertex after: inserted points FM_POINT_VOLUME, those
+                                    put on the constraints FM_POINT_EDGE / FM_POINT_FACE */
     uint8_t *removed;            /* per vertex: 1 when point insertion swallowed it */
     uint8_t *forced;             /* per slot: the fm_forced_kind of a bad tet, 0 if none */
     int64_t num_forced;          /* slots with forced != 0 */
     int64_t *forced_at;          /* those slots, ascending */
     int64_t *forced_ids;         /* 2 per entry of forced_at: the cause's vertex indices */
+    /* After boundary splits (NULL and 0 when none happened): the constrained triangles
+     * (3 vertices each, ascending), per triangle the index in in->triangles of the one it
+     * is or was split from (its input triangle and sides are that one's), and per vertex
+     * its owner (input triangle of a FACE point, input edge of an EDGE point, else -1). */
+    int64_t num_triangles;
+    int64_t *triangles;
+    int64_t *triangle_origin;
+    int64_t *owner;
     fm_improve_stats stats;
 } fm_improve_tetmesh_result;
 fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,

@@ -51,6 +51,10 @@ typedef struct fm_im_mesh {
     uint32_t *vmark;       /* per vertex: marks of a search (insert.c), see vmark_now */
     uint32_t vmark_now;
     double *geom;          /* 6 per vertex: FM_IM_PLANE a, n; FM_IM_LINE a, b */
+    int64_t *owner;        /* per vertex: the record's input triangle (FACE) or input edge
+                              (EDGE), -1 for other kinds or without a record */
+    const fm_improve_input *rec;  /* the input record (borrowed): the input triangles'
+                                     corners, the input edges' ends */
     int64_t *vtet;         /* one live tet of a region containing the vertex, -1 if none */
     int64_t scap;          /* capacity of the per-slot arrays below */
     int32_t *reg;          /* per slot: region, -1 for tets no operation touches */
@@ -60,7 +64,16 @@ typedef struct fm_im_mesh {
     /* constrained triangles: open addressing over sorted triples, -1 = empty */
     int64_t *ckey;
     int64_t *cinput;       /* per ckey slot: the input triangle, FM_IM_INPUT_UNKNOWN if none */
+    int64_t *corigin;      /* per ckey slot: the index in the input's constrained-triangle
+                              list of the triangle it is (or was split from) */
     int64_t cmask;
+    int64_t cused;         /* ckey slots not empty (live or deleted) */
+    /* the constrained triangles made by boundary splits (split.c), in order: 3 vertices
+     * and the origin each (some split again later: only those still in the set count) */
+    int64_t *made;
+    int64_t nmade, made_cap;
+    int64_t splits_left;   /* boundary splits the budget still allows */
+    int64_t split_tries_left;  /* failed split attempts it still allows */
     fm_predicates pred;
     double bad_min, bad_max;
     double cos_min, cos_max;   /* their cosines, for the angle-free bad test */
@@ -127,6 +140,13 @@ void fm_im_mesh_clear(fm_im_mesh *m);
  * are set to -1); the kinds, record and constrained triangles from *in. */
 fm_status fm_im_mesh_attach(fm_im_mesh *m, fm_tetmesh *k, int32_t *region,
                             const fm_improve_input *in, fm_error *error);
+/* The movement mode and geometry of vertex v from its kind and owner alone (PLANE in its
+ * input triangle's plane, LINE along its input edge, FREE for lattice and volume points,
+ * FIXED otherwise); the walls at v are not looked at. */
+void fm_im_constraint_mode(fm_im_mesh *m, int64_t v);
+/* Whether input triangle tri of the record has input edge e as an edge (edges are unique
+ * by their end points). */
+int fm_im_triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e);
 /* Grow the per-vertex / per-slot arrays to cap entries; 0 when out of memory. */
 int fm_im_grow_vertices(fm_im_mesh *m, int64_t cap);
 int fm_im_grow_slots(fm_im_mesh *m, int64_t cap);
@@ -142,6 +162,13 @@ int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
  * constrained, FM_IM_INPUT_UNKNOWN when the record names none (or more than one). */
 #define FM_IM_INPUT_UNKNOWN (-2)
 int64_t fm_im_constrained_input(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
+/* The origin of the constrained triangle (a, b, c) (see corigin), -1 when not one. */
+int64_t fm_im_constrained_origin(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
+/* Adds (a, b, c) to the constrained set with its input triangle and origin (growing the
+ * table); 0 when out of memory or over the memory limit. Removes it. */
+int fm_im_constrained_add(fm_im_mesh *m, int64_t a, int64_t b, int64_t c, int64_t input,
+                          int64_t origin);
+void fm_im_constrained_remove(fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
 /* Whether face f of live tet t is a wall. */
 int fm_im_is_wall(const fm_im_mesh *m, int64_t t, int f);
 /* The vertices of face f of tet t, oriented so that the right-hand normal points out. */
@@ -165,6 +192,9 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v);
 #define FM_IM_MAX_NEW 128
 int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*newv)[4],
                   int nnew, double must_exceed, int commit, double *new_min);
+/* A free tet slot with the per-slot arrays grown to cover it; -1 when out of memory or
+ * over the limit. */
+int64_t fm_im_new_slot(fm_im_mesh *m);
 /* Smallest sine of live tet t. */
 double fm_im_quality(const fm_im_mesh *m, int64_t t);
 /* Whether live tet t is bad; with min_deg/max_deg not NULL also its dihedral range. */
@@ -185,6 +215,8 @@ void fm_im_pop_vertex(fm_im_mesh *m);
 /* Smart smoothing of vertex v: returns 1 when it moved (the worst quality of its star
  * rose and every incident tet stays positively oriented), 0 when not, -1 out of memory. */
 int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v);
+/* Puts x on the plane or line vertex v moves in (from its recorded constraint). */
+void fm_im_project(const fm_im_mesh *m, int64_t v, double *x);
 
 /* ---- flip.c (each returns 1 when applied, 0 when refused, -1 out of memory) ---- */
 int fm_im_flip23(fm_im_mesh *m, int64_t t, int f);
@@ -205,6 +237,16 @@ int fm_im_edge_ring(const fm_im_mesh *m, int64_t t, int i, int j, int64_t *aroun
  * and volume vertices inside the cavity disappear. 1 when applied, 0 when not, -1 out of
  * memory. */
 int fm_im_insert(fm_im_mesh *m, int64_t t);
+
+/* ---- split.c ---- */
+/* A Steiner point on a constrained triangle or subsegment of bad live tet t: on an edge of
+ * t that lies on an input edge (an FM_POINT_EDGE point) or inside a face of t that is a
+ * constrained triangle (an FM_POINT_FACE point), with a cavity around it on every side,
+ * each side keeping its region; every constrained triangle through the point is split with
+ * it, the pieces keeping its input triangle. Kept only when the worst quality of the live
+ * tets replaced rises and no bad tet is added. 1 when applied (the kind of the point in
+ * *kind, may be NULL), 0 when not, -1 out of memory. */
+int fm_im_split_boundary(fm_im_mesh *m, int64_t t, int *kind);
 
 /* ---- peel.c ---- */
 /* Removes bad tet t when it has a boundary face, none of its boundary faces is a

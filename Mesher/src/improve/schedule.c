@@ -17,6 +17,16 @@
  * safe): it lifts the bad and near-bad tets and leaves alone the near-regular bulk of a
  * lattice mesh, where smoothing costs time and removes no bad tet. */
 #define SMOOTH_WORTH 0.3
+/* The Steiner points put on the constraints in one run: at most one per SPLIT_SHARE
+ * vertices of the mesh plus SPLIT_FLOOR, so that a model whose bad tets no split helps
+ * cannot grow its boundary without end. */
+#define SPLIT_SHARE 8
+#define SPLIT_FLOOR 256
+/* Failed split attempts allowed per split of the budget: an attempt grows cavities on
+ * every side for a few candidates on each constrained edge and face of the tet, and on
+ * a model whose bad tets splits cannot fix (needles that need many points) the attempts
+ * would cost many times the rest of the improvement. */
+#define SPLIT_TRIES 4
 
 void fm_improve_input_default(fm_improve_input *in)
 {
@@ -33,6 +43,7 @@ void fm_improve_input_default(fm_improve_input *in)
     in->insert = 1;
     in->smooth_worth = SMOOTH_WORTH;
     in->peel = 0;
+    in->split = 1;
 }
 
 void fm_improve_result_free(fm_improve_result *out)
@@ -65,8 +76,9 @@ static int out_of_time(run_state *rs)
     return rs->stopped;
 }
 
-/* One attempt on bad tet t: smoothing, flips 3-2, 4-4 and 2-3, point insertion, and last peel-off
- * (it changes the meshed volume). Returns 1 when something was applied, 0 when nothing
+/* One attempt on bad tet t: smoothing, flips 3-2, 4-4 and 2-3, point insertion, a Steiner
+ * point on the constraints (after the interior operations: it adds boundary points, and a
+ * split is worth it only where they fail), and last peel-off (it changes the meshed volume). Returns 1 when something was applied, 0 when nothing
  * helped, -1 out of memory. */
 static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
 {
@@ -106,6 +118,21 @@ static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
         if (r > 0)
             m->stats->inserted++;
         return r;
+    }
+    if (m->splits_left > 0 && m->split_tries_left > 0) {
+        int kind = 0;
+        if ((r = fm_im_split_boundary(m, t, &kind)) == 0)
+            m->split_tries_left--;
+        if (r != 0) {
+            if (r > 0) {
+                m->splits_left--;
+                if (kind == FM_POINT_EDGE)
+                    m->stats->split_edges++;
+                else
+                    m->stats->split_faces++;
+            }
+            return r;
+        }
     }
     if (in->peel && (r = fm_im_peel(m, t)) != 0) {
         if (r > 0)
@@ -294,13 +321,16 @@ static fm_status check_options(const fm_improve_input *in, fm_error *error)
  * caller clears it), the statistics before, the schedule, and the statistics' remaining
  * fields. */
 static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
-                               fm_improve_stats *stats, fm_im_sharp *sharp, fm_error *error)
+                               fm_improve_stats *stats, fm_im_sharp *sharp, int split,
+                               fm_error *error)
 {
     m->stats = stats;
     fm_status s = fm_im_sharp_build(sharp, m, in, error);
     if (s != FM_OK)
         return s;
     m->sharp = sharp;
+    m->splits_left = split ? m->nv / SPLIT_SHARE + SPLIT_FLOOR : 0;
+    m->split_tries_left = SPLIT_TRIES * m->splits_left;
     for (int64_t v = 0; v < m->nv; v++)
         stats->movable_vertices += m->mode[v] != FM_IM_FIXED;
     fm_im_collect(m, stats, 0, NULL, NULL, NULL);
@@ -347,7 +377,7 @@ fm_status fm_improve(const fm_improve_input *in, fm_improve_result *out, fm_erro
     memset(&sharp, 0, sizeof sharp);
     s = fm_im_mesh_build(&m, in, error);
     if (s == FM_OK)
-        s = improve_built(&m, in, &rs, &stats, &sharp, error);
+        s = improve_built(&m, in, &rs, &stats, &sharp, 0, error);
     if (s == FM_OK)
         s = make_output(&m, in->num_points, out, error);
     fm_im_sharp_clear(&sharp);
@@ -370,7 +400,49 @@ void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out)
     free(out->forced);
     free(out->forced_at);
     free(out->forced_ids);
+    free(out->owner);
+    free(out->triangles);
+    free(out->triangle_origin);
     memset(out, 0, sizeof *out);
+}
+
+/* After boundary splits: the constrained triangles of the mesh, those of the input that
+ * remain in input order, then the pieces made by the splits that remain, in the order they
+ * were made, each with the index of the input triangle it comes from; and the per-vertex
+ * owners. Nothing when no split happened. */
+static fm_status split_triangles(fm_im_mesh *m, const fm_improve_input *in,
+                                 fm_improve_tetmesh_result *out, fm_error *error)
+{
+    if (m->nmade == 0)
+        return FM_OK;
+    int64_t n = 0;
+    for (int64_t i = 0; i < in->num_triangles; i++)
+        n += fm_im_constrained_origin(m, in->triangles[3 * i], in->triangles[3 * i + 1],
+                                      in->triangles[3 * i + 2]) == i;
+    for (int64_t i = 0; i < m->nmade; i++)
+        n += fm_im_constrained_origin(m, m->made[4 * i], m->made[4 * i + 1], m->made[4 * i + 2]) >= 0;
+    out->triangles = malloc((size_t)(n ? n : 1) * 3 * sizeof *out->triangles);
+    out->triangle_origin = malloc((size_t)(n ? n : 1) * sizeof *out->triangle_origin);
+    out->owner = malloc((size_t)(m->nv ? m->nv : 1) * sizeof *out->owner);
+    if (!out->triangles || !out->triangle_origin || !out->owner)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    int64_t k = 0;
+    for (int64_t i = 0; i < in->num_triangles + m->nmade; i++) {
+        const int64_t *v = i < in->num_triangles ? &in->triangles[3 * i]
+                                                 : &m->made[4 * (i - in->num_triangles)];
+        const int64_t origin = fm_im_constrained_origin(m, v[0], v[1], v[2]);
+        if (origin < 0 || (i < in->num_triangles && origin != i))
+            continue;
+        int64_t *w = &out->triangles[3 * k];
+        w[0] = v[0];
+        w[1] = v[1];
+        w[2] = v[2];
+        fm_sort3(w);
+        out->triangle_origin[k++] = origin;
+    }
+    out->num_triangles = k;
+    memcpy(out->owner, m->owner, (size_t)m->nv * sizeof *out->owner);
+    return FM_OK;
 }
 
 fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improve_input *in,
@@ -396,7 +468,9 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
     memset(&sharp, 0, sizeof sharp);
     s = fm_im_mesh_attach(&m, mesh, *region, in, error);
     if (s == FM_OK)
-        s = improve_built(&m, in, &rs, &stats, &sharp, error);
+        s = improve_built(&m, in, &rs, &stats, &sharp, in->split, error);
+    if (s == FM_OK)
+        s = split_triangles(&m, in, out, error);
     if (s == FM_OK) {
         const size_t slots = (size_t)fm_im_slots(&m) + 1;
         out->forced = calloc(slots, 1);

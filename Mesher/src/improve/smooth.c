@@ -97,7 +97,7 @@ static double dot3(const double *a, const double *b)
 /* Puts x back on the vertex's plane or line. Coordinates that the constraint fixes
  * exactly (an axis-aligned plane or line) are copied rather than computed, so that such
  * vertices stay exactly on their constraint. */
-static void project_point(const fm_im_mesh *m, int64_t v, double *x)
+void fm_im_project(const fm_im_mesh *m, int64_t v, double *x)
 {
     const double *g = &m->geom[6 * v];
     if (m->mode[v] == FM_IM_PLANE) {
@@ -236,7 +236,7 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
         for (int half = 0; half < MAX_HALVINGS && !accepted; half++, alpha *= 0.5) {
             for (int c = 0; c < 3; c++)
                 x[c] = here[c] + alpha * d[c];
-            project_point(m, v, x);
+            fm_im_project(m, v, x);
             /* the active tets first: a trial that fails usually fails on one of them */
             double w = HUGE_VAL;
             for (int a = 0; a < na && w > worst; a++)

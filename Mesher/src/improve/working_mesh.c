@@ -20,6 +20,10 @@ static int64_t table_size(int64_t n)
     return s;
 }
 
+/* Keys of the constrained set: an empty slot ends a probe, a deleted one does not. */
+#define KEY_EMPTY (-1)
+#define KEY_DELETED (-2)
+
 /* The slot of the constrained triangle (a, b, c) in m->ckey, -1 when it is not one. */
 static int64_t constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
@@ -29,11 +33,92 @@ static int64_t constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64
     fm_sort3(k);
     for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
         const int64_t *e = &m->ckey[3 * s];
-        if (e[0] < 0)
+        if (e[0] == KEY_EMPTY)
             return -1;
         if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2])
             return (int64_t)s;
     }
+}
+
+/* Puts the sorted triple k with its input and origin into the table (which has room). */
+static void constrained_put(fm_im_mesh *m, const int64_t k[3], int64_t input, int64_t origin)
+{
+    for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
+        int64_t *e = &m->ckey[3 * s];
+        if (e[0] < 0) {
+            m->cused += e[0] == KEY_EMPTY;
+            e[0] = k[0];
+            e[1] = k[1];
+            e[2] = k[2];
+            m->cinput[s] = input;
+            m->corigin[s] = origin;
+            return;
+        }
+    }
+}
+
+/* The table rebuilt at the size for its live entries plus room for `more`, dropping the
+ * deleted slots; 0 when out of memory or over the limit. */
+static int constrained_rehash(fm_im_mesh *m, int64_t more)
+{
+    int64_t live = 0;
+    for (int64_t s = 0; s <= m->cmask; s++)
+        live += m->ckey[3 * s] >= 0;
+    const int64_t size = table_size(2 * (live + more));
+    int64_t *key = malloc((size_t)size * 3 * sizeof *key);
+    int64_t *input = malloc((size_t)size * sizeof *input);
+    int64_t *origin = malloc((size_t)size * sizeof *origin);
+    if (!key || !input || !origin ||
+        (m->memory_limit && fm_im_bytes(m, m->vcap, m->scap) +
+                                    (uint64_t)(size - m->cmask - 1) * 5 * sizeof(int64_t) >
+                                m->memory_limit)) {
+        m->limit_hit |= key && input && origin;
+        free(key);
+        free(input);
+        free(origin);
+        return 0;
+    }
+    int64_t *old_key = m->ckey, *old_input = m->cinput, *old_origin = m->corigin;
+    const int64_t old_size = m->cmask + 1;
+    m->ckey = key;
+    m->cinput = input;
+    m->corigin = origin;
+    m->cmask = size - 1;
+    m->cused = 0;
+    for (int64_t s = 0; s < 3 * size; s++)
+        key[s] = KEY_EMPTY;
+    for (int64_t s = 0; s < old_size; s++)
+        if (old_key[3 * s] >= 0)
+            constrained_put(m, &old_key[3 * s], old_input[s], old_origin[s]);
+    free(old_key);
+    free(old_input);
+    free(old_origin);
+    return 1;
+}
+
+int fm_im_constrained_add(fm_im_mesh *m, int64_t a, int64_t b, int64_t c, int64_t input,
+                          int64_t origin)
+{
+    if (!m->ckey || 2 * (m->cused + 1) > m->cmask + 1)
+        if (!m->ckey || !constrained_rehash(m, 1))
+            return 0;
+    int64_t k[3] = {a, b, c};
+    fm_sort3(k);
+    constrained_put(m, k, input, origin);
+    return 1;
+}
+
+void fm_im_constrained_remove(fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    const int64_t s = constrained_slot(m, a, b, c);
+    if (s >= 0)
+        m->ckey[3 * s] = KEY_DELETED;
+}
+
+int64_t fm_im_constrained_origin(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+{
+    const int64_t s = constrained_slot(m, a, b, c);
+    return s < 0 ? -1 : m->corigin[s];
 }
 
 int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
@@ -122,11 +207,11 @@ static int grow_array(void **a, size_t size, int64_t old, int64_t cap)
 uint64_t fm_im_bytes(const fm_im_mesh *m, int64_t vcap, int64_t tcap)
 {
     const uint64_t per_vertex = 3 * sizeof(double) + sizeof(uint32_t) + /* kernel */
-                                3 + sizeof(uint32_t) + 6 * sizeof(double) + sizeof(int64_t) +
+                                3 + sizeof(uint32_t) + 6 * sizeof(double) + 2 * sizeof(int64_t) +
                                 2 * sizeof(uint64_t);
     const uint64_t per_slot = sizeof(fm_tet) + 1 + /* kernel */
                               sizeof(int32_t) + sizeof(uint32_t) + sizeof(uint64_t);
-    const uint64_t set = m->ckey ? (uint64_t)(m->cmask + 1) * 4 * sizeof(int64_t) : 0;
+    const uint64_t set = m->ckey ? (uint64_t)(m->cmask + 1) * 5 * sizeof(int64_t) : 0;
     return (uint64_t)vcap * per_vertex + (uint64_t)tcap * per_slot + set;
 }
 
@@ -152,6 +237,7 @@ int fm_im_grow_vertices(fm_im_mesh *m, int64_t cap)
         !grow_array((void **)&m->vmark, sizeof *m->vmark, old, cap) ||
         !grow_array((void **)&m->geom, 6 * sizeof *m->geom, old, cap) ||
         !grow_array((void **)&m->vtet, sizeof *m->vtet, old, cap) ||
+        !grow_array((void **)&m->owner, sizeof *m->owner, old, cap) ||
         !grow_array((void **)&m->changed, sizeof *m->changed, old, cap) ||
         !grow_array((void **)&m->smooth_tried, sizeof *m->smooth_tried, old, cap))
         return 0;
@@ -192,6 +278,7 @@ int64_t fm_im_add_vertex(fm_im_mesh *m, const double *x, uint8_t kind)
     m->mode[v] = FM_IM_FREE;
     m->removed[v] = 0;
     m->vtet[v] = -1;
+    m->owner[v] = -1;
     m->changed[v] = m->clock;
     m->smooth_tried[v] = 0;
     return v;
@@ -274,7 +361,7 @@ static int same_set(const int64_t *a, const int64_t *b)
 
 /* A free slot of the kernel mesh (its free list first), with the per-slot arrays grown
  * to cover it; -1 when out of memory or over the limit. */
-static int64_t new_slot(fm_im_mesh *m)
+int64_t fm_im_new_slot(fm_im_mesh *m)
 {
     if (m->k->free_head == FM_NOREF && m->k->num_slots == m->k->slot_capacity &&
         !within_limit(m, m->vcap, (int64_t)m->k->slot_capacity + m->k->slot_capacity / 2 + 64))
@@ -426,7 +513,7 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
     /* allocate first (the only step that can fail), then free the old slots */
     int64_t id[FM_IM_MAX_NEW];
     for (int k = 0; k < nnew; k++) {
-        id[k] = new_slot(m);
+        id[k] = fm_im_new_slot(m);
         if (id[k] < 0) {
             for (int j = 0; j < k; j++) /* return the slots taken so far */
                 fm_tetmesh_free_tet(m->k, (uint32_t)id[j]);
@@ -483,7 +570,8 @@ fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_
     if (!m->ckey)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     m->cinput = malloc((size_t)size * sizeof *m->cinput);
-    if (!m->cinput)
+    m->corigin = malloc((size_t)size * sizeof *m->corigin);
+    if (!m->cinput || !m->corigin)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     m->cmask = size - 1;
     for (int64_t s = 0; s < 3 * size; s++)
@@ -512,6 +600,8 @@ fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_
                 e[1] = k[1];
                 e[2] = k[2];
                 m->cinput[s] = input;
+                m->corigin[s] = i;
+                m->cused++;
                 break;
             }
             if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {

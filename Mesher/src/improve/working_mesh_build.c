@@ -123,7 +123,7 @@ static fm_status check_record(const fm_improve_input *in, fm_error *error)
 
 /* Whether input triangle tri has the input edge e as one of its edges (edges are unique
  * by their end points). */
-static int triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e)
+int fm_im_triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e)
 {
     const int64_t *c = &in->input_triangle_corners[3 * tri], *x = &in->input_edge_ends[2 * e];
     int hits = 0;
@@ -132,43 +132,48 @@ static int triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e)
     return hits == 2;
 }
 
+void fm_im_constraint_mode(fm_im_mesh *m, int64_t v)
+{
+    const fm_improve_input *in = m->rec;
+    const int record = in->owner && in->triangle_input;
+    const int kind = m->kind[v];
+    uint8_t mode = FM_IM_FIXED;
+    double *g = &m->geom[6 * v];
+    if (kind == FM_POINT_VOLUME || kind == FM_POINT_LATTICE) {
+        mode = FM_IM_FREE;
+    } else if (kind == FM_POINT_FACE && record && m->owner[v] >= 0) {
+        const int64_t *c = &in->input_triangle_corners[3 * m->owner[v]];
+        const double *a = fm_im_x(m, c[0]), *b = fm_im_x(m, c[1]), *d = fm_im_x(m, c[2]);
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                       u[0] * w[1] - u[1] * w[0]};
+        const double len = sqrt(dot3(n, n));
+        if (len > 0 && isfinite(len)) {
+            for (int k = 0; k < 3; k++) {
+                g[k] = a[k];
+                g[3 + k] = n[k] / len;
+            }
+            mode = FM_IM_PLANE;
+        }
+    } else if (kind == FM_POINT_EDGE && record && m->owner[v] >= 0) {
+        const int64_t *e = &in->input_edge_ends[2 * m->owner[v]];
+        const double *a = fm_im_x(m, e[0]), *b = fm_im_x(m, e[1]);
+        if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
+            memcpy(g, a, 3 * sizeof *g);
+            memcpy(g + 3, b, 3 * sizeof *g);
+            mode = FM_IM_LINE;
+        }
+    }
+    m->mode[v] = mode;
+}
+
 /* The movement mode of every vertex from its kind, its recorded constraint and the walls
  * at it: the decision is combinatorial, from the record alone. */
 static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
 {
-    const int record = in->owner && in->triangle_input;
-    for (int64_t v = 0; v < m->nv; v++) {
-        const int kind = m->kind[v];
-        uint8_t mode = FM_IM_FIXED;
-        double *g = &m->geom[6 * v];
-        if (kind == FM_POINT_VOLUME || kind == FM_POINT_LATTICE) {
-            mode = FM_IM_FREE;
-        } else if (kind == FM_POINT_FACE && record) {
-            const int64_t *c = &in->input_triangle_corners[3 * in->owner[v]];
-            const double *a = fm_im_x(m, c[0]), *b = fm_im_x(m, c[1]), *d = fm_im_x(m, c[2]);
-            const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-            double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                           u[0] * w[1] - u[1] * w[0]};
-            const double len = sqrt(dot3(n, n));
-            if (len > 0 && isfinite(len)) {
-                for (int k = 0; k < 3; k++) {
-                    g[k] = a[k];
-                    g[3 + k] = n[k] / len;
-                }
-                mode = FM_IM_PLANE;
-            }
-        } else if (kind == FM_POINT_EDGE && record) {
-            const int64_t *e = &in->input_edge_ends[2 * in->owner[v]];
-            const double *a = fm_im_x(m, e[0]), *b = fm_im_x(m, e[1]);
-            if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
-                memcpy(g, a, 3 * sizeof *g);
-                memcpy(g + 3, b, 3 * sizeof *g);
-                mode = FM_IM_LINE;
-            }
-        }
-        m->mode[v] = mode;
-    }
+    for (int64_t v = 0; v < m->nv; v++)
+        fm_im_constraint_mode(m, v);
     /* walls: a free vertex on a wall is fixed; a constrained one keeps its mode only when
      * the wall is part of its own input triangle (FACE) or of one bounded by its input
      * edge (EDGE) */
@@ -185,7 +190,7 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
                     m->mode[v] = FM_IM_FIXED;
                 else if (m->mode[v] == FM_IM_PLANE && input != in->owner[v])
                     m->mode[v] = FM_IM_FIXED;
-                else if (m->mode[v] == FM_IM_LINE && !triangle_has_edge(in, input, in->owner[v]))
+                else if (m->mode[v] == FM_IM_LINE && !fm_im_triangle_has_edge(in, input, in->owner[v]))
                     m->mode[v] = FM_IM_FIXED;
             }
         }
@@ -232,6 +237,9 @@ void fm_im_mesh_clear(fm_im_mesh *m)
     free(m->smooth_tried);
     free(m->ckey);
     free(m->cinput);
+    free(m->corigin);
+    free(m->made);
+    free(m->owner);
     free(m->star);
     free(m->qbuf);
     free(m->dirty);
@@ -269,11 +277,12 @@ static fm_status init_common(fm_im_mesh *m, const fm_improve_input *in, fm_error
     m->vmark = calloc(nv, sizeof *m->vmark);
     m->geom = calloc(nv * 6, sizeof *m->geom);
     m->vtet = malloc(nv * sizeof *m->vtet);
+    m->owner = malloc(nv * sizeof *m->owner);
     m->stamp = calloc(tc, sizeof *m->stamp);
     m->tried = calloc(tc, sizeof *m->tried);
     m->changed = malloc(nv * sizeof *m->changed);
     m->smooth_tried = calloc(nv, sizeof *m->smooth_tried);
-    if (!m->kind || !m->mode || !m->removed || !m->vmark || !m->geom || !m->vtet ||
+    if (!m->kind || !m->mode || !m->removed || !m->vmark || !m->geom || !m->vtet || !m->owner ||
         !m->stamp || !m->tried || !m->changed || !m->smooth_tried)
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
                        "out of memory for the improvement of %lld tet slots", (long long)slots);
@@ -282,7 +291,12 @@ static fm_status init_common(fm_im_mesh *m, const fm_improve_input *in, fm_error
         m->changed[v] = 1;
         m->kind[v] = in->kind ? in->kind[v] : FM_POINT_INPUT;
         m->vtet[v] = -1;
+        m->owner[v] = in->owner && in->triangle_input &&
+                              (m->kind[v] == FM_POINT_FACE || m->kind[v] == FM_POINT_EDGE)
+                          ? in->owner[v]
+                          : -1;
     }
+    m->rec = in;
     m->live = 0;
     for (int64_t t = 0; t < fm_im_slots(m); t++) {
         if (!fm_im_live(m, t))

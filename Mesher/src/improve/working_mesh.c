@@ -68,10 +68,10 @@ static int constrained_rehash(fm_im_mesh *m, int64_t more)
     int64_t *key = malloc((size_t)size * 3 * sizeof *key);
     int64_t *input = malloc((size_t)size * sizeof *input);
     int64_t *origin = malloc((size_t)size * sizeof *origin);
+    const uint64_t growth =
+        size > m->cmask + 1 ? (uint64_t)(size - m->cmask - 1) * 5 * sizeof(int64_t) : 0;
     if (!key || !input || !origin ||
-        (m->memory_limit && fm_im_bytes(m, m->vcap, m->scap) +
-                                    (uint64_t)(size - m->cmask - 1) * 5 * sizeof(int64_t) >
-                                m->memory_limit)) {
+        (m->memory_limit && fm_im_bytes(m, m->vcap, m->scap) + growth > m->memory_limit)) {
         m->limit_hit |= key && input && origin;
         free(key);
         free(input);

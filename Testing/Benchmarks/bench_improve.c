@@ -221,6 +221,8 @@ static int run_mesh(int argc, char **argv)
         forced_not_bad += forced[t] != 0 && !bad[t];
     }
     free(bad);
+    printf("steiner: edge %lld face %lld volume %lld\n", (long long)st.steiner[FM_POINT_EDGE],
+           (long long)st.steiner[FM_POINT_FACE], (long long)st.steiner[FM_POINT_VOLUME]);
     int mismatch = 0;
     printf("statistics: points %lld tets %lld bad_before %lld bad_after %lld bad_forced %lld "
            "unforced %lld min_dihedral_unforced %.2f lattice_inserted %lld seconds_total %.3f "

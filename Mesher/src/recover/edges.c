@@ -44,11 +44,12 @@ fm_status fm_recovery_insert(fm_recovery *r, const double xyz[3], fm_point_kind 
 }
 
 /* The vertices of the star of u (an endpoint of subsegment pq, p = u's coordinates) that
- * see pq under an obtuse angle encroach on it; *t receives the parameter along pq of the
- * projection of the one that sees it under the largest angle. Returns 0 when none does.
+ * see pq under an obtuse angle encroach on it; for the one that sees it under the largest
+ * angle, *foot receives the parameter along pq of its projection and *reach its distance
+ * from p, both in units of |pq|. Returns 0 when none does.
  * Floating point: this only chooses where a split goes, never whether the mesh is valid. */
 static int most_encroaching(fm_recovery *r, int32_t u, const double *p, const double *q,
-                            double *t)
+                            double *foot, double *reach)
 {
     int64_t n = fm_vertex_star(r->mesh, u, &r->star, &r->star_cap);
     double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
@@ -68,7 +69,8 @@ static int most_encroaching(fm_recovery *r, int32_t u, const double *p, const do
             double c = (x[0] * y[0] + x[1] * y[1] + x[2] * y[2]) / sqrt(xx * yy);
             if (xx > 0 && yy > 0 && c < best) {
                 best = c;
-                *t = -(x[0] * d[0] + x[1] * d[1] + x[2] * d[2]) / l2;
+                *foot = -(x[0] * d[0] + x[1] * d[1] + x[2] * d[2]) / l2;
+                *reach = sqrt(xx / l2);
                 found = 1;
             }
         }
@@ -138,17 +140,27 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
         double shell = exp2(round(log2(0.5 * len)));
         t = shell / len; /* within [0.35, 0.71] */
     }
-    /* The first split of an input edge may go instead to the foot of the vertex that
-     * encroaches on it most (in [0.2, 0.8] of its length), when fewer vertices then
-     * encroach on the two halves: that vertex is outside both halves' diametral balls, so
-     * the halves are more often Delaunay edges at once. Steiner points on the shared
-     * models: polyhedral_complex 25 -> 22, fandisk 795 -> 791, t16 8 -> 7, couplingdown
-     * 2527 -> 2568, all at or below tetgen -p. Later splits next to an input vertex stay
-     * on its shells. */
+    /* The split may go instead next to the vertex w that encroaches on pq most, when
+     * fewer vertices then encroach on the two halves (w itself is outside both halves'
+     * diametral balls, so the halves are more often Delaunay edges at once); it stays
+     * within [0.2, 0.8] of pq, so every split shrinks a subsegment by 0.8 at least.
+     * - A whole input edge, or a subsegment of two Steiner points: at the foot of w.
+     * - A subsegment from input vertex a (p) to a Steiner point: halfway between w's foot
+     *   (at |aw| cos theta from a, theta the angle at a between pq and aw) and the point
+     *   x at |aw| from a. For any x in that window, w is outside the diametral ball of ax
+     *   (the angle at w is below 90 degrees) and x is outside that of aw (the angle at x
+     *   is at most 90 degrees, exactly 90 at the foot, below it past the foot): when w
+     *   lies on another input edge from a (two edges at a small angle), neither of the
+     *   two subsegments from a encroaches on the other, with a margin in both directions,
+     *   so the rounding of x cannot decide it, as it would at the foot (a right angle) or
+     *   at |aw| (the isosceles point, where w's own rounding is the margin).
+     * Steiner points against tetgen -pM (segment points, same models): cad_needle_slot
+     * 200 (tetgen 175), couplingdown 2493 (2960), graded_extrusion 917 (794). */
     int32_t pu = (int32_t)(from >= 0 ? from : u), pv = (int32_t)(from >= 0 ? to : v);
-    double tw;
-    if (((u == a && v == b) || (u == b && v == a)) && len > 0 &&
-        most_encroaching(r, pu, p, q, &tw)) {
+    int whole = (u == a && v == b) || (u == b && v == a);
+    double foot, reach;
+    if (len > 0 && most_encroaching(r, pu, p, q, &foot, &reach)) {
+        double tw = from >= 0 && !whole ? 0.5 * (foot + reach) : foot;
         tw = tw < 0.2 ? 0.2 : tw > 0.8 ? 0.8 : tw;
         if (encroachers(r, pu, pv, p, q, tw) < encroachers(r, pu, pv, p, q, t))
             t = tw;

@@ -10,7 +10,10 @@
  * with the Delaunay kernel, recorded in the constraint record as lying on the edge or
  * triangle they were created on, and placed so that insertion cannot cycle: on an input
  * edge at a power-of-two distance from an input vertex (concentric protecting shells,
- * so that segments meeting at a small angle stop encroaching on each other), inside an
+ * so that segments meeting at a small angle stop encroaching on each other) or, when
+ * fewer vertices then encroach on the halves, next to the vertex that encroaches most
+ * (edges.c: in a window where neither of two subsegments from a common input vertex
+ * encroaches on the other), always within [0.2, 0.8] of the subsegment; inside an
  * input triangle at the circumcentre of a missing triangle of its vertices unless that
  * encroaches on the triangle's boundary, which is split instead. A bound on the number
  * of Steiner points turns any remaining pathology into a clear error.

@@ -26,6 +26,7 @@ set(FRAGMESH_CORE_SOURCES
   src/model/lattice_adaptive.c
   src/model/lattice_guard.c
   src/model/lattice_inside.c
+  src/model/sizefield.c
   src/recover/constraints.c
   src/recover/sizing.c
   src/recover/edges.c

@@ -389,9 +389,8 @@ static fm_status stage_validate(build *b, fm_error *error)
 }
 
 /* The point set: the constraint record of the model's triangles (from stage_validate),
- * the lattice points, and the boundary sizing points at the spacing of a uniform lattice.
- * The adaptive lattice has no sizing: its spacing near a triangle follows the triangle's
- * own size already. Without a lattice there is nothing for the boundary to match. */
+ * the lattice points, and the boundary sizing points at the lattice's local spacing
+ * (uniform or adaptive). Without a lattice there is nothing for the boundary to match. */
 static fm_status stage_points(build *b, fm_error *error)
 {
     const fm_model *model = b->model;
@@ -402,19 +401,19 @@ static fm_status stage_points(build *b, fm_error *error)
         return s;
     fm_lattice_stats ls;
     memset(&ls, 0, sizeof ls);
+    fm_size_field field;
     s = fm_lattice_generate(model, &b->tris, options, &b->mesh.pred, &b->lattice_xyz,
-                            &b->num_lattice, &ls, error);
-    if (s != FM_OK)
-        return s;
-    s = drop_lattice_on_unused(model, &b->tris, b->lattice_xyz, &b->num_lattice, error);
-    if (s != FM_OK)
-        return s;
-    b->st.lattice_proposed = ls.proposed;
-    b->st.lattice_rejected = ls.proposed - b->num_lattice;
-    b->st.lattice_inserted = b->num_lattice;
-    if (options->lattice != FM_LATTICE_CUBIC && options->lattice != FM_LATTICE_HEXAGONAL)
-        return FM_OK;
-    return fm_boundary_sizing(model, &b->con, ls.spacing, &b->sizing, error);
+                            &b->num_lattice, &ls, &field, error);
+    if (s == FM_OK)
+        s = drop_lattice_on_unused(model, &b->tris, b->lattice_xyz, &b->num_lattice, error);
+    if (s == FM_OK) {
+        b->st.lattice_proposed = ls.proposed;
+        b->st.lattice_rejected = ls.proposed - b->num_lattice;
+        b->st.lattice_inserted = b->num_lattice;
+        s = fm_boundary_sizing(model, &b->con, &field, &b->sizing, error);
+    }
+    fm_size_field_free(&field);
+    return s;
 }
 
 /* The Delaunay kernel takes a bare callback: this one reports through the options. */

@@ -315,7 +315,8 @@ static void check_api(const test_model *t)
     double *xyz = NULL;
     int64_t count = -1;
     fm_lattice_stats st;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) == FM_OK);
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
+          FM_OK);
     fm_lattice_params par;
     fm_lattice_params_from_options(&o, &par);
     fm_lattice_points pts;
@@ -327,21 +328,22 @@ static void check_api(const test_model *t)
     fm_lattice_points_free(&pts);
     /* no lattice: no points */
     o.lattice = FM_LATTICE_NONE;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) == FM_OK);
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
+          FM_OK);
     CHECK(count == 0 && xyz == NULL);
     /* a spacing far too small for the model is refused, naming the spacing */
     o.lattice = FM_LATTICE_CUBIC;
     o.spacing = 1e-9;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ARGUMENT);
     CHECK(xyz == NULL && strstr(err.message, "spacing") != NULL);
     o.spacing = 1e-4; /* 10^12 candidates */
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ARGUMENT);
     CHECK(xyz == NULL);
     o.lattice = FM_LATTICE_ADAPTIVE;
     o.spacing = 1e-6;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ARGUMENT);
     CHECK(strstr(err.message, "spacing") != NULL);
     CHECK(xyz == NULL);
@@ -350,7 +352,7 @@ static void check_api(const test_model *t)
     o.spacing = 0.1;
     o.progress = stop_at_once;
     o.progress_user = &calls;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ABORTED);
     CHECK(calls == 1 && xyz == NULL && count == 0);
     fm_model_triangles_free(&tris);

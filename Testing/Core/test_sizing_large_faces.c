@@ -6,13 +6,19 @@
  *    chooses): each lies on the input edge or triangle it is recorded on, within
  *    POINT_TOLERANCE_ULPS (exact rational distance from the rounded doubles), strictly
  *    inside it, and a face point is >= FM_SIZING_FACE_MARGIN x h from its triangle's edges.
+ *    The same at the spacing of the adaptive lattice (graded from the sheets' size to the
+ *    box's): the spacing the sizing reads at each point (fm_size_field_at) is the one of
+ *    the finest lattice leaf holding it, found here by brute force over the leaves, and
+ *    some points are coarser than the floor (the sizing follows the grading).
  * 2. The default mesh (hexagonal lattice, improvement): the independent checker's
  *    properties (validity, conformity, region volumes of the JSON sidecar), Steiner points
  *    on the box faces and edges, every FACE / EDGE point a vertex of a constrained
  *    triangle and on that triangle's input face / on an edge of it (exact, in ulps), and
  *    the bad tets (dihedral angles counted here) below BAD_BOUND and the tets below
  *    TET_BOUND. Without the sizing the box faces get no Steiner point and ~10^4 tets stay
- *    bad, so each of these fails when the pass is off. */
+ *    bad, so each of these fails when the pass is off. The same with the adaptive
+ *    lattice, whose tets stay below ADAPTIVE_TET_BOUND (the uniform lattice's count is 3
+ *    times that). */
 #include <gmp.h>
 #include <math.h>
 #include <stdio.h>
@@ -40,6 +46,11 @@
 /* Measured with the sizing: 0 bad tets of 454,504 (without it 10,713 of 407,547). */
 #define BAD_BOUND 200
 #define TET_BOUND 650000
+/* The adaptive lattice, graded from the sheets' 0.05 to the box's size, with the sizing
+ * at its local spacing: measured 0 bad of 11,594 tets (tetgen -pq1.414M: 10,919). Without
+ * the sizing 30 stay bad; the uniform lattice makes 37,337 tets. */
+#define ADAPTIVE_BAD_BOUND 10
+#define ADAPTIVE_TET_BOUND 16000
 
 /* ulp(M) = DBL_EPSILON * M for the largest coordinate magnitude M of the points. */
 static double ulp_of(const double *const *pts, int n)
@@ -181,7 +192,24 @@ static double line_distance(const double *x, const double *a, const double *b)
                 (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
 }
 
-static void check_sizing_points(const fm_model *model)
+/* The spacing of the adaptive lattice at x, by brute force over its leaves (4 doubles
+ * each: low corner and edge 2^(1/3) x spacing): the finest leaf whose closed box holds x,
+ * the coarsest leaf's when none does. */
+static double leaf_spacing_at(const double *cells, int64_t n, const double x[3])
+{
+    double best = INFINITY, largest = 0;
+    for (int64_t i = 0; i < n; i++) {
+        const double *c = &cells[4 * i], s = c[3] / cbrt(2.0);
+        largest = fmax(largest, s);
+        if (x[0] >= c[0] && x[0] <= c[0] + c[3] && x[1] >= c[1] && x[1] <= c[1] + c[3] &&
+            x[2] >= c[2] && x[2] <= c[2] + c[3])
+            best = fmin(best, s);
+    }
+    return best < INFINITY ? best : largest;
+}
+
+/* The sizing at the spacing of the default lattice, or (adaptive) of the adaptive one. */
+static void check_sizing_points(const fm_model *model, int adaptive)
 {
     fm_predicates pred;
     fm_predicates_init(&pred);
@@ -194,15 +222,42 @@ static void check_sizing_points(const fm_model *model)
     memset(&sp, 0, sizeof sp);
     fm_options o;
     fm_options_default(&o);
+    if (adaptive)
+        o.lattice = FM_LATTICE_ADAPTIVE;
     double *lattice = NULL;
     int64_t nl = 0;
     fm_lattice_stats ls;
     CHECK(fm_model_triangulate(model, &pred, &tris, &err) == FM_OK);
-    CHECK(fm_lattice_generate(model, &tris, &o, &pred, &lattice, &nl, &ls, &err) == FM_OK);
-    const double h = ls.spacing;
+    fm_size_field field;
+    CHECK(fm_lattice_generate(model, &tris, &o, &pred, &lattice, &nl, &ls, &field, &err) ==
+          FM_OK);
+    const double h = ls.spacing; /* adaptive: the floor, the smallest spacing */
+    fm_lattice_points leaves;
+    memset(&leaves, 0, sizeof leaves);
+    if (o.lattice == FM_LATTICE_ADAPTIVE) {
+        fm_lattice_params par;
+        fm_lattice_params_from_options(&o, &par);
+        par.keep_cells = 1;
+        CHECK(fm_lattice_build(model, &tris, &par, &pred, &leaves, NULL, &err) == FM_OK);
+        CHECK(leaves.num_cells > 0 && field.uniform == 0 && field.count == leaves.num_cells);
+    }
     CHECK(fm_constraints_init(&con, tris.count, tris.vertices, tris.face, model->num_vertices,
                               &err) == FM_OK);
-    CHECK(fm_boundary_sizing(model, &con, h, &sp, &err) == FM_OK);
+    if (o.lattice != FM_LATTICE_ADAPTIVE)
+        CHECK(field.uniform == h);
+    CHECK(fm_boundary_sizing(model, &con, &field, &sp, &err) == FM_OK);
+    int64_t field_wrong = 0, graded = 0;
+    for (int64_t i = 0; i < sp.count && o.lattice == FM_LATTICE_ADAPTIVE; i++) {
+        const double *x = &sp.xyz[3 * i];
+        const double want = leaf_spacing_at(leaves.cells, leaves.num_cells, x);
+        field_wrong += fm_size_field_at(&field, x) != want;
+        graded += want > h;
+    }
+    CHECK(field_wrong == 0);
+    if (o.lattice == FM_LATTICE_ADAPTIVE)
+        CHECK(graded > 0);
+    fm_lattice_points_free(&leaves);
+    fm_size_field_free(&field);
     int64_t edge_points = 0, face_points = 0, off = 0, near_edge = 0;
     for (int64_t i = 0; i < sp.count; i++) {
         const double *x = &sp.xyz[3 * i];
@@ -225,9 +280,10 @@ static void check_sizing_points(const fm_model *model)
             near_edge += m < FM_SIZING_FACE_MARGIN * h * (1 - 1e-9);
         }
     }
-    fprintf(stderr, "sizing at h = %.6g: %lld edge points, %lld face points; %lld off their "
+    fprintf(stderr, "%s sizing at h = %.6g: %lld edge points, %lld face points; %lld off their "
                     "record, %lld face points within the margin of an edge\n",
-            h, (long long)edge_points, (long long)face_points, (long long)off,
+            adaptive ? "adaptive" : "default", h, (long long)edge_points,
+            (long long)face_points, (long long)off,
             (long long)near_edge);
     CHECK(edge_points > 0);
     CHECK(face_points > 0);
@@ -345,6 +401,50 @@ static int64_t check_boundary_points(const fm_model *model, const fm_mesh *mesh)
     return wrong;
 }
 
+/* The mesh with the default options, or (adaptive) with the adaptive lattice. */
+static void mesh_and_check(const fm_model *model, const double *volumes, int nr, int adaptive,
+                           int64_t bad_bound, int64_t tet_bound)
+{
+    fm_options o;
+    fm_options_default(&o);
+    if (adaptive)
+        o.lattice = FM_LATTICE_ADAPTIVE;
+    fm_mesh *mesh = NULL;
+    fm_error e;
+    const fm_status s = fm_mesh_build(model, &o, &mesh, &e);
+    CHECK(s == FM_OK);
+    if (s != FM_OK) {
+        fprintf(stderr, "fm_mesh_build: %s\n", e.message);
+        return;
+    }
+    const check_model cm = {model->num_vertices, model->xyz,         model->num_faces,
+                            model->face_offsets, model->face_vertices, model->fragment,
+                            model->region_positive, model->region_negative};
+    char report[4096];
+    const int failed = check_constrained_mesh(&cm, mesh, volumes, nr, NULL, report,
+                                              sizeof report);
+    if (failed)
+        fprintf(stderr, "%s", report);
+    CHECK(failed == 0);
+    fm_statistics st;
+    fm_mesh_statistics(mesh, &st);
+    const int64_t bad = bad_tets(mesh, o.bad_min_dihedral, o.bad_max_dihedral);
+    fprintf(stderr, "%s mesh: %lld tets, Steiner edge %lld face %lld volume %lld, bad "
+                    "%lld (counted here %lld), forced %lld, improvement %.2f s\n",
+            adaptive ? "adaptive" : "default", (long long)st.tets,
+            (long long)st.steiner[FM_POINT_EDGE],
+            (long long)st.steiner[FM_POINT_FACE], (long long)st.steiner[FM_POINT_VOLUME],
+            (long long)st.bad_after, (long long)bad, (long long)st.bad_forced,
+            st.seconds_improve);
+    CHECK(st.steiner[FM_POINT_FACE] > 0);
+    CHECK(st.steiner[FM_POINT_EDGE] > 0);
+    CHECK(bad <= bad_bound);
+    CHECK(st.bad_after - st.bad_forced <= bad_bound);
+    CHECK(st.tets > 0 && st.tets <= tet_bound);
+    CHECK(check_boundary_points(model, mesh) == 0);
+    fm_mesh_free(mesh);
+}
+
 int main(void)
 {
     const char *vtp = FRAGMESH_DATA_DIR "/box_fine_sheets.vtp";
@@ -360,44 +460,11 @@ int main(void)
     const int nr = read_volumes(json, volumes, 8);
     CHECK(nr == 2);
 
-    check_sizing_points(model);
+    check_sizing_points(model, 0);
+    check_sizing_points(model, 1);
 
-    fm_options o;
-    fm_options_default(&o);
-    fm_mesh *mesh = NULL;
-    fm_error e;
-    const fm_status s = fm_mesh_build(model, &o, &mesh, &e);
-    CHECK(s == FM_OK);
-    if (s != FM_OK) {
-        fprintf(stderr, "fm_mesh_build: %s\n", e.message);
-        fm_model_free(model);
-        return ref_report("test_sizing_large_faces");
-    }
-    const check_model cm = {model->num_vertices, model->xyz,         model->num_faces,
-                            model->face_offsets, model->face_vertices, model->fragment,
-                            model->region_positive, model->region_negative};
-    char report[4096];
-    const int failed = check_constrained_mesh(&cm, mesh, volumes, nr, NULL, report,
-                                              sizeof report);
-    if (failed)
-        fprintf(stderr, "%s", report);
-    CHECK(failed == 0);
-    fm_statistics st;
-    fm_mesh_statistics(mesh, &st);
-    const int64_t bad = bad_tets(mesh, o.bad_min_dihedral, o.bad_max_dihedral);
-    fprintf(stderr, "default mesh: %lld tets, Steiner edge %lld face %lld volume %lld, bad "
-                    "%lld (counted here %lld), forced %lld, improvement %.2f s\n",
-            (long long)st.tets, (long long)st.steiner[FM_POINT_EDGE],
-            (long long)st.steiner[FM_POINT_FACE], (long long)st.steiner[FM_POINT_VOLUME],
-            (long long)st.bad_after, (long long)bad, (long long)st.bad_forced,
-            st.seconds_improve);
-    CHECK(st.steiner[FM_POINT_FACE] > 0);
-    CHECK(st.steiner[FM_POINT_EDGE] > 0);
-    CHECK(bad <= BAD_BOUND);
-    CHECK(st.bad_after - st.bad_forced <= BAD_BOUND);
-    CHECK(st.tets > 0 && st.tets <= TET_BOUND);
-    CHECK(check_boundary_points(model, mesh) == 0);
-    fm_mesh_free(mesh);
+    mesh_and_check(model, volumes, nr, 0, BAD_BOUND, TET_BOUND);
+    mesh_and_check(model, volumes, nr, 1, ADAPTIVE_BAD_BOUND, ADAPTIVE_TET_BOUND);
     fm_model_free(model);
     return ref_report("test_sizing_large_faces");
 }

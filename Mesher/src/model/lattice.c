@@ -537,19 +537,36 @@ fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
 
 fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
                               const fm_options *options, fm_predicates *pred, double **xyz,
-                              int64_t *count, fm_lattice_stats *stats, fm_error *e)
+                              int64_t *count, fm_lattice_stats *stats, fm_size_field *field,
+                              fm_error *e)
 {
     if (!xyz || !count)
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no lattice output given");
     *xyz = NULL;
     *count = 0;
+    if (field)
+        memset(field, 0, sizeof *field);
     fm_lattice_params par;
     fm_lattice_params_from_options(options, &par);
     par.points_only = 1;
+    par.keep_cells = field != NULL && par.kind == FM_LATTICE_ADAPTIVE;
     fm_lattice_points pts;
-    fm_status s = fm_lattice_build(m, tris, &par, pred, &pts, stats, e);
+    fm_lattice_stats st;
+    fm_status s = fm_lattice_build(m, tris, &par, pred, &pts, &st, e);
+    if (stats)
+        *stats = st;
     if (s != FM_OK)
         return s;
+    if (field && par.kind == FM_LATTICE_ADAPTIVE) {
+        s = fm_size_field_leaves(field, pts.cells, pts.num_cells, LATTICE_CBRT2, e);
+        pts.cells = NULL;
+    } else if (field && par.kind != FM_LATTICE_NONE) {
+        fm_size_field_uniform(field, st.spacing);
+    }
+    if (s != FM_OK) {
+        fm_lattice_points_free(&pts);
+        return s;
+    }
     if (pts.count > 0) {
         *xyz = pts.xyz;
         pts.xyz = NULL;

@@ -51,6 +51,7 @@
 #include "common.h"
 #include "kernel/predicates.h"
 #include "model/model.h"
+#include "model/sizefield.h"
 
 /* Defaults, with the reasons:
  * - FM_LATTICE_GUARD_FACTOR: the threshold is 0.5 x the local spacing. The first layer of
@@ -161,10 +162,13 @@ void fm_lattice_points_free(fm_lattice_points *pts);
 
 /* The entry point the pipeline uses: fm_lattice_build with the parameters of options
  * (fm_lattice_params_from_options); *xyz is malloc'ed (3 doubles per point, the caller
- * frees it; NULL when *count is 0). options may be NULL. */
+ * frees it; NULL when *count is 0). options may be NULL. field: NULL, or where the
+ * lattice's local spacing is written (sizefield.h; the caller frees it with
+ * fm_size_field_free, also after a failure; empty for FM_LATTICE_NONE). */
 fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
                               const fm_options *options, fm_predicates *pred, double **xyz,
-                              int64_t *count, fm_lattice_stats *stats, fm_error *e);
+                              int64_t *count, fm_lattice_stats *stats, fm_size_field *field,
+                              fm_error *e);
 
 /* Squared Euclidean distance from point p to the closed triangle abc, in double (exposed
  * for the tests, which check it against their own derivation). */

@@ -11,15 +11,19 @@
 #include "common.h"
 #include "model/lattice.h"
 #include "model/octree.h"
+#include "model/sizefield.h"
 #include "recover/sizing.h"
 
 typedef struct sizer {
     const fm_model *model;
     const fm_constraints *con;
-    double h, guard2;     /* spacing; squared guard distance in units of h */
+    const fm_size_field *field;
+    double h, guard2;     /* the local spacing of the candidate; squared guard distance in
+                           * units of h */
     fm_octree *tree;      /* the bounding boxes of the input triangles */
     fm_sizing_points *out;
     int64_t cap;
+    uint8_t *dropped;     /* per edge: long enough for points, but they were guarded */
     /* the candidate being checked, and what it lies on */
     const double *p;
     int64_t edge, tri;    /* -1 when not an edge / triangle point */
@@ -148,57 +152,169 @@ static void along(const double *p, const double *q, double len, double d, double
         x[k] = p[k] + (d / len) * (q[k] - p[k]);
 }
 
-/* Point i of the n points of an edge ab of length len (in units of h): 0 and n - 1 on the
- * shells around a and b (at shell, in units of h), the others evenly between them; a
- * single point where fm_split_subsegment's first split from a would go. */
-static void edge_point(const double *a, const double *b, double len, double shell, double h,
-                       int64_t n, int64_t i, double x[3])
+/* The samples of the spacing along an edge: this many per smallest spacing met. */
+#define EDGE_SAMPLES_PER_SPACING 4
+
+/* The points of an edge between its two shell points, at equal steps of the integral of
+ * 1 / spacing (for a uniform spacing, equal steps). Lengths are in units of u: the
+ * uniform spacing, or 1 for a graded field. */
+typedef struct edge_walk {
+    double len, sa, sb; /* the edge's length, the shells at a and b */
+    int64_t samples;    /* 0: uniform; else the integral's samples cum[0 .. samples] */
+    double *cum;
+} edge_walk;
+
+/* The distance from a of point i of the n - 1 steps between the shells. */
+static double walk_at(const edge_walk *w, int64_t i, int64_t steps)
 {
-    if (n == 1)
-        along(a, b, len, exp2(round(log2(0.5 * len) + log2(h))) / h, x);
-    else if (i == n - 1)
-        along(b, a, len, shell, x);
-    else
-        along(a, b, len, shell + (len - 2 * shell) * (double)i / (double)(n - 1), x);
+    if (w->samples == 0)
+        return w->sa + (w->len - 2 * w->sa) * (double)i / (double)steps;
+    const double target = w->cum[w->samples] * (double)i / (double)steps;
+    int64_t lo = 0, hi = w->samples;
+    while (hi - lo > 1) {
+        const int64_t mid = lo + (hi - lo) / 2;
+        if (w->cum[mid] <= target)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    const double d = w->cum[hi] - w->cum[lo];
+    const double r = d > 0 ? (target - w->cum[lo]) / d : 0;
+    return w->sa + (w->len - w->sa - w->sb) * ((double)lo + r) / (double)w->samples;
 }
 
 /* All the points of edge e, or none when one of them is guarded: the subsegments next to
  * an input vertex then end on its shells (recovery's further splits there go to smaller
- * shells), which a gap left by a guarded point would break. */
+ * shells), which a gap left by a guarded point would break. The first point from each
+ * end is on the shell of the spacing there (the power of two nearest it); the others are
+ * spaced by the local spacing: their number is the integral of 1 / spacing over the span
+ * between the shells, rounded. */
 static fm_status size_edge(sizer *s, int64_t e, fm_error *error)
 {
     const double *a = fm_model_vertex(s->model, s->con->edge_vertices[2 * e]);
     const double *b = fm_model_vertex(s->model, s->con->edge_vertices[2 * e + 1]);
-    double d[3];
+    const int uniform = s->field->uniform > 0;
+    const double u = uniform ? s->field->uniform : 1;
+    s->h = u;
+    double d[3], mid[3];
     relative(s, b, a, d);
-    const double len = sqrt(dot(d, d)), h = s->h; /* len in units of h */
-    if (!(len > FM_SIZING_EDGE_RATIO) || !isfinite(len))
+    edge_walk w = {sqrt(dot(d, d)), 0, 0, 0, NULL};
+    const double len = w.len;
+    along(a, b, len, 0.5 * len, mid);
+    const double ha = fm_size_field_at(s->field, a), hb = fm_size_field_at(s->field, b);
+    const double hmin = fmin(fmin(ha, hb), fm_size_field_at(s->field, mid)) / u;
+    if (!(len > FM_SIZING_EDGE_RATIO * hmin) || !isfinite(len) || !(hmin > 0))
         return FM_OK;
-    const double shell = exp2(round(log2(h))) / h; /* in [0.71, 1.41] */
+    w.sa = exp2(round(log2(ha))) / u;
+    w.sb = uniform ? w.sa : exp2(round(log2(hb))) / u;
     int64_t n = 1;
-    if (len - 2 * shell >= 0.5) {
-        const int64_t pieces = (int64_t)llround(len - 2 * shell);
-        n = 1 + (pieces < 1 ? 1 : pieces);
+    const double span = uniform ? len - 2 * w.sa : len - w.sa - w.sb;
+    double pieces = span;
+    if (!uniform && span > 0) {
+        const double m = ceil(EDGE_SAMPLES_PER_SPACING * span / hmin);
+        w.samples = m < 1 ? 1 : m > 1e6 ? 1000000 : (int64_t)m;
+        w.cum = malloc((size_t)(w.samples + 1) * sizeof *w.cum);
+        if (!w.cum)
+            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                           "out of memory sizing input edge %lld", (long long)e);
+        w.cum[0] = 0;
+        const double step = span / (double)w.samples;
+        for (int64_t i = 0; i < w.samples; i++) {
+            double x[3];
+            along(a, b, len, w.sa + step * ((double)i + 0.5), x);
+            w.cum[i + 1] = w.cum[i] + step / fm_size_field_at(s->field, x);
+        }
+        pieces = w.cum[w.samples];
     }
-    double x[3];
-    for (int64_t i = 0; i < n; i++) {
-        edge_point(a, b, len, shell, h, n, i, x);
-        if (guarded(s, x, FM_POINT_EDGE, e))
-            return FM_OK;
+    if (pieces >= 0.5) {
+        const int64_t k = (int64_t)llround(pieces);
+        n = 1 + (k < 1 ? 1 : k);
     }
     fm_status st = FM_OK;
-    for (int64_t i = 0; i < n && st == FM_OK; i++) {
-        edge_point(a, b, len, shell, h, n, i, x);
-        st = append(s, x, FM_POINT_EDGE, e, error);
+    for (int pass = 0; pass < 2 && st == FM_OK; pass++) {
+        for (int64_t i = 0; i < n && st == FM_OK; i++) {
+            double x[3];
+            if (n == 1)
+                along(a, b, len, exp2(round(log2(0.5 * len) + log2(u))) / u, x);
+            else if (i == n - 1)
+                along(b, a, len, w.sb, x);
+            else
+                along(a, b, len, walk_at(&w, i, n - 1), x);
+            s->h = uniform ? u : fm_size_field_at(s->field, x);
+            if (pass == 0 && guarded(s, x, FM_POINT_EDGE, e)) {
+                s->dropped[e] = 1;
+                free(w.cum);
+                return FM_OK;
+            }
+            if (pass == 1)
+                st = append(s, x, FM_POINT_EDGE, e, error);
+        }
     }
+    free(w.cum);
     return st;
 }
 
+/* Whether x is inside the diametral ball of an edge of t whose points were all dropped:
+ * recovery would split that edge towards x, and the edge is a small feature's (a needle's
+ * or a sharp corner's), where those splits need not end. */
+static int in_dropped_ball(const sizer *s, int64_t t, const double x[3])
+{
+    for (int k = 0; k < 3; k++) {
+        const int64_t e = s->con->tri_edges[3 * t + k];
+        if (!s->dropped[e])
+            continue;
+        const double *a = fm_model_vertex(s->model, s->con->edge_vertices[2 * e]);
+        const double *b = fm_model_vertex(s->model, s->con->edge_vertices[2 * e + 1]);
+        double r2 = 0, d2 = 0;
+        for (int j = 0; j < 3; j++) {
+            const double m = 0.5 * (a[j] + b[j]), h = 0.5 * (b[j] - a[j]);
+            r2 += h * h;
+            d2 += (x[j] - m) * (x[j] - m);
+        }
+        if (d2 <= r2)
+            return 1;
+    }
+    return 0;
+}
+
+/* The number of trailing zero bits of i (a large number for 0). */
+static int level_of(int64_t i)
+{
+    if (i == 0)
+        return 62;
+    int k = 0;
+    for (uint64_t v = (uint64_t)(i < 0 ? -i : i); !(v & 1); v >>= 1)
+        k++;
+    return k;
+}
+
 /* The grid nodes inside triangle t, in a frame with the longest edge p -> q on the first
- * axis and the third corner r on the positive side of the second. */
+ * axis and the third corner r on the positive side of the second. The grid's edge h0 is
+ * the smallest spacing of the field at the triangle's corners, edge midpoints and
+ * centroid; a node of the graded field is kept where the grid coarsened to the local
+ * spacing has it: node A (1, 0) + B (1/2, sqrt(3)/2) is on the grid of edge 2^k h0 when
+ * 2^k divides A and B, and k is the local spacing's level, round(log2(spacing / h0)).
+ * The margin from the edges and the guard are those of the local spacing. */
 static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
 {
-    const double h = s->h, margin = FM_SIZING_FACE_MARGIN; /* lengths in units of h */
+    const int uniform = s->field->uniform > 0;
+    double h = s->field->uniform;
+    if (!uniform) {
+        double probe[3];
+        h = INFINITY;
+        for (int k = 0; k < 3; k++) {
+            const double *x = tri_corner(s, t, k), *y = tri_corner(s, t, (k + 1) % 3);
+            h = fmin(h, fm_size_field_at(s->field, x));
+            along(x, y, 1, 0.5, probe);
+            h = fmin(h, fm_size_field_at(s->field, probe));
+        }
+        for (int k = 0; k < 3; k++)
+            probe[k] = (tri_corner(s, t, 0)[k] + tri_corner(s, t, 1)[k] +
+                        tri_corner(s, t, 2)[k]) / 3;
+        h = fmin(h, fm_size_field_at(s->field, probe));
+    }
+    s->h = h;
+    const double margin0 = FM_SIZING_FACE_MARGIN; /* lengths in units of h */
     int longest = 0;
     double best = -1;
     for (int k = 0; k < 3; k++) {
@@ -223,7 +339,7 @@ static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
     const double ry = sqrt(dot(e2, e2));
     /* no node can be margin away from both p-q and r (or the triangle is far beyond the
      * range of doubles in units of h) */
-    if (!(ry > 2 * margin) || !isfinite(lq) || !isfinite(ry))
+    if (!(ry > 2 * margin0) || !isfinite(lq) || !isfinite(ry))
         return FM_OK;
     for (int k = 0; k < 3; k++)
         e2[k] /= ry;
@@ -236,30 +352,47 @@ static fm_status size_triangle(sizer *s, int64_t t, fm_error *error)
     fm_status st = FM_OK;
     for (int64_t j = 1; st == FM_OK; j++) {
         const double v = (double)j * row;
-        if (!(v <= ry - margin))
+        if (!(v <= ry - margin0))
             break;
         const double shift = (j % 2) ? 0.5 : 0.0;
         const int64_t i0 = (int64_t)floor(fmin(rx, 0.0) - shift);
         const int64_t i1 = (int64_t)ceil(fmax(rx, lq) - shift);
         for (int64_t i = i0; i <= i1 && st == FM_OK; i++) {
             const double u = shift + (double)i;
-            if (v < margin || n1[0] * u + n1[1] * v - c1 < margin ||
-                n2[0] * u + n2[1] * v < margin)
+            if (v < margin0 || n1[0] * u + n1[1] * v - c1 < margin0 ||
+                n2[0] * u + n2[1] * v < margin0)
                 continue;
             double x[3];
             for (int k = 0; k < 3; k++)
                 x[k] = p[k] + h * (u * e1[k] + v * e2[k]);
+            if (in_dropped_ball(s, t, x))
+                continue;
+            if (!uniform) {
+                const double hx = fm_size_field_at(s->field, x);
+                const double lv = round(log2(hx / h));
+                const int level = lv < 0 ? 0 : lv > 60 ? 60 : (int)lv;
+                /* u = A + B / 2, v = B sqrt(3) / 2 */
+                const int64_t B = j, A = i - (j - (j % 2)) / 2;
+                const double m = margin0 * exp2(level);
+                if (level > 0 && (level_of(A) < level || level_of(B) < level ||
+                                  v < m || n1[0] * u + n1[1] * v - c1 < m ||
+                                  n2[0] * u + n2[1] * v < m))
+                    continue;
+                s->h = hx;
+            }
             if (!guarded(s, x, FM_POINT_FACE, t))
                 st = append(s, x, FM_POINT_FACE, t, error);
+            s->h = h;
         }
     }
     return st;
 }
 
-fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con, double h,
-                             fm_sizing_points *out, fm_error *error)
+fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con,
+                             const fm_size_field *field, fm_sizing_points *out, fm_error *error)
 {
     memset(out, 0, sizeof *out);
+    const double h = field->largest;
     if (!(h > 0) || !isfinite(h) || con->num_triangles == 0)
         return FM_OK;
     const int64_t nt = con->num_triangles;
@@ -279,21 +412,27 @@ fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con, d
     memset(&s, 0, sizeof s);
     s.model = model;
     s.con = con;
+    s.field = field;
     s.h = h;
     s.guard2 = FM_LATTICE_GUARD_FACTOR * FM_LATTICE_GUARD_FACTOR;
     s.out = out;
-    fm_status st = fm_octree_build(boxes, nt, FM_OCTREE_LEAF_SIZE, FM_OCTREE_MAX_DEPTH,
-                                   &s.tree);
+    s.dropped = calloc((size_t)(con->num_edges > 0 ? con->num_edges : 1), 1);
+    fm_status st = s.dropped ? fm_octree_build(boxes, nt, FM_OCTREE_LEAF_SIZE,
+                                               FM_OCTREE_MAX_DEPTH, &s.tree)
+                             : FM_ERR_MEMORY;
     free(boxes);
-    if (st != FM_OK)
+    if (st != FM_OK) {
+        free(s.dropped);
         return fm_fail(error, st, -1, -1, -1, -1, -1,
                        "could not index %lld triangles for the boundary sizing",
                        (long long)nt);
+    }
     for (int64_t e = 0; e < con->num_edges && st == FM_OK; e++)
         st = size_edge(&s, e, error);
     for (int64_t t = 0; t < nt && st == FM_OK; t++)
         st = size_triangle(&s, t, error);
     fm_octree_free(s.tree);
+    free(s.dropped);
     return st;
 }
 

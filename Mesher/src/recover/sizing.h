@@ -8,16 +8,21 @@
  * and a face whose only vertices are its corners are slivers the improvement cannot
  * remove without splitting the face.
  *
- * The points (h: the spacing):
- *   - on every input edge of length L > FM_SIZING_EDGE_RATIO x h: the first point from
- *     each end at the power-of-two distance nearest h (the protecting shells of
+ * The points (h: the lattice's spacing where the point goes, fm_size_field_at; one
+ * value for a uniform lattice, the leaf's for the adaptive one):
+ *   - on every input edge of length L > FM_SIZING_EDGE_RATIO x h (the smallest h at its
+ *     ends and midpoint): the first point from each end at the power-of-two distance
+ *     nearest h there (the protecting shells of
  *     fm_split_subsegment, so that edges meeting at a small angle are split on the same
  *     spheres around their common vertex and recovery keeps terminating), the rest at
- *     equal steps of about h between them; an edge too short for two shell points gets
+ *     steps of about the local h between them (equal steps of the integral of 1 / h);
+ *     an edge too short for two shell points gets
  *     the one point fm_split_subsegment's first split would make;
  *   - inside every input triangle: the nodes of an equilateral grid of edge h in its
  *     plane, rows parallel to its longest edge, that are >= FM_SIZING_FACE_MARGIN x h
- *     from its three edges (a subsegment of length ~h then has no face point in its
+ *     from its three edges (graded: h is the smallest on the triangle, and where the
+ *     local h is 2^k times that only the nodes of the grid of edge 2^k h are kept, with
+ *     the margin of that grid) (a subsegment of length ~h then has no face point in its
  *     diametral ball, and no face point is near a corner);
  *   - a face point closer than FM_LATTICE_GUARD_FACTOR x h to an input triangle it does
  *     not lie on is dropped, as lattice points are (it would make a short edge to that
@@ -37,6 +42,7 @@
 #include <stdint.h>
 
 #include "model/model.h"
+#include "model/sizefield.h"
 #include "recover/constraints.h"
 
 /* An edge is split when longer than this many spacings: the pass is for input triangles
@@ -56,12 +62,14 @@ typedef struct fm_sizing_points {
 } fm_sizing_points;
 
 /* The sizing points of the input edges and triangles of con (built on the triangles of
- * model) for spacing h > 0, edge points first (by edge), then face points (by
+ * model) for the spacing of field (h above: the field's spacing where the point goes),
+ * edge points first (by edge), then face points (by
  * triangle); deterministic. The caller frees *out with fm_sizing_points_free (also after
  * a failure). FM_ERR_ARGUMENT when more than FM_LATTICE_MAX_CANDIDATES points would be
  * made (h is far too small for the model), FM_ERR_MEMORY. */
-fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con, double h,
-                             fm_sizing_points *out, fm_error *error);
+fm_status fm_boundary_sizing(const fm_model *model, const fm_constraints *con,
+                             const fm_size_field *field, fm_sizing_points *out,
+                             fm_error *error);
 void fm_sizing_points_free(fm_sizing_points *p);
 
 #endif

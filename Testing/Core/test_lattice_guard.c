@@ -171,7 +171,10 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
         }
         free(len);
         CHECK(fabs(st.median_edge - median) <= 1e-12 * median);
-        h = kind == FM_LATTICE_ADAPTIVE ? floor_auto : fmax(floor_auto, median);
+        /* adaptive: the largest median / 2^k (k >= 0) still at least the floor */
+        h = fmax(floor_auto, median);
+        while (kind == FM_LATTICE_ADAPTIVE && h / 2 >= floor_auto)
+            h /= 2;
     }
     const double coarse = fmax(h, FM_LATTICE_COARSE_RELATIVE * sqrt(d2));
     if (kind == FM_LATTICE_ADAPTIVE)

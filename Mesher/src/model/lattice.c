@@ -247,8 +247,12 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
         c->h = par->spacing * c->scale;
     else if (par->relative_spacing > 0)
         c->h = par->relative_spacing * c->diag;
-    else /* automatic: the floor (adaptive) or the median input edge length */
-        c->h = par->kind == FM_LATTICE_ADAPTIVE ? floor_auto : fmax(floor_auto, c->median_edge);
+    else if (par->kind != FM_LATTICE_ADAPTIVE) /* automatic: the median input edge length */
+        c->h = fmax(floor_auto, c->median_edge);
+    else /* automatic adaptive: the floor, on the levels of the median input edge length */
+        c->h = c->median_edge > floor_auto
+                   ? ldexp(c->median_edge, -(int)floor(log2(c->median_edge / floor_auto)))
+                   : floor_auto;
     if (!isfinite(c->h) || c->h < LATTICE_MIN_RELATIVE * c->diag)
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "lattice spacing %g is unusable for a model of bounding-box diagonal %g "

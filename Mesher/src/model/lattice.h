@@ -26,9 +26,13 @@
  * The spacing rule (h: the spacing of cubic/hexagonal; floor: the adaptive lattice's
  * smallest spacing):
  *   - spacing > 0: h = floor = spacing; else relative_spacing > 0: h = floor =
- *     relative_spacing x diagonal; else (automatic) floor = FM_LATTICE_FLOOR_RELATIVE x
- *     diagonal and h = max(floor, median input edge length), the input edge length of a
- *     triangle being the mean of its three edges.
+ *     relative_spacing x diagonal; else (automatic) h = max(f, median input edge
+ *     length), the input edge length of a triangle being the mean of its three edges, and
+ *     f = FM_LATTICE_FLOOR_RELATIVE x diagonal; the adaptive floor is the median divided
+ *     by the largest power of two that keeps it >= f (f when the median is below f), so
+ *     that the median is on a level floor x 2^k: the triangles of a model of about one
+ *     size then all get leaves of their size, rather than of the level the diagonal
+ *     happens to put below it (measured, compsolid: 14,126 tets without, 5,299 with).
  *   - adaptive: near a triangle t the spacing is target(t) = clamp(edge length of t,
  *     floor, coarse); every leaf that meets t (its plane and bounding box) is split while
  *     its spacing exceeds FM_LATTICE_LEVEL_ROUND x target(t) (so the leaf spacing is

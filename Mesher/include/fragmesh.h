@@ -198,7 +198,8 @@ typedef struct fm_options {
                                   length; adaptive: the local input edge length near the
                                   surfaces, floor 0.002 x the diagonal) */
     double lattice_coarse;     /* adaptive lattice: largest spacing; <= 0: 0.1 x the
-                                  bounding-box diagonal */
+                                  bounding-box diagonal, at least the median input edge
+                                  length */
     double lattice_guard;      /* lattice points closer to a face than this fraction of the
                                   local spacing are not inserted; <= 0: 0.5 */
     int improve;               /* run mesh improvement (non-zero) */

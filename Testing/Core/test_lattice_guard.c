@@ -147,36 +147,37 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
      * lengths (from the test's own triangles), at least the floor */
     const double floor_auto = FM_LATTICE_FLOOR_RELATIVE * sqrt(d2);
     double h = spacing > 0 ? spacing : relative * sqrt(d2);
+    double *len = malloc((size_t)t->ntri * sizeof *len);
+    for (int64_t i = 0; i < t->ntri; i++) {
+        const double *t9 = t->tri + 9 * i;
+        len[i] = 0;
+        for (int k = 0; k < 3; k++) {
+            const double *a = t9 + 3 * k, *b = t9 + 3 * ((k + 1) % 3);
+            len[i] += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                           (a[2] - b[2]) * (a[2] - b[2])) / 3;
+        }
+    }
+    /* the median by selection: the element with count(<) <= n/2 < count(<=) */
+    double median = 0;
+    for (int64_t i = 0; i < t->ntri; i++) {
+        int64_t less = 0, leq = 0;
+        for (int64_t j = 0; j < t->ntri; j++) {
+            less += len[j] < len[i];
+            leq += len[j] <= len[i];
+        }
+        if (less <= t->ntri / 2 && t->ntri / 2 < leq)
+            median = len[i];
+    }
+    free(len);
+    CHECK(fabs(st.median_edge - median) <= 1e-12 * median);
     if (spacing <= 0 && relative <= 0) {
-        double *len = malloc((size_t)t->ntri * sizeof *len);
-        for (int64_t i = 0; i < t->ntri; i++) {
-            const double *t9 = t->tri + 9 * i;
-            len[i] = 0;
-            for (int k = 0; k < 3; k++) {
-                const double *a = t9 + 3 * k, *b = t9 + 3 * ((k + 1) % 3);
-                len[i] += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                               (a[2] - b[2]) * (a[2] - b[2])) / 3;
-            }
-        }
-        /* the median by selection: the element with count(<) <= n/2 < count(<=) */
-        double median = 0;
-        for (int64_t i = 0; i < t->ntri; i++) {
-            int64_t less = 0, leq = 0;
-            for (int64_t j = 0; j < t->ntri; j++) {
-                less += len[j] < len[i];
-                leq += len[j] <= len[i];
-            }
-            if (less <= t->ntri / 2 && t->ntri / 2 < leq)
-                median = len[i];
-        }
-        free(len);
-        CHECK(fabs(st.median_edge - median) <= 1e-12 * median);
         /* adaptive: the largest median / 2^k (k >= 0) still at least the floor */
         h = fmax(floor_auto, median);
         while (kind == FM_LATTICE_ADAPTIVE && h / 2 >= floor_auto)
             h /= 2;
     }
-    const double coarse = fmax(h, FM_LATTICE_COARSE_RELATIVE * sqrt(d2));
+    /* automatic coarse limit: at least the median edge */
+    const double coarse = fmax(fmax(h, FM_LATTICE_COARSE_RELATIVE * sqrt(d2)), median);
     if (kind == FM_LATTICE_ADAPTIVE)
         CHECK(fabs(st.coarse - coarse) <= 1e-12 * coarse);
     /* the bcc cube edge is 2^(1/3) h: one point per h^3, as the cubic lattice */

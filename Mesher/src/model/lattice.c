@@ -265,8 +265,11 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
      * the guard keeps a threshold from every face, crosses none. */
     const double jitter_limit = c->factor / 8 / sqrt(3.0);
     c->jitter = par->kind == FM_LATTICE_HEXAGONAL ? fmin(FM_LATTICE_JITTER, jitter_limit) : 0;
-    c->coarse = fmax(par->coarse > 0 ? par->coarse * c->scale : FM_LATTICE_COARSE_RELATIVE * c->diag,
-                     c->h);
+    /* automatic: at least the median input edge, as the uniform lattices' spacing, so that
+     * a model of few large triangles gets as few points inside as they do */
+    c->coarse = par->coarse > 0 ? fmax(par->coarse * c->scale, c->h)
+                                : fmax(fmax(FM_LATTICE_COARSE_RELATIVE * c->diag, c->h),
+                                       c->median_edge);
     c->cell_scale = par->kind == FM_LATTICE_CUBIC ? 1.0 : LATTICE_CBRT2;
     c->unit = par->kind == FM_LATTICE_CUBIC ? c->h : 0.5 * LATTICE_CBRT2 * c->h;
     c->slack = LATTICE_RAY_SLACK * c->diag;

@@ -39,7 +39,10 @@
  *     target(t) rounded to the nearest power-of-two level: in (0.71, 1.41] x target, or
  *     the floor), and every leaf meeting the bounding box while its spacing exceeds
  *     coarse. coarse = max(floor, lattice_coarse) when given, else max(floor,
- *     FM_LATTICE_COARSE_RELATIVE x diagonal). Then the tree is 2:1 balanced over all 26
+ *     FM_LATTICE_COARSE_RELATIVE x diagonal, median input edge length): a model of a few
+ *     large triangles then gets about as few points inside as from the uniform lattices
+ *     (measured, Data/cube.vtp, 12 triangles: 2,044 tets without the median, 52 with;
+ *     hexagonal 10). Then the tree is 2:1 balanced over all 26
  *     neighbours, so the spacing grows by at most 2:1 per level away from the surfaces.
  *     The floor keeps a very finely triangulated surface from exploding the count (at
  *     most ~ area / floor^2 leaves along it); above it the count near the surfaces is

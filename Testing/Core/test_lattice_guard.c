@@ -147,33 +147,37 @@ static void check_model(const char *name, const test_model *t, fm_lattice kind, 
      * lengths (from the test's own triangles), at least the floor */
     const double floor_auto = FM_LATTICE_FLOOR_RELATIVE * sqrt(d2);
     double h = spacing > 0 ? spacing : relative * sqrt(d2);
-    if (spacing <= 0 && relative <= 0) {
-        double *len = malloc((size_t)t->ntri * sizeof *len);
-        for (int64_t i = 0; i < t->ntri; i++) {
-            const double *t9 = t->tri + 9 * i;
-            len[i] = 0;
-            for (int k = 0; k < 3; k++) {
-                const double *a = t9 + 3 * k, *b = t9 + 3 * ((k + 1) % 3);
-                len[i] += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                               (a[2] - b[2]) * (a[2] - b[2])) / 3;
-            }
+    double *len = malloc((size_t)t->ntri * sizeof *len);
+    for (int64_t i = 0; i < t->ntri; i++) {
+        const double *t9 = t->tri + 9 * i;
+        len[i] = 0;
+        for (int k = 0; k < 3; k++) {
+            const double *a = t9 + 3 * k, *b = t9 + 3 * ((k + 1) % 3);
+            len[i] += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                           (a[2] - b[2]) * (a[2] - b[2])) / 3;
         }
-        /* the median by selection: the element with count(<) <= n/2 < count(<=) */
-        double median = 0;
-        for (int64_t i = 0; i < t->ntri; i++) {
-            int64_t less = 0, leq = 0;
-            for (int64_t j = 0; j < t->ntri; j++) {
-                less += len[j] < len[i];
-                leq += len[j] <= len[i];
-            }
-            if (less <= t->ntri / 2 && t->ntri / 2 < leq)
-                median = len[i];
-        }
-        free(len);
-        CHECK(fabs(st.median_edge - median) <= 1e-12 * median);
-        h = kind == FM_LATTICE_ADAPTIVE ? floor_auto : fmax(floor_auto, median);
     }
-    const double coarse = fmax(h, FM_LATTICE_COARSE_RELATIVE * sqrt(d2));
+    /* the median by selection: the element with count(<) <= n/2 < count(<=) */
+    double median = 0;
+    for (int64_t i = 0; i < t->ntri; i++) {
+        int64_t less = 0, leq = 0;
+        for (int64_t j = 0; j < t->ntri; j++) {
+            less += len[j] < len[i];
+            leq += len[j] <= len[i];
+        }
+        if (less <= t->ntri / 2 && t->ntri / 2 < leq)
+            median = len[i];
+    }
+    free(len);
+    CHECK(fabs(st.median_edge - median) <= 1e-12 * median);
+    if (spacing <= 0 && relative <= 0) {
+        /* adaptive: the largest median / 2^k (k >= 0) still at least the floor */
+        h = fmax(floor_auto, median);
+        while (kind == FM_LATTICE_ADAPTIVE && h / 2 >= floor_auto)
+            h /= 2;
+    }
+    /* automatic coarse limit: at least the median edge */
+    const double coarse = fmax(fmax(h, FM_LATTICE_COARSE_RELATIVE * sqrt(d2)), median);
     if (kind == FM_LATTICE_ADAPTIVE)
         CHECK(fabs(st.coarse - coarse) <= 1e-12 * coarse);
     /* the bcc cube edge is 2^(1/3) h: one point per h^3, as the cubic lattice */
@@ -315,7 +319,8 @@ static void check_api(const test_model *t)
     double *xyz = NULL;
     int64_t count = -1;
     fm_lattice_stats st;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) == FM_OK);
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
+          FM_OK);
     fm_lattice_params par;
     fm_lattice_params_from_options(&o, &par);
     fm_lattice_points pts;
@@ -327,21 +332,22 @@ static void check_api(const test_model *t)
     fm_lattice_points_free(&pts);
     /* no lattice: no points */
     o.lattice = FM_LATTICE_NONE;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) == FM_OK);
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
+          FM_OK);
     CHECK(count == 0 && xyz == NULL);
     /* a spacing far too small for the model is refused, naming the spacing */
     o.lattice = FM_LATTICE_CUBIC;
     o.spacing = 1e-9;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ARGUMENT);
     CHECK(xyz == NULL && strstr(err.message, "spacing") != NULL);
     o.spacing = 1e-4; /* 10^12 candidates */
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ARGUMENT);
     CHECK(xyz == NULL);
     o.lattice = FM_LATTICE_ADAPTIVE;
     o.spacing = 1e-6;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ARGUMENT);
     CHECK(strstr(err.message, "spacing") != NULL);
     CHECK(xyz == NULL);
@@ -350,7 +356,7 @@ static void check_api(const test_model *t)
     o.spacing = 0.1;
     o.progress = stop_at_once;
     o.progress_user = &calls;
-    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, &err) ==
+    CHECK(fm_lattice_generate(t->m, &tris, &o, &pred, &xyz, &count, &st, NULL, &err) ==
           FM_ERR_ABORTED);
     CHECK(calls == 1 && xyz == NULL && count == 0);
     fm_model_triangles_free(&tris);

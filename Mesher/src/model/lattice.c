@@ -247,8 +247,12 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
         c->h = par->spacing * c->scale;
     else if (par->relative_spacing > 0)
         c->h = par->relative_spacing * c->diag;
-    else /* automatic: the floor (adaptive) or the median input edge length */
-        c->h = par->kind == FM_LATTICE_ADAPTIVE ? floor_auto : fmax(floor_auto, c->median_edge);
+    else if (par->kind != FM_LATTICE_ADAPTIVE) /* automatic: the median input edge length */
+        c->h = fmax(floor_auto, c->median_edge);
+    else /* automatic adaptive: the floor, on the levels of the median input edge length */
+        c->h = c->median_edge > floor_auto
+                   ? ldexp(c->median_edge, -(int)floor(log2(c->median_edge / floor_auto)))
+                   : floor_auto;
     if (!isfinite(c->h) || c->h < LATTICE_MIN_RELATIVE * c->diag)
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "lattice spacing %g is unusable for a model of bounding-box diagonal %g "
@@ -261,8 +265,11 @@ static fm_status setup(lattice_ctx *c, fm_error *e)
      * the guard keeps a threshold from every face, crosses none. */
     const double jitter_limit = c->factor / 8 / sqrt(3.0);
     c->jitter = par->kind == FM_LATTICE_HEXAGONAL ? fmin(FM_LATTICE_JITTER, jitter_limit) : 0;
-    c->coarse = fmax(par->coarse > 0 ? par->coarse * c->scale : FM_LATTICE_COARSE_RELATIVE * c->diag,
-                     c->h);
+    /* automatic: at least the median input edge, as the uniform lattices' spacing, so that
+     * a model of few large triangles gets as few points inside as they do */
+    c->coarse = par->coarse > 0 ? fmax(par->coarse * c->scale, c->h)
+                                : fmax(fmax(FM_LATTICE_COARSE_RELATIVE * c->diag, c->h),
+                                       c->median_edge);
     c->cell_scale = par->kind == FM_LATTICE_CUBIC ? 1.0 : LATTICE_CBRT2;
     c->unit = par->kind == FM_LATTICE_CUBIC ? c->h : 0.5 * LATTICE_CBRT2 * c->h;
     c->slack = LATTICE_RAY_SLACK * c->diag;
@@ -537,19 +544,36 @@ fm_status fm_lattice_build(const fm_model *m, const fm_model_triangles *tris,
 
 fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
                               const fm_options *options, fm_predicates *pred, double **xyz,
-                              int64_t *count, fm_lattice_stats *stats, fm_error *e)
+                              int64_t *count, fm_lattice_stats *stats, fm_size_field *field,
+                              fm_error *e)
 {
     if (!xyz || !count)
         return fm_fail(e, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no lattice output given");
     *xyz = NULL;
     *count = 0;
+    if (field)
+        memset(field, 0, sizeof *field);
     fm_lattice_params par;
     fm_lattice_params_from_options(options, &par);
     par.points_only = 1;
+    par.keep_cells = field != NULL && par.kind == FM_LATTICE_ADAPTIVE;
     fm_lattice_points pts;
-    fm_status s = fm_lattice_build(m, tris, &par, pred, &pts, stats, e);
+    fm_lattice_stats st;
+    fm_status s = fm_lattice_build(m, tris, &par, pred, &pts, &st, e);
+    if (stats)
+        *stats = st;
     if (s != FM_OK)
         return s;
+    if (field && par.kind == FM_LATTICE_ADAPTIVE) {
+        s = fm_size_field_leaves(field, pts.cells, pts.num_cells, LATTICE_CBRT2, e);
+        pts.cells = NULL;
+    } else if (field && par.kind != FM_LATTICE_NONE) {
+        fm_size_field_uniform(field, st.spacing);
+    }
+    if (s != FM_OK) {
+        fm_lattice_points_free(&pts);
+        return s;
+    }
     if (pts.count > 0) {
         *xyz = pts.xyz;
         pts.xyz = NULL;

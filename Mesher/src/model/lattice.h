@@ -26,16 +26,23 @@
  * The spacing rule (h: the spacing of cubic/hexagonal; floor: the adaptive lattice's
  * smallest spacing):
  *   - spacing > 0: h = floor = spacing; else relative_spacing > 0: h = floor =
- *     relative_spacing x diagonal; else (automatic) floor = FM_LATTICE_FLOOR_RELATIVE x
- *     diagonal and h = max(floor, median input edge length), the input edge length of a
- *     triangle being the mean of its three edges.
+ *     relative_spacing x diagonal; else (automatic) h = max(f, median input edge
+ *     length), the input edge length of a triangle being the mean of its three edges, and
+ *     f = FM_LATTICE_FLOOR_RELATIVE x diagonal; the adaptive floor is the median divided
+ *     by the largest power of two that keeps it >= f (f when the median is below f), so
+ *     that the median is on a level floor x 2^k: the triangles of a model of about one
+ *     size then all get leaves of their size, rather than of the level the diagonal
+ *     happens to put below it (measured, compsolid: 14,126 tets without, 5,299 with).
  *   - adaptive: near a triangle t the spacing is target(t) = clamp(edge length of t,
  *     floor, coarse); every leaf that meets t (its plane and bounding box) is split while
  *     its spacing exceeds FM_LATTICE_LEVEL_ROUND x target(t) (so the leaf spacing is
  *     target(t) rounded to the nearest power-of-two level: in (0.71, 1.41] x target, or
  *     the floor), and every leaf meeting the bounding box while its spacing exceeds
  *     coarse. coarse = max(floor, lattice_coarse) when given, else max(floor,
- *     FM_LATTICE_COARSE_RELATIVE x diagonal). Then the tree is 2:1 balanced over all 26
+ *     FM_LATTICE_COARSE_RELATIVE x diagonal, median input edge length): a model of a few
+ *     large triangles then gets about as few points inside as from the uniform lattices
+ *     (measured, Data/cube.vtp, 12 triangles: 2,044 tets without the median, 52 with;
+ *     hexagonal 10). Then the tree is 2:1 balanced over all 26
  *     neighbours, so the spacing grows by at most 2:1 per level away from the surfaces.
  *     The floor keeps a very finely triangulated surface from exploding the count (at
  *     most ~ area / floor^2 leaves along it); above it the count near the surfaces is
@@ -51,6 +58,7 @@
 #include "common.h"
 #include "kernel/predicates.h"
 #include "model/model.h"
+#include "model/sizefield.h"
 
 /* Defaults, with the reasons:
  * - FM_LATTICE_GUARD_FACTOR: the threshold is 0.5 x the local spacing. The first layer of
@@ -161,10 +169,13 @@ void fm_lattice_points_free(fm_lattice_points *pts);
 
 /* The entry point the pipeline uses: fm_lattice_build with the parameters of options
  * (fm_lattice_params_from_options); *xyz is malloc'ed (3 doubles per point, the caller
- * frees it; NULL when *count is 0). options may be NULL. */
+ * frees it; NULL when *count is 0). options may be NULL. field: NULL, or where the
+ * lattice's local spacing is written (sizefield.h; the caller frees it with
+ * fm_size_field_free, also after a failure; empty for FM_LATTICE_NONE). */
 fm_status fm_lattice_generate(const fm_model *m, const fm_model_triangles *tris,
                               const fm_options *options, fm_predicates *pred, double **xyz,
-                              int64_t *count, fm_lattice_stats *stats, fm_error *e);
+                              int64_t *count, fm_lattice_stats *stats, fm_size_field *field,
+                              fm_error *e);
 
 /* Squared Euclidean distance from point p to the closed triangle abc, in double (exposed
  * for the tests, which check it against their own derivation). */

@@ -247,7 +247,12 @@ for name in ("cad_needle_slot", "graded_extrusion"):
         js = check_run(name + "_table", [models[name][0], "-o", os.path.join(S, name + ".vtu")],
                        {r: v for r, v in enumerate(models[name][1]["region_volumes"])})
         if js:
-            check(js["statistics"]["BadTetsForced"] > 0, "%s: no forced tet" % name)
+            # the needle class keeps forced tets (its input angles are below the threshold),
+            # so the certificates below are exercised; the extrusion's are all removed
+            if name == "cad_needle_slot":
+                check(js["statistics"]["BadTetsForced"] > 0, "%s: no forced tet" % name)
+            else:
+                check(js["statistics"]["BadTetsUnforced"] == 0, "%s: unforced bad tets" % name)
             check_certificates(name, models[name][0], os.path.join(S, name + ".vtu"), js)
 p = run([models["cad_needle_slot"][0], "-o", os.path.join(S, "needle_table.vtu")], code=0)
 for line in ("BadTetsForcedFaceAngle", "BadTetsForcedDihedral", "BadTetsUnforced",

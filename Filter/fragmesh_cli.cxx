@@ -8,6 +8,7 @@
  * input/output file that cannot be read or written.
  */
 #include "fragmeshArrayNames.h"
+#include "fragmeshRegionVolumes.h"
 #include "vtkFragmentMeshReport.h"
 #include "vtkFragmentMesher.h"
 #include "vtkGmshMeshWriter.h"
@@ -42,7 +43,6 @@
 #include "vtkPolyDataReader.h"
 #include "vtkSTLReader.h"
 #include "vtkSmartPointer.h"
-#include "vtkTetra.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkXMLMultiBlockDataReader.h"
 #include "vtkXMLPolyDataReader.h"
@@ -778,7 +778,7 @@ double Since(std::chrono::steady_clock::time_point start)
 struct Report
 {
   std::vector<std::pair<std::string, double>> Statistics; // field data, in table order
-  std::map<int, std::pair<long long, double>> Regions;      // region -> tets, volume
+  std::map<int, std::pair<vtkIdType, double>> Regions;      // region -> tets, volume
   std::vector<long long> Histogram = std::vector<long long>(HistogramBins, 0);
   double MinAngle = 180.0;
   long long Tets = 0, Points = 0;
@@ -798,22 +798,10 @@ Report Summarise(vtkFragmentMesher* mesher)
 #undef FRAGMESH_READ_STAT
   r.Tets = mesh->GetNumberOfCells();
   r.Points = mesh->GetNumberOfPoints();
-  vtkDataArray* region = mesh->GetCellData()->GetArray(fragmesh::RegionIdName);
-  vtkDataArray* angle = mesh->GetCellData()->GetArray(fragmesh::MinDihedralAngleName);
-  for (vtkIdType c = 0; c < mesh->GetNumberOfCells(); ++c)
+  r.Regions = fragmesh::RegionTetsAndVolumes(mesh);
+  if (vtkDataArray* angle = mesh->GetCellData()->GetArray(fragmesh::MinDihedralAngleName))
   {
-    vtkIdType n;
-    const vtkIdType* ids;
-    mesh->GetCellPoints(c, n, ids);
-    double p[4][3];
-    for (int i = 0; i < 4 && i < n; ++i)
-    {
-      mesh->GetPoint(ids[i], p[i]);
-    }
-    auto& entry = r.Regions[region ? static_cast<int>(region->GetComponent(c, 0)) : 0];
-    entry.first += 1;
-    entry.second += n == 4 ? vtkTetra::ComputeVolume(p[0], p[1], p[2], p[3]) : 0.0;
-    if (angle)
+    for (vtkIdType c = 0; c < mesh->GetNumberOfCells(); ++c)
     {
       const double a = angle->GetComponent(c, 0);
       r.MinAngle = std::min(r.MinAngle, a);

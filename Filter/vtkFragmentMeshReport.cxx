@@ -1,6 +1,7 @@
 #include "vtkFragmentMeshReport.h"
 
 #include "fragmeshArrayNames.h"
+#include "fragmeshRegionVolumes.h"
 #include "vtkFragmentMesher.h"
 
 #include "vtkCellData.h"
@@ -8,7 +9,6 @@
 #include "vtkFieldData.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
-#include "vtkTetra.h"
 #include "vtkUnstructuredGrid.h"
 
 #include "fragmesh.h"
@@ -55,24 +55,13 @@ Summary Summarise(vtkUnstructuredGrid* mesh)
   Summary s;
   s.Tets = mesh->GetNumberOfCells();
   s.Points = mesh->GetNumberOfPoints();
-  vtkDataArray* region = CellArray(mesh, fragmesh::RegionIdName);
   vtkDataArray* minAngle = CellArray(mesh, fragmesh::MinDihedralAngleName);
   vtkDataArray* maxAngle = CellArray(mesh, fragmesh::MaxDihedralAngleName);
   vtkDataArray* cause = CellArray(mesh, fragmesh::ForcedCauseName);
   s.HasMaxDihedral = maxAngle != nullptr;
+  s.Regions = fragmesh::RegionTetsAndVolumes(mesh);
   for (vtkIdType c = 0; c < s.Tets; ++c)
   {
-    vtkIdType n;
-    const vtkIdType* ids;
-    mesh->GetCellPoints(c, n, ids);
-    double p[4][3];
-    for (int i = 0; i < 4 && i < n; ++i)
-    {
-      mesh->GetPoint(ids[i], p[i]);
-    }
-    auto& entry = s.Regions[region ? static_cast<int>(region->GetComponent(c, 0)) : 0];
-    entry.first += 1;
-    entry.second += n == 4 ? vtkTetra::ComputeVolume(p[0], p[1], p[2], p[3]) : 0.0;
     const int kind = cause ? static_cast<int>(cause->GetComponent(c, 0)) : FM_FORCED_NONE;
     if (kind > FM_FORCED_NONE && kind < FM_FORCED_KIND_COUNT)
     {

@@ -257,11 +257,10 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     for (uint32_t t = 0; t < m->num_slots; t++)
         nt += !fm_tet_is_dead(m, t) && !fm_tet_is_infinite(m, t) && region[t] >= 0;
     out->num_tets = nt;
-    out->tets = malloc((size_t)(nt ? nt : 1) * 4 * sizeof *out->tets);
     out->tet_regions = malloc((size_t)(nt ? nt : 1) * sizeof *out->tet_regions);
     out->tet_forced = calloc((size_t)(nt ? nt : 1), 1);
     out->tet_forced_kind = calloc((size_t)(nt ? nt : 1), 1);
-    if (!out->points || !out->kinds || !out->tets || !out->tet_regions || !out->tet_forced ||
+    if (!out->points || !out->kinds || !out->tet_regions || !out->tet_forced ||
         !out->tet_forced_kind) {
         free(map);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
@@ -275,12 +274,19 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
     }
     /* the forced tets (few) as (result tet, slot) pairs, for their causes' ids below */
     int64_t *forced = NULL, nforced = 0, forced_cap = 0;
+    /* The result's tets are written over the kernel's, in place (fm_tetmesh_tets_block):
+     * a slot is read before the record written at its place, and the records are no larger
+     * than the slots, so the mesh is never held twice. */
+    _Static_assert(4 * sizeof(int64_t) <= sizeof(fm_tet), "a result tet fits in its slot");
+    int64_t *tets = fm_tetmesh_tets_block(m);
     int64_t k = 0;
     for (uint32_t t = 0; t < m->num_slots; t++) {
         if (fm_tet_is_dead(m, t) || fm_tet_is_infinite(m, t) || region[t] < 0)
             continue;
+        int32_t v[4];
+        memcpy(v, m->tets[t].v, sizeof v);
         for (int i = 0; i < 4; i++)
-            out->tets[4 * k + i] = map[m->tets[t].v[i]];
+            tets[4 * k + i] = map[v[i]];
         out->tet_forced_kind[k] = imp ? imp->forced[t] : FM_FORCED_NONE;
         out->tet_forced[k] = out->tet_forced_kind[k] != FM_FORCED_NONE;
         if (out->tet_forced[k]) {
@@ -294,9 +300,17 @@ static fm_status make_result(fm_recovery *r, const fm_constrained *con, const fm
         }
         out->tet_regions[k++] = region[t];
     }
-    /* Nothing reads the kernel's tets past this point: they go before the rest of the
-     * result is allocated, so that the peak holds the tets once plus what copying needs. */
-    fm_tetmesh_release_tets(m);
+    /* Nothing reads the kernel's tets past this point: their block becomes the result's
+     * tets, cut to size, before the rest of the result is allocated. */
+    tets = fm_tetmesh_detach_tets(m);
+    out->tets = tets ? realloc(tets, (size_t)(nt ? nt : 1) * 4 * sizeof *out->tets) : NULL;
+    if (!out->tets)
+        out->tets = tets ? tets : malloc(4 * sizeof *out->tets);
+    if (!out->tets) {
+        free(map);
+        free(forced);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
     int64_t nc = con->count;
     out->num_triangles = nc;
     out->tet_forced_ids = malloc((size_t)(nt ? nt : 1) * 2 * sizeof *out->tet_forced_ids);

@@ -88,6 +88,16 @@ void fm_tetmesh_clear(fm_tetmesh *m)
     fm_tetmesh_init(m);
 }
 
+void *fm_tetmesh_tets_block(fm_tetmesh *m) { return m->tets_block; }
+
+void *fm_tetmesh_detach_tets(fm_tetmesh *m)
+{
+    void *block = m->tets_block;
+    m->tets_block = NULL;
+    fm_tetmesh_release_tets(m);
+    return block;
+}
+
 void fm_tetmesh_release_tets(fm_tetmesh *m)
 {
     free(m->tets_block);

@@ -70,6 +70,15 @@ void fm_tetmesh_clear(fm_tetmesh *m);
 /* Releases the tets, their marks and the vertex hints; the vertices stay (the mesh then
  * has no tet: for a caller that has copied the tets out and reads only coordinates). */
 void fm_tetmesh_release_tets(fm_tetmesh *m);
+/* The tets' storage for a caller that rewrites the tets into another layout of at most
+ * sizeof(fm_tet) bytes per tet, in place: the block starts at or before m->tets, so the
+ * k-th record written from the block's start ends at or before the end of slot k and never
+ * reaches a slot not yet read when slots are read in increasing order. NULL when the mesh
+ * has no slot. */
+void *fm_tetmesh_tets_block(fm_tetmesh *m);
+/* Hands the block of fm_tetmesh_tets_block over to the caller (who frees it with free())
+ * and releases the rest as fm_tetmesh_release_tets does. */
+void *fm_tetmesh_detach_tets(fm_tetmesh *m);
 /* Ensures room for at least `vertices` vertices and `tets` tet slots. */
 fm_status fm_tetmesh_reserve(fm_tetmesh *m, int64_t vertices, int64_t tets, fm_error *error);
 /* Appends a vertex; returns its index through *index. */

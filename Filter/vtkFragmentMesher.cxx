@@ -118,6 +118,15 @@ struct ConvertedModel
   bool Labelled = false;
 };
 
+// The core's face -> the input cell it came from (-1 for none).
+auto ToInputFace(const ConvertedModel& model)
+{
+  return [&model](int64_t f) -> vtkIdType {
+    return f >= 0 && f < static_cast<int64_t>(model.FaceToInput.size()) ? model.FaceToInput[f]
+                                                                          : -1;
+  };
+}
+
 // The final region id -> the seed point whose attributes the region's tets take.
 using RegionSeeds = std::unordered_map<int32_t, vtkIdType>;
 
@@ -172,6 +181,29 @@ vtkSmartPointer<ArrayT> AdoptArray(
   if (values)
   {
     array->SetArray(values, n * components, 0, vtkAbstractArray::VTK_DATA_ARRAY_FREE);
+  }
+  return array;
+}
+
+// A result array of core ids, adopted like AdoptArray after each id is rewritten in place by
+// toInput (the core's vertex or face -> the input's point or cell); n tuples.
+template <typename ArrayT, typename Map>
+vtkSmartPointer<ArrayT> AdoptMapped(
+  const char* name, fm_mesh* mesh, fm_mesh_array which, vtkIdType n, int components, Map toInput)
+{
+  static_assert(sizeof(typename ArrayT::ValueType) == sizeof(int64_t), "ids are 64-bit");
+  auto array = AdoptArray<ArrayT>(name, mesh, which, n, components);
+  if (array->GetNumberOfValues() == n * components)
+  {
+    for (vtkIdType i = 0; i < n * components; ++i)
+    {
+      array->SetValue(i, toInput(array->GetValue(i)));
+    }
+  }
+  else // the core keeps no such array: none of the ids apply
+  {
+    array->SetNumberOfTuples(n);
+    array->Fill(-1);
   }
   return array;
 }
@@ -535,32 +567,18 @@ void vtkFragmentMesher::Internals::ConvertTets(
     output->GetPointData()->AddArray(
       AdoptArray<vtkUnsignedCharArray>(fragmesh::PointKindName, mesh, FM_ARRAY_POINT_KINDS, np, 1));
   }
-  const int64_t* pointEdge = fm_mesh_point_edge(mesh);
-  const int64_t* pointFace = fm_mesh_point_face(mesh);
-  if (pointEdge && pointFace)
+  // The constraint record and the forced causes name the core's vertices and faces; they
+  // are rewritten to the input's point and cell ids (-1 stays -1).
+  const auto toInputPoint = [&model](int64_t v) -> vtkIdType {
+    return v >= 0 && v < static_cast<int64_t>(model.VertexToInput.size()) ? model.VertexToInput[v]
+                                                                            : -1;
+  };
+  if (fm_mesh_point_edge(mesh) && fm_mesh_point_face(mesh))
   {
-    vtkNew<vtkIdTypeArray> edge;
-    edge->SetName(fragmesh::ConstraintEdgeName);
-    edge->SetNumberOfComponents(2);
-    edge->SetNumberOfTuples(np);
-    vtkNew<vtkIdTypeArray> face;
-    face->SetName(fragmesh::ConstraintFaceName);
-    face->SetNumberOfValues(np);
-    const auto toInput = [&model](int64_t v) -> vtkIdType {
-      return v >= 0 && v < static_cast<int64_t>(model.VertexToInput.size())
-        ? model.VertexToInput[v]
-        : -1;
-    };
-    for (vtkIdType i = 0; i < np; ++i)
-    {
-      edge->SetTypedComponent(i, 0, toInput(pointEdge[2 * i]));
-      edge->SetTypedComponent(i, 1, toInput(pointEdge[2 * i + 1]));
-      const int64_t f = pointFace[i];
-      face->SetValue(i,
-        f >= 0 && f < static_cast<int64_t>(model.FaceToInput.size()) ? model.FaceToInput[f] : -1);
-    }
-    output->GetPointData()->AddArray(edge);
-    output->GetPointData()->AddArray(face);
+    output->GetPointData()->AddArray(AdoptMapped<vtkIdTypeArray>(
+      fragmesh::ConstraintEdgeName, mesh, FM_ARRAY_POINT_EDGE, np, 2, toInputPoint));
+    output->GetPointData()->AddArray(AdoptMapped<vtkIdTypeArray>(fragmesh::ConstraintFaceName,
+      mesh, FM_ARRAY_POINT_FACE, np, 1, ToInputFace(model)));
   }
 
   output->GetCellData()->AddArray(
@@ -580,28 +598,19 @@ void vtkFragmentMesher::Internals::ConvertTets(
   output->SetPoints(points);
   output->SetCells(VTK_TETRA, AdoptCells(mesh, FM_ARRAY_TETS, nt, 4));
 
-  // The certificate of each forced bad tet; its ids are input point ids like InputVertexId.
-  const uint8_t* causeKind = fm_mesh_tet_forced_kind(mesh);
-  const int64_t* causeIds = fm_mesh_tet_forced_ids(mesh);
-  vtkNew<vtkTypeInt8Array> cause;
-  cause->SetName(fragmesh::ForcedCauseName);
-  cause->SetNumberOfValues(nt);
-  vtkNew<vtkTypeInt64Array> ids;
-  ids->SetName(fragmesh::ForcedCauseIdsName);
-  ids->SetNumberOfComponents(2);
-  ids->SetNumberOfTuples(nt);
-  for (vtkIdType t = 0; t < nt; ++t)
+  // The certificate of each forced bad tet (fm_forced_kind values 0..2 read the same as
+  // Int8); its ids are input point ids like InputVertexId.
+  static_assert(sizeof(vtkTypeInt8) == sizeof(uint8_t), "the kinds are adopted as Int8");
+  auto cause = AdoptArray<vtkTypeInt8Array>(
+    fragmesh::ForcedCauseName, mesh, FM_ARRAY_TET_FORCED_KIND, nt, 1);
+  if (cause->GetNumberOfValues() != nt)
   {
-    const int kind = causeKind ? causeKind[t] : static_cast<int>(FM_FORCED_NONE);
-    cause->SetValue(t, static_cast<vtkTypeInt8>(kind));
-    for (int k = 0; k < 2; ++k)
-    {
-      const int64_t p = causeIds ? causeIds[2 * t + k] : -1;
-      ids->SetTypedComponent(t, k, p >= 0 && p < modelVertices ? model.VertexToInput[p] : -1);
-    }
+    cause->SetNumberOfValues(nt);
+    cause->Fill(FM_FORCED_NONE);
   }
   output->GetCellData()->AddArray(cause);
-  output->GetCellData()->AddArray(ids);
+  output->GetCellData()->AddArray(AdoptMapped<vtkTypeInt64Array>(
+    fragmesh::ForcedCauseIdsName, mesh, FM_ARRAY_TET_FORCED_IDS, nt, 2, toInputPoint));
 }
 
 void vtkFragmentMesher::Internals::ConvertTriangles(
@@ -618,17 +627,8 @@ void vtkFragmentMesher::Internals::ConvertTriangles(
     fragmesh::RegionPositiveName, mesh, FM_ARRAY_TRIANGLE_REGION_POSITIVE, n, 1));
   cd->AddArray(AdoptArray<vtkTypeInt32Array>(
     fragmesh::RegionNegativeName, mesh, FM_ARRAY_TRIANGLE_REGION_NEGATIVE, n, 1));
-  const int64_t* faces = fm_mesh_triangle_faces(mesh);
-  vtkNew<vtkIdTypeArray> inputFace;
-  inputFace->SetName(fragmesh::InputFaceIdName);
-  inputFace->SetNumberOfValues(n);
-  for (vtkIdType t = 0; t < n; ++t)
-  {
-    const int64_t f = faces[t];
-    inputFace->SetValue(
-      t, (f >= 0 && f < static_cast<int64_t>(model.FaceToInput.size())) ? model.FaceToInput[f] : -1);
-  }
-  cd->AddArray(inputFace);
+  cd->AddArray(AdoptMapped<vtkIdTypeArray>(
+    fragmesh::InputFaceIdName, mesh, FM_ARRAY_TRIANGLE_FACES, n, 1, ToInputFace(model)));
 }
 
 //------------------------------------------------------------------------------

@@ -312,8 +312,8 @@ const int32_t *fm_mesh_triangle_region_positive(const fm_mesh *mesh);
 const int32_t *fm_mesh_triangle_region_negative(const fm_mesh *mesh);
 void fm_mesh_statistics(const fm_mesh *mesh, fm_statistics *stats);
 
-/* The result arrays an adapter can adopt as they are (their element type and layout are
- * those of the accessors above). */
+/* The result arrays an adapter can adopt (their element type and layout are those of the
+ * accessors above), as they are or with their ids rewritten in place. */
 typedef enum fm_mesh_array {
     FM_ARRAY_POINTS = 0,                  /* double, 3 per point */
     FM_ARRAY_POINT_KINDS,                 /* uint8_t per point */
@@ -323,6 +323,11 @@ typedef enum fm_mesh_array {
     FM_ARRAY_TRIANGLE_FRAGMENTS,          /* int32_t per constrained triangle */
     FM_ARRAY_TRIANGLE_REGION_POSITIVE,    /* int32_t per constrained triangle */
     FM_ARRAY_TRIANGLE_REGION_NEGATIVE,    /* int32_t per constrained triangle */
+    FM_ARRAY_POINT_EDGE,                  /* int64_t, 2 per point */
+    FM_ARRAY_POINT_FACE,                  /* int64_t per point */
+    FM_ARRAY_TET_FORCED_KIND,             /* uint8_t per tet */
+    FM_ARRAY_TET_FORCED_IDS,              /* int64_t, 2 per tet */
+    FM_ARRAY_TRIANGLE_FACES,              /* int64_t per constrained triangle */
     FM_ARRAY_COUNT
 } fm_mesh_array;
 
@@ -331,7 +336,7 @@ typedef enum fm_mesh_array {
  * keeps its counts, its statistics and its other arrays; the accessor of a taken array
  * returns NULL from then on, fm_mesh_locate_points refuses with FM_ERR_ARGUMENT once the
  * points, tets or tet regions are taken, fm_mesh_apply_region_seeds once those or a
- * triangle array is, and
+ * triangle array is (it drops the forced tets' arrays that were taken), and
  * fm_mesh_tet_dihedral_range writes NaN once the points or tets are. NULL when mesh is
  * NULL, which is out of range, or the array was taken before. */
 void *fm_mesh_take_array(fm_mesh *mesh, fm_mesh_array which);

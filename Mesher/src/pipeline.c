@@ -804,6 +804,11 @@ void *fm_mesh_take_array(fm_mesh *m, fm_mesh_array which)
         [FM_ARRAY_TRIANGLE_FRAGMENTS] = (void **)&m->triangle_fragments,
         [FM_ARRAY_TRIANGLE_REGION_POSITIVE] = (void **)&m->triangle_positive,
         [FM_ARRAY_TRIANGLE_REGION_NEGATIVE] = (void **)&m->triangle_negative,
+        [FM_ARRAY_POINT_EDGE] = (void **)&m->point_edge,
+        [FM_ARRAY_POINT_FACE] = (void **)&m->point_face,
+        [FM_ARRAY_TET_FORCED_KIND] = (void **)&m->tet_forced_kind,
+        [FM_ARRAY_TET_FORCED_IDS] = (void **)&m->tet_forced_ids,
+        [FM_ARRAY_TRIANGLE_FACES] = (void **)&m->triangle_faces,
     };
     if ((int)which < 0 || which >= FM_ARRAY_COUNT)
         return NULL;

@@ -432,11 +432,15 @@ static void test_take_arrays(void)
             fm_mesh_points(mesh), fm_mesh_point_kinds(mesh), fm_mesh_tets(mesh),
             fm_mesh_tet_regions(mesh), fm_mesh_triangles(mesh), fm_mesh_triangle_fragments(mesh),
             fm_mesh_triangle_region_positive(mesh), fm_mesh_triangle_region_negative(mesh),
+            fm_mesh_point_edge(mesh), fm_mesh_point_face(mesh), fm_mesh_tet_forced_kind(mesh),
+            fm_mesh_tet_forced_ids(mesh), fm_mesh_triangle_faces(mesh),
         };
         const size_t bytes[FM_ARRAY_COUNT] = {
             (size_t)np * 3 * sizeof(double), (size_t)np, (size_t)nt * 4 * sizeof(int64_t),
             (size_t)nt * sizeof(int32_t), (size_t)nc * 3 * sizeof(int64_t),
             (size_t)nc * sizeof(int32_t), (size_t)nc * sizeof(int32_t), (size_t)nc * sizeof(int32_t),
+            (size_t)np * 2 * sizeof(int64_t), (size_t)np * sizeof(int64_t), (size_t)nt,
+            (size_t)nt * 2 * sizeof(int64_t), (size_t)nc * sizeof(int64_t),
         };
         CHECK(shown[k] != NULL && fm_mesh_take_array(mesh, FM_ARRAY_COUNT) == NULL);
         void *copy = malloc(bytes[k]);
@@ -455,7 +459,11 @@ static void test_take_arrays(void)
         fm_error e;
         CHECK((fm_mesh_locate_points(mesh, x, 1, &where, &e) == FM_OK) == locates);
         CHECK(locates ? where >= 0 : e.status == FM_ERR_ARGUMENT);
-        const int seeds = k == FM_ARRAY_POINT_KINDS;
+        /* seeds need the points, tets, regions and triangle arrays; they drop taken
+         * point-constraint and forced-tet arrays */
+        const int seeds = k == FM_ARRAY_POINT_KINDS || k == FM_ARRAY_POINT_EDGE ||
+                          k == FM_ARRAY_POINT_FACE || k == FM_ARRAY_TET_FORCED_KIND ||
+                          k == FM_ARRAY_TET_FORCED_IDS;
         CHECK((fm_mesh_apply_region_seeds(mesh, x, NULL, 1, 0, &r, &e) == FM_OK) == seeds);
         CHECK(seeds || e.status == FM_ERR_ARGUMENT);
         double lo = 0;

@@ -240,7 +240,7 @@ fm_status fm_mesh_apply_region_seeds(fm_mesh *mesh, const double *xyz, const int
     fm_mesh_arrays a;
     fm_mesh_arrays_of(mesh, &a);
     if ((*a.num_tets > 0 && (!a.tets || !a.tet_regions)) ||
-        (*a.num_triangles > 0 && (!a.triangles || !a.triangle_fragments ||
+        (*a.num_triangles > 0 && (!a.triangles || !a.triangle_faces || !a.triangle_fragments ||
                                   !a.triangle_positive || !a.triangle_negative)))
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "region seeds need the mesh's tets, tet regions and constrained "

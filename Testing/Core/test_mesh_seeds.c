@@ -466,9 +466,11 @@ static void test_take_arrays(void)
                           k == FM_ARRAY_TET_FORCED_IDS;
         CHECK((fm_mesh_apply_region_seeds(mesh, x, NULL, 1, 0, &r, &e) == FM_OK) == seeds);
         CHECK(seeds || e.status == FM_ERR_ARGUMENT);
-        double lo = 0;
-        fm_mesh_tet_dihedral_range(mesh, &lo, NULL);
-        CHECK((k == FM_ARRAY_POINTS || k == FM_ARRAY_TETS) ? lo != lo : lo > 0 && lo < 90);
+        double *lo = malloc((size_t)nt * sizeof *lo); /* one per tet */
+        fm_mesh_tet_dihedral_range(mesh, lo, NULL);
+        CHECK((k == FM_ARRAY_POINTS || k == FM_ARRAY_TETS) ? lo[0] != lo[0]
+                                                            : lo[0] > 0 && lo[0] < 90);
+        free(lo);
         free(copy);
         free(taken);
         fm_mesh_free(mesh); /* frees only what it still holds */

@@ -111,6 +111,23 @@ def tet_volumes(points, tets, region):
     return {int(r): math.fsum(vol[region == r]) for r in np.unique(region)}, vol
 
 
+def dihedral_range(points, tets):
+    """Per tet its smallest and largest dihedral angle in degrees: at each edge, the angle
+    between the other two vertices projected onto the plane normal to the edge."""
+    lo, hi = np.full(len(tets), 180.0), np.zeros(len(tets))
+    for a, b, c, d in ((0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2),
+                       (2, 3, 0, 1)):
+        pa, pb = points[tets[:, a]], points[tets[:, b]]
+        axis = (pb - pa) / np.linalg.norm(pb - pa, axis=1)[:, None]
+        u, w = points[tets[:, c]] - pa, points[tets[:, d]] - pa
+        u = u - np.einsum("ij,ij->i", u, axis)[:, None] * axis
+        w = w - np.einsum("ij,ij->i", w, axis)[:, None] * axis
+        ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1),
+                                    np.einsum("ij,ij->i", u, w)))
+        lo, hi = np.minimum(lo, ang), np.maximum(hi, ang)
+    return lo, hi
+
+
 def near(a, b, rel=1e-9):
     return abs(a - b) <= rel * max(1.0, abs(a), abs(b))
 

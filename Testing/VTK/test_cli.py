@@ -42,22 +42,6 @@ def read_vtu(path):
     return r.GetOutput()
 
 
-def min_dihedral(points, tets):
-    """Per tet, the smallest angle between the two faces at each edge (edge projection)."""
-    best = np.full(len(tets), 180.0)
-    for a, b, c, d in ((0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2),
-                       (2, 3, 0, 1)):
-        pa, pb = points[tets[:, a]], points[tets[:, b]]
-        axis = (pb - pa) / np.linalg.norm(pb - pa, axis=1)[:, None]
-        u, w = points[tets[:, c]] - pa, points[tets[:, d]] - pa
-        u = u - np.einsum("ij,ij->i", u, axis)[:, None] * axis
-        w = w - np.einsum("ij,ij->i", w, axis)[:, None] * axis
-        ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1),
-                                    np.einsum("ij,ij->i", u, w)))
-        best = np.minimum(best, ang)
-    return best
-
-
 def check_run(name, argv, expected_volumes, cwd=S):
     """Runs fragmesh with --stats-json and checks the JSON against the written mesh and the
     expected {region: volume}; returns the JSON."""
@@ -80,7 +64,7 @@ def check_run(name, argv, expected_volumes, cwd=S):
                                                           js["statistics"]["Tets"]))
         check(sum(js["min_dihedral_histogram"]["counts"]) == len(tets), "%s: histogram sum" % name)
         if len(tets):
-            angles = min_dihedral(pts, tets)
+            angles = fmtest.dihedral_range(pts, tets)[0]
             check(abs(js["min_dihedral_angle"] - angles.min()) < 1e-6,
                   "%s: min dihedral %s, computed %s" % (name, js["min_dihedral_angle"], angles.min()))
             width = js["min_dihedral_histogram"]["bin_degrees"]

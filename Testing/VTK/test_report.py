@@ -39,22 +39,6 @@ def read(path, cls):
     return r.GetOutput()
 
 
-def dihedral_range(points, tets):
-    """Per tet its smallest and largest dihedral angle (angle between the face normals)."""
-    lo, hi = np.full(len(tets), 180.0), np.zeros(len(tets))
-    for a, b, c, d in ((0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2),
-                       (2, 3, 0, 1)):
-        pa, pb = points[tets[:, a]], points[tets[:, b]]
-        axis = (pb - pa) / np.linalg.norm(pb - pa, axis=1)[:, None]
-        u, w = points[tets[:, c]] - pa, points[tets[:, d]] - pa
-        u = u - np.einsum("ij,ij->i", u, axis)[:, None] * axis
-        w = w - np.einsum("ij,ij->i", w, axis)[:, None] * axis
-        ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1),
-                                    np.einsum("ij,ij->i", u, w)))
-        lo, hi = np.minimum(lo, ang), np.maximum(hi, ang)
-    return lo, hi
-
-
 class Strict(html.parser.HTMLParser):
     """Records every tag and attribute, to find scripts and links to elsewhere."""
 
@@ -115,7 +99,7 @@ def check_report(name, page, vtu, model_vtp, sidecar, bad_min=10.0, bad_max=165.
     region = fmtest.cell_array(mesh, "RegionId").astype(np.int64)
     cause = fmtest.cell_array(mesh, "ForcedCause").astype(np.int64)
     cause_ids = fmtest.cell_array(mesh, "ForcedCauseIds").astype(np.int64).reshape(-1, 2)
-    lo, hi = dihedral_range(pts, tets)
+    lo, hi = fmtest.dihedral_range(pts, tets)
     check(np.allclose(lo, fmtest.cell_array(mesh, "MinDihedralAngle"), atol=1e-6) and
           np.allclose(hi, fmtest.cell_array(mesh, "MaxDihedralAngle"), atol=1e-6),
           "%s: Min/MaxDihedralAngle differ from the angles computed here" % name)

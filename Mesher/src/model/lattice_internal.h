@@ -28,8 +28,6 @@
 #define LATTICE_COORD_LIMIT (1 << 20)
 /* The region answer of a ray that the doubles cannot decide (a region id is >= 0,
  * FM_EXTERIOR and FM_UNLABELLED are the other negatives). */
-
-#define REGION_AMBIGUOUS (-3)
 #define REGION_AMBIGUOUS (-3)
 
 typedef struct candidate {

@@ -31,6 +31,7 @@ set(FRAGMESH_CORE_SOURCES
   src/recover/constraints.c
   src/recover/sizing.c
   src/recover/edges.c
+  src/recover/edge_flips.c
   src/recover/cover.c
   src/recover/faces.c
   src/recover/retri_cavity.c

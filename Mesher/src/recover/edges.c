@@ -5,7 +5,7 @@
 #include <math.h>
 
 #include "common.h"
-#include "recover/recover.h"
+#include "recover/edge_flips.h"
 
 fm_status fm_recovery_insert(fm_recovery *r, const double xyz[3], fm_point_kind kind,
                              int64_t owner, int *inserted, fm_error *error)
@@ -34,6 +34,14 @@ fm_status fm_recovery_insert(fm_recovery *r, const double xyz[3], fm_point_kind 
     if (dup >= 0) {
         r->mesh->num_vertices--; /* not in the mesh: forget it */
         return FM_OK;
+    }
+    if (r->flips > 0) {
+        /* After flips the mesh is Delaunay with ties the kernel's perturbation did not
+         * choose: a point exactly on such a tie's sphere could get a cavity that is not
+         * star-shaped, which this check would report rather than leave in the mesh. */
+        s = fm_check_star(r, (int32_t)v, error);
+        if (s != FM_OK)
+            return s;
     }
     s = fm_constraints_add_vertex(r->con, v, kind, owner, error);
     if (s != FM_OK)
@@ -215,7 +223,14 @@ fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error
                 break;
             int64_t u = r->chain[i], v = r->chain[i + 1];
             int inserted;
-            fm_status s = fm_split_subsegment(r, e, u, v, &inserted, error);
+            fm_status s = fm_flip_subsegment(r, (int32_t)u, (int32_t)v, &inserted, error);
+            if (s == FM_OK && !inserted)
+                s = fm_flip_subsegment(r, (int32_t)v, (int32_t)u, &inserted, error);
+            if (s != FM_OK)
+                return s;
+            if (inserted)
+                continue; /* uv is a mesh edge now, and no subsegment was lost */
+            s = fm_split_subsegment(r, e, u, v, &inserted, error);
             if (s != FM_OK)
                 return s;
             if (!inserted) {

@@ -36,6 +36,8 @@ void fm_recovery_free(fm_recovery *r)
     free(r->star);
     r->star = NULL;
     r->star_cap = 0;
+    free(r->edge_keys);
+    r->edge_keys = NULL;
     fm_recovery_free_local(r);
 }
 

@@ -2,7 +2,9 @@
  * recover.h -- the recovery stage (fm_recover, recover.c) and the state its passes share.
  *
  * Recovery works on the Delaunay tetrahedralization of the model's vertices and inserts
- * Steiner points until every input edge is a chain of mesh edges (edges.c) and every
+ * Steiner points until every input edge is a chain of mesh edges (edges.c; a subsegment
+ * missing only because the kernel's perturbation chose among cospherical configurations
+ * is first made an edge by a flip that keeps the mesh Delaunay, edge_flips.h) and every
  * input triangle is the union of mesh triangles (faces.c; the tiling test is cover.c),
  * except the triangles that local re-triangulation of the tets they cross recovers without
  * a point (retri.c, applied once no more point is needed, since it leaves the mesh
@@ -68,6 +70,8 @@ typedef struct fm_recovery {
     int64_t max_steiner;     /* refuse to insert more Steiner points than this */
     int64_t last_refined;    /* the last input triangle the face pass refined, -1: none */
     int64_t steiner[FM_POINT_KIND_COUNT];
+    int64_t flips;           /* subsegments made mesh edges by a flip (edge_flips.h) */
+    uint64_t *edge_keys;     /* the input edges' sorted vertex pairs (edge_flips.c), or NULL */
     const fm_options *options; /* progress and abort (fm_report); set by fm_recover */
     /* scratch */
     int64_t *chain;

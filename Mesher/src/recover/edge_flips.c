@@ -628,6 +628,16 @@ fm_status fm_flip_subsegment(fm_recovery *r, int32_t u, int32_t v, int *done,
         const double *pa = fm_vertex(m, tv[fc[0]]), *pb = fm_vertex(m, tv[fc[1]]),
                      *pc = fm_vertex(m, tv[fc[2]]);
         fm_seg_tri where = fm_segment_triangle(&m->pred, pu, pv, pa, pb, pc);
+        if (where != FM_ST_CROSS && where != FM_ST_TOUCH_EDGE)
+            continue; /* uv leaves this tet elsewhere, or through a vertex */
+        /* Only ties allow a flip that keeps the mesh Delaunay: past the face abc, v is on
+         * the sphere of uabc (the 2-3 flip of a convex pair is Delaunay only then); past
+         * the edge ab, uavb is a planar quadrilateral whose two diagonals can both be
+         * Delaunay edges only when it is cyclic, i.e. v (in the plane of abu) is on the
+         * sphere of this tet. One insphere then settles every generic case. */
+        if (fm_insphere(&m->pred, fm_vertex(m, tv[0]), fm_vertex(m, tv[1]), fm_vertex(m, tv[2]),
+                        fm_vertex(m, tv[3]), pv) != 0)
+            return FM_OK;
         int ok = 0;
         if (where == FM_ST_CROSS) {
             ok = build_face_flip(m, t, iu, v, &f) && stays_delaunay(m, &f);
@@ -640,8 +650,6 @@ fm_status fm_flip_subsegment(fm_recovery *r, int32_t u, int32_t v, int *done,
                     break;
                 }
             }
-        } else {
-            continue; /* uv leaves this tet elsewhere, or through a vertex */
         }
         if (oom)
             return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");

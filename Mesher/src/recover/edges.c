@@ -2,7 +2,9 @@
  * edges.c -- edge recovery by stitching: split each missing subsegment of an input edge
  * until the edge is a chain of mesh edges.
  */
+#include <float.h>
 #include <math.h>
+#include <stdio.h>
 
 #include "common.h"
 #include "recover/edge_flips.h"
@@ -123,6 +125,97 @@ static int64_t encroachers(fm_recovery *r, int32_t u, int32_t v, const double *p
     return count;
 }
 
+/* |d| without underflow or overflow of the squares (features of 1e-300 are valid). */
+static double length3(const double *d)
+{
+    double s = fmax(fabs(d[0]), fmax(fabs(d[1]), fabs(d[2])));
+    if (s == 0 || !isfinite(s))
+        return s;
+    double x = d[0] / s, y = d[1] / s, z = d[2] / s;
+    return s * sqrt(x * x + y * y + z * z);
+}
+
+/* u x v / |v|, from vectors that may be far apart in magnitude (scaled first). */
+static double cross_over_length(const double *u, const double *v)
+{
+    double su = length3(u), sv = length3(v);
+    if (su == 0 || sv == 0)
+        return 0;
+    double x[3], y[3];
+    for (int k = 0; k < 3; k++) {
+        x[k] = u[k] / su;
+        y[k] = v[k] / sv;
+    }
+    const double c[3] = {x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2],
+                         x[0] * y[1] - x[1] * y[0]};
+    return su * length3(c);
+}
+
+/* The distance from w to the segment ab: to the nearer end when w projects beyond it,
+ * else |d x (b - a)| / |b - a| with d = w minus the nearer end (its difference with w is
+ * then exact or nearly so, where w - a would lose a w that is 1e-300 from b). */
+static double point_segment_distance(const double *w, const double *a, const double *b)
+{
+    double e[3], da[3], db[3];
+    for (int k = 0; k < 3; k++) {
+        e[k] = b[k] - a[k];
+        da[k] = w[k] - a[k];
+        db[k] = w[k] - b[k];
+    }
+    double se = length3(e), sa = length3(da), sb = length3(db);
+    if (se == 0)
+        return sa;
+    double pa = 0, pb = 0; /* the signs of da.e and db.e */
+    for (int k = 0; k < 3; k++) {
+        pa += (da[k] / fmax(sa, DBL_MIN)) * (e[k] / se);
+        pb += (db[k] / fmax(sb, DBL_MIN)) * (e[k] / se);
+    }
+    if (pa <= 0)
+        return sa;
+    if (pb >= 0)
+        return sb;
+    return cross_over_length(sa <= sb ? da : db, e);
+}
+
+/* The closest pair of an input vertex and an input edge not through it that involves
+ * input edge e: a vertex near edge e, or an end of e near another edge. Written into
+ * claim as "input vertex W lies D from input edge A-B": D is recomputed from the input
+ * coordinates alone (point_segment_distance), so the claim that explains a refusal can
+ * be checked by its reader. Lattice and Steiner points are no features of the model. */
+static void nearest_feature(const fm_recovery *r, int64_t e, char *claim, size_t len)
+{
+    const fm_constraints *c = r->con;
+    const fm_tetmesh *m = r->mesh;
+    int64_t a = c->edge_vertices[2 * e], b = c->edge_vertices[2 * e + 1];
+    double best = INFINITY;
+    int64_t bw = -1, ba = -1, bb = -1;
+    for (int64_t w = 0; w < c->num_vertices; w++) {
+        if (c->kind[w] != FM_POINT_INPUT || w == a || w == b)
+            continue;
+        double d = point_segment_distance(fm_vertex(m, (int32_t)w), fm_vertex(m, (int32_t)a),
+                                          fm_vertex(m, (int32_t)b));
+        if (d < best)
+            best = d, bw = w, ba = a, bb = b;
+    }
+    for (int64_t f = 0; f < c->num_edges; f++) {
+        int64_t x = c->edge_vertices[2 * f], y = c->edge_vertices[2 * f + 1];
+        for (int end = 0; end < 2; end++) {
+            int64_t w = end ? b : a;
+            if (w == x || w == y)
+                continue;
+            double d = point_segment_distance(fm_vertex(m, (int32_t)w), fm_vertex(m, (int32_t)x),
+                                              fm_vertex(m, (int32_t)y));
+            if (d < best)
+                best = d, bw = w, ba = x, bb = y;
+        }
+    }
+    if (bw < 0)
+        snprintf(claim, len, "the model has no other vertex");
+    else
+        snprintf(claim, len, "input vertex %lld lies %.17g from input edge %lld-%lld",
+                 (long long)bw, best, (long long)ba, (long long)bb);
+}
+
 fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
                               int *inserted, fm_error *error)
 {
@@ -181,15 +274,18 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
         magnitude = fmax(magnitude, fmax(fabs(p[k]), fabs(q[k])));
     }
     double floor_split = magnitude * FM_MIN_SPLIT_RELATIVE; /* exact but for underflow */
-    if (extent < floor_split)
+    char claim[160];
+    if (extent < floor_split) {
+        nearest_feature(r, e, claim, sizeof claim);
         return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, a, -1, -1,
                        "input edge %lld-%lld would need a split between (%.17g, %.17g, "
                        "%.17g) and (%.17g, %.17g, %.17g), %.3g apart: the model has a feature "
                        "there below %.3g (2^-44 of the coordinates' magnitude), too small "
-                       "for points rounded to double precision (move the nearby vertices "
-                       "or edges apart, or merge them)",
+                       "for points rounded to double precision; the closest: %s (move the "
+                       "nearby vertices or edges apart, or merge them)",
                        (long long)a, (long long)b, p[0], p[1], p[2], q[0], q[1], q[2],
-                       extent, floor_split);
+                       extent, floor_split, claim);
+    }
     double x[3];
     for (int k = 0; k < 3; k++)
         x[k] = p[k] + t * d[k];
@@ -198,12 +294,15 @@ fm_status fm_split_subsegment(fm_recovery *r, int64_t e, int64_t u, int64_t v,
         if (x[k] != p[k] || x[k] != q[k])
             inside = 1;
     if ((x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) ||
-        (x[0] == q[0] && x[1] == q[1] && x[2] == q[2]) || !inside)
+        (x[0] == q[0] && x[1] == q[1] && x[2] == q[2]) || !inside) {
+        nearest_feature(r, e, claim, sizeof claim);
         return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1, a, -1, -1,
                        "input edge %lld-%lld cannot be split further between "
                        "(%.17g, %.17g, %.17g) and (%.17g, %.17g, %.17g): the model has a "
-                       "feature below the resolution of double precision there",
-                       (long long)a, (long long)b, p[0], p[1], p[2], q[0], q[1], q[2]);
+                       "feature below the resolution of double precision there; the "
+                       "closest: %s",
+                       (long long)a, (long long)b, p[0], p[1], p[2], q[0], q[1], q[2], claim);
+    }
     return fm_recovery_insert(r, x, FM_POINT_EDGE, e, inserted, error);
 }
 
@@ -235,16 +334,19 @@ fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error
                 return s;
             if (!inserted) {
                 const double *p = fm_vertex(r->mesh, (int32_t)u);
+                char claim[160];
+                nearest_feature(r, e, claim, sizeof claim);
                 return fm_fail(error, FM_ERR_RECOVERY_FAILED, -1, -1,
                                r->con->edge_vertices[2 * e], -1, -1,
                                "the split point of subsegment %lld-%lld of input edge "
                                "%lld-%lld, near (%.17g, %.17g, %.17g), rounds to an existing "
                                "mesh vertex: a vertex of the model lies on that edge, or "
                                "the model has a feature there below the resolution of "
-                               "double precision",
+                               "double precision; the closest: %s",
                                (long long)u, (long long)v,
                                (long long)r->con->edge_vertices[2 * e],
-                               (long long)r->con->edge_vertices[2 * e + 1], p[0], p[1], p[2]);
+                               (long long)r->con->edge_vertices[2 * e + 1], p[0], p[1], p[2],
+                               claim);
             }
             (*splits)++;
         }

@@ -605,10 +605,15 @@ static int build_edge_flip(fm_recovery *r, uint32_t t, int32_t a, int32_t b, int
     return 0;
 }
 
-fm_status fm_flip_subsegment(fm_recovery *r, int32_t u, int32_t v, int *done,
-                             fm_error *error)
+/* The flip that uv needs where it leaves the star of u. *found = 1 when uv leaves the
+ * star through the open face or edge opposite u of a finite tet (then the flip, if any,
+ * is the one there: from v the same face or edge is found, with the same tie); 0 when
+ * it leaves through a vertex or only through infinite tets. */
+static fm_status flip_from(fm_recovery *r, int32_t u, int32_t v, int *done, int *found,
+                           fm_error *error)
 {
     *done = 0;
+    *found = 0;
     fm_tetmesh *m = r->mesh;
     int64_t n = fm_vertex_star(m, u, &r->star, &r->star_cap);
     if (n < 0)
@@ -630,6 +635,7 @@ fm_status fm_flip_subsegment(fm_recovery *r, int32_t u, int32_t v, int *done,
         fm_seg_tri where = fm_segment_triangle(&m->pred, pu, pv, pa, pb, pc);
         if (where != FM_ST_CROSS && where != FM_ST_TOUCH_EDGE)
             continue; /* uv leaves this tet elsewhere, or through a vertex */
+        *found = 1;
         /* Only ties allow a flip that keeps the mesh Delaunay: past the face abc, v is on
          * the sphere of uabc (the 2-3 flip of a convex pair is Delaunay only then); past
          * the edge ab, uavb is a planar quadrilateral whose two diagonals can both be
@@ -663,6 +669,16 @@ fm_status fm_flip_subsegment(fm_recovery *r, int32_t u, int32_t v, int *done,
         return FM_OK;
     }
     return FM_OK;
+}
+
+fm_status fm_flip_subsegment(fm_recovery *r, int32_t u, int32_t v, int *done,
+                             fm_error *error)
+{
+    int found;
+    fm_status s = flip_from(r, u, v, done, &found, error);
+    if (s == FM_OK && !*done && !found)
+        s = flip_from(r, v, u, done, &found, error);
+    return s;
 }
 
 fm_status fm_check_star(fm_recovery *r, int32_t v, fm_error *error)

@@ -10,7 +10,8 @@
 #include "recover/recover.h"
 
 /* Tries to make uv (two mesh vertices, not a mesh edge) a mesh edge by a flip of the
- * tets around the one face or edge that uv crosses next to u, when every new tet's
+ * tets around the one face or edge that uv crosses next to u (or next to v, when uv
+ * leaves u's star only through infinite tets or a vertex), when every new tet's
  * circumsphere holds no nearby vertex strictly inside (the mesh stays Delaunay, ties
  * allowed) and no edge removed is an input edge or a subsegment. *done = 1 when the mesh was
  * changed (and r->flips counted), 0 when no such flip exists (mesh unchanged). Fails

@@ -323,8 +323,6 @@ fm_status fm_recover_edges_pass(fm_recovery *r, int64_t *splits, fm_error *error
             int64_t u = r->chain[i], v = r->chain[i + 1];
             int inserted;
             fm_status s = fm_flip_subsegment(r, (int32_t)u, (int32_t)v, &inserted, error);
-            if (s == FM_OK && !inserted)
-                s = fm_flip_subsegment(r, (int32_t)v, (int32_t)u, &inserted, error);
             if (s != FM_OK)
                 return s;
             if (inserted)

@@ -23,6 +23,7 @@
 #ifndef FM_IMPROVE_H
 #define FM_IMPROVE_H
 
+#include <math.h>
 #include <stdint.h>
 
 #include "fragmesh.h"
@@ -166,6 +167,18 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
                              fm_improve_tetmesh_result *out, fm_error *error);
 void fm_improve_tetmesh_result_free(fm_improve_tetmesh_result *out);
 
+/* fmin and fmax as the C library computes them on x86-64 (the first operand when it is
+ * the smaller or larger, else the second; the other one when one is a NaN), inline: the
+ * quality kernels take them a dozen times per tet. */
+static inline double fm_fmin(double a, double b)
+{
+    return isnan(a) ? b : (isnan(b) ? a : (a < b ? a : b));
+}
+static inline double fm_fmax(double a, double b)
+{
+    return isnan(a) ? b : (isnan(b) ? a : (a > b ? a : b));
+}
+
 /* ---- quality of one tet (quality.c); p[i] points to the coordinates of vertex i ---- */
 /* The six dihedral angles in degrees, at edges (0,1) (0,2) (0,3) (1,2) (1,3) (2,3).
  * Returns 0 when the tet is degenerate in floating point (angles then set to 0). */
@@ -176,6 +189,16 @@ double fm_tet_min_sine(const double *const p[4]);
 void fm_tet_dihedral_range(const double *const p[4], double *min_deg, double *max_deg);
 /* Both at once: the range into *min_deg, *max_deg, and the smallest sine returned. */
 double fm_tet_quality_range(const double *const p[4], double *min_deg, double *max_deg);
+/* Everything the statistics and the schedule's screening take of one tet, from one
+ * evaluation: min_sine equals fm_tet_min_sine, range_sine and the degrees
+ * fm_tet_quality_range, bad_cos fm_tet_is_bad_cos with these cosines (bit for bit: the
+ * same arithmetic in the same order). */
+typedef struct fm_tet_measures {
+    double min_sine, range_sine, min_deg, max_deg;
+    int bad_cos;
+} fm_tet_measures;
+void fm_tet_measure(const double *const p[4], double cos_min, double cos_max,
+                    fm_tet_measures *out);
 /* Adds tet quality to 10-degree histograms (FM_HISTOGRAM_BINS bins, either may be NULL). */
 void fm_dihedral_histogram_add(double min_deg, double max_deg, int64_t *min_hist,
                                int64_t *max_hist);

@@ -267,9 +267,12 @@ int fm_im_forced_cause(const fm_im_mesh *m, int64_t t, int64_t ids[2]);
 
 /* ---- stats.c ---- */
 /* Counts bad and forced tets and fills the histograms and extremes of *stats (before:
- * after == 0); per slot, when not NULL, bad (1 when bad), forced (the fm_forced_kind) and
- * forced_ids (2 per slot). */
+ * after == 0); per slot, when not NULL, bad (1 when bad), forced (the fm_forced_kind),
+ * forced_ids (2 per slot) and screen: the FM_IM_SCREEN_ bits of the slot's live tet, the
+ * answers that fm_im_is_bad (without range) and fm_im_quality < worth give for it now. */
+#define FM_IM_SCREEN_BAD 1
+#define FM_IM_SCREEN_WORTH 2
 void fm_im_collect(const fm_im_mesh *m, fm_improve_stats *stats, int after, uint8_t *bad,
-                   uint8_t *forced, int64_t *forced_ids);
+                   uint8_t *forced, int64_t *forced_ids, uint8_t *screen, double worth);
 
 #endif

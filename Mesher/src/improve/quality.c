@@ -83,38 +83,59 @@ double fm_tet_min_sine(const double *const p[4])
     return best;
 }
 
-double fm_tet_quality_range(const double *const p[4], double *min_deg, double *max_deg)
+void fm_tet_measure(const double *const p[4], double cos_min, double cos_max,
+                    fm_tet_measures *out)
 {
     /* the angles folded to [0, 180] (as fm_tet_dihedral_angles reports them) are the
      * arccosines of -N_k . N_l / (|N_k| |N_l|): the extremes need two acos, not six atan2 */
     tet_frame f;
     frame(p, &f);
-    double cmax = -HUGE_VAL, cmin = HUGE_VAL, sine = HUGE_VAL;
+    double cmax = -HUGE_VAL, cmin = HUGE_VAL, sine = HUGE_VAL, first = HUGE_VAL;
+    int flat = 0;         /* an edge between two faces of zero area */
+    int bad = !(f.det > 0);
     for (int e = 0; e < 6; e++) {
         const int i = fm_tet_edge[e][0], j = fm_tet_edge[e][1], k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
         const double den = f.len[k] * f.len[l];
-        /* the smallest sine exactly as fm_tet_min_sine computes it */
-        if (den == 0)
-            sine = fmin(sine, f.det < 0 ? -1.0 : 0.0);
-        else
-            sine = fmin(sine, f.det * edge_length(p[i], p[j]) / den);
-    }
-    for (int e = 0; e < 6; e++) {
-        const int k = fm_tet_edge[e][2], l = fm_tet_edge[e][3];
-        const double den = f.len[k] * f.len[l];
-        if (den == 0 || f.det == 0) { /* degenerate: as fm_tet_dihedral_angles, angle 0 */
+        if (den == 0) {
+            const double s = f.det < 0 ? -1.0 : 0.0;
+            if (!flat) /* fm_tet_min_sine returns this value at the first such edge */
+                first = s;
+            flat = 1;
+            sine = fm_fmin(sine, s);
+            bad = 1;
+            cmax = 1; /* degenerate: as fm_tet_dihedral_angles, angle 0 */
+            cmin = fm_fmin(cmin, 1);
+            continue;
+        }
+        const double s = f.det * edge_length(p[i], p[j]) / den;
+        sine = fm_fmin(sine, s);
+        if (!flat && s < first) /* the comparison of fm_tet_min_sine */
+            first = s;
+        if (f.det == 0) {
             cmax = 1;
-            cmin = fmin(cmin, 1);
+            cmin = fm_fmin(cmin, 1);
             continue;
         }
         double c = -(f.n[k][0] * f.n[l][0] + f.n[k][1] * f.n[l][1] + f.n[k][2] * f.n[l][2]) / den;
+        bad |= c > cos_min || c < cos_max; /* before the clamp, as fm_tet_is_bad_cos */
         c = c > 1 ? 1 : (c < -1 ? -1 : c);
-        cmax = fmax(cmax, c);
-        cmin = fmin(cmin, c);
+        cmax = fm_fmax(cmax, c);
+        cmin = fm_fmin(cmin, c);
     }
-    *min_deg = acos(cmax) * DEGREES_PER_RADIAN;
-    *max_deg = acos(cmin) * DEGREES_PER_RADIAN;
-    return sine;
+    out->min_sine = first;
+    out->range_sine = sine;
+    out->min_deg = acos(cmax) * DEGREES_PER_RADIAN;
+    out->max_deg = acos(cmin) * DEGREES_PER_RADIAN;
+    out->bad_cos = bad;
+}
+
+double fm_tet_quality_range(const double *const p[4], double *min_deg, double *max_deg)
+{
+    fm_tet_measures q;
+    fm_tet_measure(p, 1, -1, &q);
+    *min_deg = q.min_deg;
+    *max_deg = q.max_deg;
+    return q.range_sine;
 }
 
 void fm_tet_dihedral_range(const double *const p[4], double *min_deg, double *max_deg)

@@ -142,7 +142,11 @@ static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
     return 0;
 }
 
-static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, fm_error *error)
+/* The schedule; screen (may be NULL) holds the FM_IM_SCREEN_ bits of every slot as the
+ * statistics before measured them, so that the first smoothing round and the first pass
+ * evaluate again only the tets changed since. */
+static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
+                     const uint8_t *screen, fm_error *error)
 {
     const fm_status oom = FM_ERR_MEMORY;
     const int passes = in->max_passes > 0 ? in->max_passes : 1;
@@ -153,7 +157,8 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
     if (in->smooth && !worth)
         return fm_fail(error, oom, -1, -1, -1, -1, -1, "out of memory");
     for (int64_t t = 0; t < fm_im_slots(m) && worth; t++)
-        if (!!fm_im_live(m, t) && fm_im_quality(m, t) < in->smooth_worth)
+        if (fm_im_live(m, t) &&
+            (screen ? (screen[t] & FM_IM_SCREEN_WORTH) != 0 : fm_im_quality(m, t) < in->smooth_worth))
             for (int i = 0; i < 4; i++)
                 worth[fm_im_tv(m, t)[i]] = 1;
     if (in->smooth)
@@ -191,11 +196,20 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs, f
             list = l;
             cap = total;
         }
+        /* the first pass takes the screen's answer for every tet the smoothing round did
+         * not change (those are marked with moved) */
+        const int screened = pass == 0 && screen && !m->dirty_lost;
+        const uint32_t moved = screened ? fm_im_next_stamp(m) : 0;
+        for (int64_t i = 0; i < m->ndirty && screened; i++)
+            m->stamp[m->dirty[i]] = moved;
         const uint32_t seen = fm_im_next_stamp(m);
         n = 0;
         for (int64_t i = 0; i < total; i++) {
             const int64_t t = full ? i : (i < from_list ? list[i] : m->dirty[i - from_list]);
-            if (!fm_im_live(m, t) || m->stamp[t] == seen || !fm_im_is_bad(m, t, NULL, NULL))
+            if (!fm_im_live(m, t) || m->stamp[t] == seen)
+                continue;
+            if (screened && m->stamp[t] != moved ? !(screen[t] & FM_IM_SCREEN_BAD)
+                                                 : !fm_im_is_bad(m, t, NULL, NULL))
                 continue;
             m->stamp[t] = seen;
             list[n++] = t; /* n <= i: the entries still to be read are not overwritten */
@@ -285,7 +299,7 @@ static fm_status make_output(fm_im_mesh *m, int64_t num_input, fm_improve_result
     }
     out->num_points = np;
     memcpy(out->point_map, map, (size_t)num_input * sizeof *map);
-    fm_im_collect(m, m->stats, 1, bad, forced, ids);
+    fm_im_collect(m, m->stats, 1, bad, forced, ids, NULL, 0);
     int64_t k = 0;
     for (int64_t t = 0; t < fm_im_slots(m); t++) {
         if (!fm_im_live(m, t))
@@ -333,8 +347,16 @@ static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_st
     m->split_tries_left = SPLIT_TRIES * m->splits_left;
     for (int64_t v = 0; v < m->nv; v++)
         stats->movable_vertices += m->mode[v] != FM_IM_FIXED;
-    fm_im_collect(m, stats, 0, NULL, NULL, NULL);
-    return run(m, in, rs, error);
+    /* without memory for the screen (a byte per slot, within the limit) the schedule
+     * evaluates the tets itself, with the same answers */
+    const uint64_t slots = (uint64_t)fm_im_slots(m) + 1;
+    uint8_t *screen = !m->memory_limit || fm_im_bytes(m, m->vcap, m->scap) + slots <= m->memory_limit
+                          ? calloc(slots, 1)
+                          : NULL;
+    fm_im_collect(m, stats, 0, NULL, NULL, NULL, screen, in->smooth_worth);
+    s = run(m, in, rs, screen, error);
+    free(screen);
+    return s;
 }
 
 /* The statistics known only at the end of a run. */
@@ -477,7 +499,7 @@ fm_status fm_improve_tetmesh(fm_tetmesh *mesh, int32_t **region, const fm_improv
         if (!out->forced)
             s = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
         else
-            fm_im_collect(&m, &stats, 1, NULL, out->forced, NULL);
+            fm_im_collect(&m, &stats, 1, NULL, out->forced, NULL, NULL, 0);
     }
     /* the causes' ids of the (few) forced tets only: per slot they would cost 16 bytes */
     for (int64_t t = 0; t < fm_im_slots(&m) && s == FM_OK; t++)

@@ -28,6 +28,8 @@ typedef struct collect_job {
     const fm_im_mesh *m;
     uint8_t *bad, *forced;
     int64_t *forced_ids;
+    uint8_t *screen;
+    double worth;
     int64_t chunk;
     collect_part *parts;   /* one per chunk */
 } collect_job;
@@ -46,19 +48,24 @@ static void collect_range(void *context, int64_t begin, int64_t end, int worker)
     for (int64_t t = begin; t < end; t++) {
         if (!fm_im_live(m, t))
             continue;
-        double a, b;
         const double *p[4];
         for (int i = 0; i < 4; i++)
             p[i] = fm_im_x(m, fm_im_tv(m, t)[i]);
-        part->sine = fmin(part->sine, fm_tet_quality_range(p, &a, &b));
+        fm_tet_measures q;
+        fm_tet_measure(p, m->cos_min, m->cos_max, &q);
+        const double a = q.min_deg, b = q.max_deg;
+        part->sine = fm_fmin(part->sine, q.range_sine);
         const int is_bad = fm_dihedral_is_bad(a, b, m->bad_min, m->bad_max);
+        if (job->screen)
+            job->screen[t] = (uint8_t)((q.bad_cos ? FM_IM_SCREEN_BAD : 0) |
+                                       (q.min_sine < job->worth ? FM_IM_SCREEN_WORTH : 0));
         int64_t ids[2] = {-1, -1};
         const int cause = is_bad ? fm_im_forced_cause(m, t, ids) : FM_FORCED_NONE;
         fm_dihedral_histogram_add(a, b, part->hmin, part->hmax);
-        part->lo = fmin(part->lo, a);
-        part->hi = fmax(part->hi, b);
+        part->lo = fm_fmin(part->lo, a);
+        part->hi = fm_fmax(part->hi, b);
         if (cause == FM_FORCED_NONE)
-            part->lo_unforced = fmin(part->lo_unforced, a);
+            part->lo_unforced = fm_fmin(part->lo_unforced, a);
         part->nbad += is_bad;
         part->by_cause[cause] += is_bad;
         if (job->bad)
@@ -73,10 +80,11 @@ static void collect_range(void *context, int64_t begin, int64_t end, int worker)
 /* The figures of every slot, on the mesh's workers; without memory for the chunks'
  * figures, in one chunk on this thread (the same figures). */
 static void collect_all(const fm_im_mesh *m, uint8_t *bad, uint8_t *forced,
-                        int64_t *forced_ids, collect_part *total)
+                        int64_t *forced_ids, uint8_t *screen, double worth,
+                        collect_part *total)
 {
     const int64_t n = fm_im_slots(m), chunks = n / COLLECT_CHUNK + 1;
-    collect_job job = {m, bad, forced, forced_ids, COLLECT_CHUNK,
+    collect_job job = {m, bad, forced, forced_ids, screen, worth, COLLECT_CHUNK,
                        malloc((size_t)chunks * sizeof *job.parts)};
     if (!job.parts) {
         job.chunk = n > 0 ? n : 1;
@@ -99,19 +107,19 @@ static void collect_all(const fm_im_mesh *m, uint8_t *bad, uint8_t *forced,
         for (int i = 0; i < FM_FORCED_KIND_COUNT; i++)
             total->by_cause[i] += part->by_cause[i];
         total->nbad += part->nbad;
-        total->lo = fmin(total->lo, part->lo);
-        total->hi = fmax(total->hi, part->hi);
-        total->sine = fmin(total->sine, part->sine);
-        total->lo_unforced = fmin(total->lo_unforced, part->lo_unforced);
+        total->lo = fm_fmin(total->lo, part->lo);
+        total->hi = fm_fmax(total->hi, part->hi);
+        total->sine = fm_fmin(total->sine, part->sine);
+        total->lo_unforced = fm_fmin(total->lo_unforced, part->lo_unforced);
     }
     free(job.parts);
 }
 
 void fm_im_collect(const fm_im_mesh *m, fm_improve_stats *s, int after, uint8_t *bad,
-                   uint8_t *forced, int64_t *forced_ids)
+                   uint8_t *forced, int64_t *forced_ids, uint8_t *screen, double worth)
 {
     collect_part total;
-    collect_all(m, bad, forced, forced_ids, &total);
+    collect_all(m, bad, forced, forced_ids, screen, worth, &total);
     int64_t *hmin = after ? s->min_dihedral_hist_after : s->min_dihedral_hist_before;
     int64_t *hmax = after ? s->max_dihedral_hist_after : s->max_dihedral_hist_before;
     memcpy(hmin, total.hmin, sizeof total.hmin);

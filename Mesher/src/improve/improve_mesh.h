@@ -153,11 +153,14 @@ int fm_im_grow_slots(fm_im_mesh *m, int64_t cap);
 
 /* ---- working_mesh.c ---- */
 /* The constrained-triangle set of in->triangles with their input triangles, and the
- * check that every one of them is a face of the mesh. */
+ * check that every one of them is a face of the mesh: seen marks, per slot of m->ckey,
+ * the triangles found as faces (the first one of in->triangles not seen is the error). */
 fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_error *error);
-fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input *in,
-                                          fm_error *error);
+fm_status fm_im_check_constrained_present(const fm_im_mesh *m, const fm_improve_input *in,
+                                          const uint8_t *seen, fm_error *error);
 int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
+/* The slot of the constrained triangle (a, b, c) in m->ckey, -1 when it is not one. */
+int64_t fm_im_constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c);
 /* The input triangle of the constrained triangle (a, b, c): -1 when (a, b, c) is not
  * constrained, FM_IM_INPUT_UNKNOWN when the record names none (or more than one). */
 #define FM_IM_INPUT_UNKNOWN (-2)

@@ -24,8 +24,7 @@ static int64_t table_size(int64_t n)
 #define KEY_EMPTY (-1)
 #define KEY_DELETED (-2)
 
-/* The slot of the constrained triangle (a, b, c) in m->ckey, -1 when it is not one. */
-static int64_t constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
+int64_t fm_im_constrained_slot(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
     if (!m->ckey)
         return -1;
@@ -110,25 +109,25 @@ int fm_im_constrained_add(fm_im_mesh *m, int64_t a, int64_t b, int64_t c, int64_
 
 void fm_im_constrained_remove(fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
-    const int64_t s = constrained_slot(m, a, b, c);
+    const int64_t s = fm_im_constrained_slot(m, a, b, c);
     if (s >= 0)
         m->ckey[3 * s] = KEY_DELETED;
 }
 
 int64_t fm_im_constrained_origin(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
-    const int64_t s = constrained_slot(m, a, b, c);
+    const int64_t s = fm_im_constrained_slot(m, a, b, c);
     return s < 0 ? -1 : m->corigin[s];
 }
 
 int fm_im_is_constrained(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
-    return constrained_slot(m, a, b, c) >= 0;
+    return fm_im_constrained_slot(m, a, b, c) >= 0;
 }
 
 int64_t fm_im_constrained_input(const fm_im_mesh *m, int64_t a, int64_t b, int64_t c)
 {
-    const int64_t s = constrained_slot(m, a, b, c);
+    const int64_t s = fm_im_constrained_slot(m, a, b, c);
     return s < 0 ? -1 : m->cinput[s];
 }
 
@@ -616,46 +615,19 @@ fm_status fm_im_build_constrained(fm_im_mesh *m, const fm_improve_input *in, fm_
 }
 
 /* Every constrained triangle must be a face of the mesh. */
-fm_status fm_im_check_constrained_present(fm_im_mesh *m, const fm_improve_input *in,
-                                           fm_error *error)
+fm_status fm_im_check_constrained_present(const fm_im_mesh *m, const fm_improve_input *in,
+                                          const uint8_t *seen, fm_error *error)
 {
     if (!m->ckey)
         return FM_OK;
-    uint8_t *seen = calloc((size_t)m->cmask + 1, 1);
-    if (!seen)
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    for (int64_t t = 0; t < fm_im_slots(m); t++)
-        for (int f = 0; f < 4 && fm_im_live(m, t); f++) {
-            int64_t k[3];
-            fm_im_face_out(m, t, f, k);
-            fm_sort3(k);
-            for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
-                const int64_t *e = &m->ckey[3 * s];
-                if (e[0] < 0)
-                    break;
-                if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
-                    seen[s] = 1;
-                    break;
-                }
-            }
-        }
-    fm_status st = FM_OK;
-    for (int64_t i = 0; i < in->num_triangles && st == FM_OK; i++) {
-        int64_t k[3] = {in->triangles[3 * i], in->triangles[3 * i + 1], in->triangles[3 * i + 2]};
-        fm_sort3(k);
-        for (uint64_t s = fm_triple_hash(k) & (uint64_t)m->cmask;; s = (s + 1) & (uint64_t)m->cmask) {
-            const int64_t *e = &m->ckey[3 * s];
-            if (e[0] == k[0] && e[1] == k[1] && e[2] == k[2]) {
-                if (!seen[s])
-                    st = fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
-                                 "constrained triangle %lld (%lld, %lld, %lld) is not a face "
-                                 "of the mesh", (long long)i, (long long)in->triangles[3 * i],
-                                 (long long)in->triangles[3 * i + 1],
-                                 (long long)in->triangles[3 * i + 2]);
-                break;
-            }
-        }
+    for (int64_t i = 0; i < in->num_triangles; i++) {
+        const int64_t *v = &in->triangles[3 * i];
+        const int64_t slot = fm_im_constrained_slot(m, v[0], v[1], v[2]);
+        if (slot < 0 || !seen[slot])
+            return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
+                           "constrained triangle %lld (%lld, %lld, %lld) is not a face of the "
+                           "mesh", (long long)i, (long long)v[0], (long long)v[1],
+                           (long long)v[2]);
     }
-    free(seen);
-    return st;
+    return FM_OK;
 }

@@ -9,6 +9,7 @@
 
 #include "common.h"
 #include "improve/improve_mesh.h"
+#include "parallel.h"
 
 /* ---------------------------------------------------------------- building */
 /* Face adjacency through the tets around each vertex (compressed lists, 16 bytes per tet):
@@ -168,24 +169,87 @@ void fm_im_constraint_mode(fm_im_mesh *m, int64_t v)
     m->mode[v] = mode;
 }
 
-/* The movement mode of every vertex from its kind, its recorded constraint and the walls
- * at it: the decision is combinatorial, from the record alone. */
-static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
+/* Slots per chunk of the wall scan and vertices per chunk of the star check: enough work
+ * per chunk to outweigh handing it out; fixed, so the chunks do not depend on the thread
+ * count (parallel.h). */
+#define WALL_CHUNK 4096
+#define STAR_CHUNK 1024
+
+/* A wall face: face f of live tet t, and the slot of its constrained triangle in m->ckey
+ * (-1 when it is not one). */
+typedef struct wall_face {
+    int64_t t, slot;
+    int f;
+} wall_face;
+
+/* The walls of one chunk of slots, in slot and face order. */
+typedef struct wall_part {
+    wall_face *faces;
+    int64_t n, cap;
+    int failed;     /* out of memory */
+} wall_part;
+
+typedef struct wall_job {
+    const fm_im_mesh *m;
+    wall_part *parts;   /* one per chunk */
+} wall_job;
+
+/* Lists the wall faces of the live tets of [begin, end), each face once: a face between
+ * two live tets is listed by the lower of them (both see the same vertices, the same
+ * regions and the same constrained triangle), as fm_im_is_wall decides it. */
+static void wall_range(void *context, int64_t begin, int64_t end, int worker)
 {
-    for (int64_t v = 0; v < m->nv; v++)
-        fm_im_constraint_mode(m, v);
-    /* walls: a free vertex on a wall is fixed; a constrained one keeps its mode only when
-     * the wall is part of its own input triangle (FACE) or of one bounded by its input
-     * edge (EDGE) */
-    for (int64_t t = 0; t < fm_im_slots(m); t++)
+    (void)worker;
+    const wall_job *job = context;
+    const fm_im_mesh *m = job->m;
+    wall_part *part = &job->parts[begin / WALL_CHUNK];
+    for (int64_t t = begin; t < end; t++)
         for (int f = 0; f < 4 && fm_im_live(m, t); f++) {
-            if (!fm_im_is_wall(m, t, f))
+            const int64_t r = fm_im_nb(m, 4 * t + f);
+            const int other = r >= 0 && fm_im_live(m, r >> 2);
+            if (other && (r >> 2) < t)
                 continue;
-            int64_t fv[3];
-            fm_im_face_out(m, t, f, fv);
-            const int64_t input = fm_im_constrained_input(m, fv[0], fv[1], fv[2]);
-            for (int i = 0; i < 3; i++) {
-                const int64_t v = fv[i];
+            const int32_t *v = fm_im_tv(m, t);
+            const int64_t slot =
+                fm_im_constrained_slot(m, v[(f + 1) & 3], v[(f + 2) & 3], v[(f + 3) & 3]);
+            if (r >= 0 && m->reg[r >> 2] == m->reg[t] && slot < 0)
+                continue;
+            if (!fm_grow((void **)&part->faces, &part->cap, part->n + 1, sizeof *part->faces)) {
+                part->failed = 1;
+                return;
+            }
+            part->faces[part->n++] = (wall_face){t, slot, f};
+        }
+}
+
+/* The walls of the mesh on the workers, in chunks merged in slot order; seen (per slot of
+ * m->ckey, may be NULL without constrained triangles) marks the constrained triangles
+ * among them. Applies the wall rule of the vertex modes: a free vertex on a wall is
+ * fixed; a constrained one keeps its mode only when the wall is part of its own input
+ * triangle (FACE) or of one bounded by its input edge (EDGE). The rule only ever fixes a
+ * vertex, by a condition on its mode from fm_im_constraint_mode, so the order of the
+ * walls does not matter. */
+static fm_status scan_walls(fm_im_mesh *m, const fm_improve_input *in, uint8_t *seen,
+                            fm_error *error)
+{
+    const int64_t n = fm_im_slots(m), chunks = n / WALL_CHUNK + 1;
+    wall_job job = {m, calloc((size_t)chunks, sizeof *job.parts)};
+    if (!job.parts)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    fm_parallel_for(m->k->threads, n, WALL_CHUNK, wall_range, &job);
+    fm_status st = FM_OK;
+    for (int64_t c = 0; c < chunks; c++)
+        if (job.parts[c].failed)
+            st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    for (int64_t c = 0; c < chunks && st == FM_OK; c++)
+        for (int64_t i = 0; i < job.parts[c].n; i++) {
+            const wall_face *w = &job.parts[c].faces[i];
+            const int64_t input = w->slot < 0 ? -1 : m->cinput[w->slot];
+            if (w->slot >= 0)
+                seen[w->slot] = 1;
+            const int32_t *tv = fm_im_tv(m, w->t);
+            for (int k = 1; k < 4; k++) {
+                const int64_t v = tv[(w->f + k) & 3];
                 if (m->mode[v] == FM_IM_FREE || input < 0)
                     m->mode[v] = FM_IM_FIXED;
                 else if (m->mode[v] == FM_IM_PLANE && input != in->owner[v])
@@ -194,26 +258,118 @@ static fm_status assign_modes(fm_im_mesh *m, const fm_improve_input *in, fm_erro
                     m->mode[v] = FM_IM_FIXED;
             }
         }
-    /* a vertex whose star is not connected through faces (a pinch) is fixed: its star
-     * as found from one tet would miss tets that a move could invert */
+    for (int64_t c = 0; c < chunks; c++)
+        free(job.parts[c].faces);
+    free(job.parts);
+    return st;
+}
+
+/* Per-worker scratch of the star check: the tets found so far, and an open-addressing
+ * set of them (-1 empty). */
+typedef struct star_scratch {
+    int64_t *tets, *set;
+    int64_t cap, set_cap;
+    int failed;
+} star_scratch;
+
+typedef struct star_job {
+    fm_im_mesh *m;
+    const int64_t *count;   /* per vertex: the live tets with it as a corner */
+    star_scratch scratch[FM_MAX_THREADS];
+} star_job;
+
+/* Adds t to the set of mask + 1 slots; 0 when it was there. */
+static int set_add(int64_t *set, int64_t mask, int64_t t)
+{
+    for (uint64_t h = ((uint64_t)t * 0x9e3779b97f4a7c15ull >> 32) & (uint64_t)mask;;
+         h = (h + 1) & (uint64_t)mask) {
+        if (set[h] == t)
+            return 0;
+        if (set[h] < 0) {
+            set[h] = t;
+            return 1;
+        }
+    }
+}
+
+/* The live tets around v reached from m->vtet[v] through faces containing v (the search
+ * of fm_im_vertex_star; at most count of them, the live tets with v as a corner);
+ * -1 out of memory. */
+static int64_t connected_star(const fm_im_mesh *m, int64_t v, int64_t count, star_scratch *s)
+{
+    const int64_t t0 = m->vtet[v];
+    if (t0 < 0 || !fm_im_live(m, t0))
+        return 0;
+    int64_t size = 16;
+    while (size < 2 * count)
+        size *= 2;
+    if (!fm_grow((void **)&s->tets, &s->cap, count, sizeof *s->tets) ||
+        !fm_grow((void **)&s->set, &s->set_cap, size, sizeof *s->set))
+        return -1;
+    memset(s->set, 0xff, (size_t)size * sizeof *s->set);
+    int64_t n = 0;
+    s->tets[n++] = t0;
+    set_add(s->set, size - 1, t0);
+    for (int64_t q = 0; q < n; q++) {
+        const int64_t t = s->tets[q];
+        for (int f = 0; f < 4; f++) {
+            if (fm_im_tv(m, t)[f] == v)
+                continue; /* the face opposite v does not contain it */
+            const int64_t r = fm_im_nb(m, 4 * t + f);
+            if (r < 0 || m->reg[r >> 2] < 0 || !set_add(s->set, size - 1, r >> 2))
+                continue;
+            if (n == count)
+                return count + 1; /* more than have v as a corner: not connected as counted */
+            s->tets[n++] = r >> 2;
+        }
+    }
+    return n;
+}
+
+/* Fixes each movable vertex of [begin, end) whose star is not connected through faces;
+ * writes only the modes of its own vertices. */
+static void star_range(void *context, int64_t begin, int64_t end, int worker)
+{
+    star_job *job = context;
+    fm_im_mesh *m = job->m;
+    star_scratch *s = &job->scratch[worker];
+    for (int64_t v = begin; v < end && !s->failed; v++) {
+        if (m->mode[v] == FM_IM_FIXED)
+            continue;
+        const int64_t n = connected_star(m, v, job->count[v], s);
+        if (n < 0)
+            s->failed = 1;
+        else if (n != job->count[v] || n == 0)
+            m->mode[v] = FM_IM_FIXED;
+    }
+}
+
+/* A vertex whose star is not connected through faces (a pinch) is fixed: its star as
+ * found from one tet would miss tets that a move could invert. On the workers, a chunk
+ * of vertices each. */
+static fm_status fix_pinches(fm_im_mesh *m, fm_error *error)
+{
     int64_t *count = calloc((size_t)(m->nv ? m->nv : 1), sizeof *count);
-    if (!count)
+    star_job *job = calloc(1, sizeof *job);
+    if (!count || !job) {
+        free(count);
+        free(job);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    }
     for (int64_t t = 0; t < fm_im_slots(m); t++)
         for (int i = 0; i < 4 && fm_im_live(m, t); i++)
             count[fm_im_tv(m, t)[i]]++;
+    job->m = m;
+    job->count = count;
+    fm_parallel_for(m->k->threads, m->nv, STAR_CHUNK, star_range, job);
     fm_status st = FM_OK;
-    for (int64_t v = 0; v < m->nv; v++) {
-        if (m->mode[v] == FM_IM_FIXED)
-            continue;
-        const int64_t n = fm_im_vertex_star(m, v);
-        if (n < 0) {
+    for (int w = 0; w < FM_MAX_THREADS; w++) {
+        if (job->scratch[w].failed && st == FM_OK)
             st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-            break;
-        }
-        if (n != count[v] || n == 0)
-            m->mode[v] = FM_IM_FIXED;
+        free(job->scratch[w].tets);
+        free(job->scratch[w].set);
     }
+    free(job);
     free(count);
     return st;
 }
@@ -314,11 +470,20 @@ static fm_status finish(fm_im_mesh *m, const fm_improve_input *in, fm_error *err
     fm_status s = check_record(in, error);
     if (s == FM_OK)
         s = fm_im_build_constrained(m, in, error);
+    if (s != FM_OK)
+        return s;
+    /* the movement mode of every vertex from its kind, its recorded constraint and the
+     * walls at it: the decision is combinatorial, from the record alone */
+    for (int64_t v = 0; v < m->nv; v++)
+        fm_im_constraint_mode(m, v);
+    uint8_t *seen = calloc((size_t)(m->ckey ? m->cmask + 1 : 1), 1);
+    if (!seen)
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+    s = scan_walls(m, in, seen, error);
     if (s == FM_OK)
-        s = fm_im_check_constrained_present(m, in, error);
-    if (s == FM_OK)
-        s = assign_modes(m, in, error);
-    return s;
+        s = fm_im_check_constrained_present(m, in, seen, error);
+    free(seen);
+    return s == FM_OK ? fix_pinches(m, error) : s;
 }
 
 fm_status fm_im_mesh_attach(fm_im_mesh *m, fm_tetmesh *k, int32_t *region,

@@ -130,6 +130,13 @@ static inline int fm_im_live(const fm_im_mesh *m, int64_t t)
     return !fm_tet_is_dead(m->k, (uint32_t)t) && m->reg[t] >= 0;
 }
 
+/* Scratch of one worker for vertex stars. */
+typedef struct fm_im_star_scratch {
+    int64_t *tets;         /* the star */
+    int64_t *set;          /* a hashed visited set of it */
+    int64_t cap, set_cap;
+} fm_im_star_scratch;
+
 /* ---- working_mesh_build.c: the working mesh from the input arrays ---- */
 /* Builds *m from *in (adjacency, constrained triangles, the record check, vertex modes);
  * FM_ERR_ARGUMENT for inconsistent input (see fm_improve). Release with fm_im_mesh_clear
@@ -179,6 +186,13 @@ void fm_im_face_out(const fm_im_mesh *m, int64_t t, int f, int64_t out[3]);
 /* Collects the live tets incident to vertex v into m->star; returns their number, or -1
  * when out of memory. */
 int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v);
+/* The tets of fm_im_vertex_star(m, v) in the same order into s->tets, reading the mesh
+ * only (a visited set of its own instead of the stamps), so that workers may call it at
+ * once with scratch each. limit > 0: at most limit tets are collected, limit + 1 returned
+ * when there are more. -1 when out of memory. */
+int64_t fm_im_vertex_star_scratch(const fm_im_mesh *m, int64_t v, int64_t limit,
+                                  fm_im_star_scratch *s);
+void fm_im_star_scratch_clear(fm_im_star_scratch *s);
 /* Replaces the live tets old[0..nold) (all of one region) by the tets whose vertex sets
  * are newv[0..nnew) (4 each, any order), which must tile the same polyhedron. Each new tet
  * is oriented by a face it shares with the cavity boundary; the change is refused unless
@@ -218,6 +232,28 @@ void fm_im_pop_vertex(fm_im_mesh *m);
 /* Smart smoothing of vertex v: returns 1 when it moved (the worst quality of its star
  * rose and every incident tet stays positively oriented), 0 when not, -1 out of memory. */
 int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v);
+/* The same smoothing in two halves, for workers: fm_im_smooth_compute reads the mesh only
+ * (with scratch of the caller's own) and gives the position fm_im_smooth_vertex would
+ * move v to now, past its gate: -1 out of memory, 0 without a star (nothing to record), 1
+ * when v stays, 2 when it moves to x. fm_im_smooth_record then does the rest of
+ * fm_im_smooth_vertex, at v's turn in the order of a serial run, once the caller has
+ * written x to the mesh: the change clock and the touched tets of a move (moved), or the
+ * vain attempt (!moved); -1 out of memory. */
+typedef struct fm_im_smooth_scratch {
+    fm_im_star_scratch star;
+    double *qbuf;
+    int64_t qbuf_cap;
+    fm_predicates pred;      /* initialised by the caller, absorbed into the mesh's */
+} fm_im_smooth_scratch;
+int fm_im_smooth_compute(const fm_im_mesh *m, int64_t v, fm_im_smooth_scratch *s,
+                         double x[3]);
+int fm_im_smooth_record(fm_im_mesh *m, int64_t v, int moved);
+/* fm_im_smooth_vertex on each of verts[0..n) (ascending, movable, past their gates) with
+ * the result of calling it in that order, on the workers: in waves of vertices that share
+ * no tet, each after the waves of the earlier vertices around it. Adds the moves to
+ * *smoothed; -1 out of memory (*failed_at: the vertex, or -1), else 0. */
+int fm_im_smooth_round(fm_im_mesh *m, const int64_t *verts, int64_t n, int64_t *smoothed,
+                       int64_t *failed_at);
 /* Puts x on the plane or line vertex v moves in (from its recorded constraint). */
 void fm_im_project(const fm_im_mesh *m, int64_t v, double *x);
 

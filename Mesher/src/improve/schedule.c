@@ -161,7 +161,28 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
             (screen ? (screen[t] & FM_IM_SCREEN_WORTH) != 0 : fm_im_quality(m, t) < in->smooth_worth))
             for (int i = 0; i < 4; i++)
                 worth[fm_im_tv(m, t)[i]] = 1;
-    if (in->smooth)
+    /* on the workers unless a time budget may cut the round short (the serial loop
+     * checks the clock between vertices); both give the same mesh */
+    int64_t *verts = NULL, nverts = 0;
+    if (in->smooth && m->k->threads > 1 && !(in->seconds_budget > 0)) {
+        for (int64_t v = 0; v < m->nv; v++)
+            nverts += m->mode[v] != FM_IM_FIXED && worth[v];
+        verts = malloc((size_t)(nverts ? nverts : 1) * sizeof *verts);
+    }
+    if (verts) {
+        nverts = 0;
+        for (int64_t v = 0; v < m->nv; v++)
+            if (m->mode[v] != FM_IM_FIXED && worth[v])
+                verts[nverts++] = v;
+        int64_t failed;
+        const int r = fm_im_smooth_round(m, verts, nverts, &m->stats->smoothed, &failed);
+        free(verts);
+        if (r < 0) {
+            free(worth);
+            return fm_fail(error, oom, -1, -1, failed, -1, -1,
+                           "out of memory smoothing vertex %lld", (long long)failed);
+        }
+    } else if (in->smooth)
         for (int64_t v = 0; v < m->nv; v++) {
             if (m->mode[v] == FM_IM_FIXED || !worth[v])
                 continue;

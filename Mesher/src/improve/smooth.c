@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "improve/improve_mesh.h"
+#include "parallel.h"
 
 /* Tets whose quality is within this much (in sine) of the worst form the active set. */
 #define ACTIVE_BAND 1e-3
@@ -37,11 +38,12 @@
 #define CALL_GAIN_FLOOR 1e-6
 
 typedef struct {
-    fm_im_mesh *m;
+    const fm_im_mesh *m;
     int64_t v;
     int64_t n;
     const int64_t *star;
     double *x;          /* the trial position the star's tets see for v */
+    fm_predicates *pred;
 } star_view;
 
 static double tet_quality_at(const star_view *s, int64_t k)
@@ -64,7 +66,7 @@ static int star_valid_at(const star_view *s)
             const int64_t w = fm_im_tv(s->m, t)[i];
             p[i] = w == s->v ? s->x : fm_im_x(s->m, w);
         }
-        if (fm_orient3d(&s->m->pred, p[0], p[1], p[2], p[3]) <= 0)
+        if (fm_orient3d(s->pred, p[0], p[1], p[2], p[3]) <= 0)
             return 0;
     }
     return 1;
@@ -162,30 +164,21 @@ static void min_norm_point(const double (*g)[3], int n, double *d)
 
 #define MAX_ACTIVE 32
 
-int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
+/* The smoothing of v over its star (n tets; qbuf: 2n doubles of scratch), reading the
+ * mesh only: 1 with the new position in out, 0 when v stays. */
+static int smooth_position(const fm_im_mesh *m, int64_t v, const int64_t *star, int64_t n,
+                           double *qbuf, fm_predicates *pred, double out[3])
 {
-    if (m->mode[v] == FM_IM_FIXED || m->changed[v] <= m->smooth_tried[v])
-        return 0;
-    const int64_t n = fm_im_vertex_star(m, v);
-    if (n <= 0)
-        return (int)n;
-    if (2 * n > m->qbuf_cap) {
-        double *b = realloc(m->qbuf, (size_t)(4 * n) * sizeof *b);
-        if (!b)
-            return -1;
-        m->qbuf = b;
-        m->qbuf_cap = 4 * n;
-    }
-    double *q = m->qbuf, *qt = m->qbuf + n; /* qualities at x, at the trial position */
+    double *q = qbuf, *qt = qbuf + n; /* qualities at x, at the trial position */
     double x[3], best[3];
     memcpy(x, fm_im_x(m, v), sizeof x);
     memcpy(best, x, sizeof best);
-    star_view s = {m, v, n, m->star, x};
+    star_view s = {m, v, n, star, x, pred};
     /* the shortest edge at v sets the scale of the gradient step and of the line search */
     double shortest = HUGE_VAL;
     for (int64_t k = 0; k < n; k++)
         for (int i = 0; i < 4; i++) {
-            const int64_t w = fm_im_tv(m, m->star[k])[i];
+            const int64_t w = fm_im_tv(m, star[k])[i];
             if (w == v)
                 continue;
             const double *p = fm_im_x(m, w);
@@ -263,13 +256,201 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
     }
     if (!(worst > start + CALL_GAIN * fabs(start) + CALL_GAIN_FLOOR) ||
         (best[0] == m->k->xyz[3 * v] && best[1] == m->k->xyz[3 * v + 1] &&
-         best[2] == m->k->xyz[3 * v + 2])) {
-        m->smooth_tried[v] = m->clock;
+         best[2] == m->k->xyz[3 * v + 2]))
         return 0;
-    }
-    memcpy(&m->k->xyz[3 * v], best, sizeof best);
+    memcpy(out, best, sizeof best);
+    return 1;
+}
+
+/* A move of a vertex whose star is m->star[0..n): the change is recorded on its tets. */
+static void record_move(fm_im_mesh *m, int64_t n)
+{
     m->clock++;
     for (int64_t k = 0; k < n; k++)
         fm_im_touch_tet(m, m->star[k]);
+}
+
+/* Grows a quality buffer to 2n doubles at least; 0 when out of memory. */
+static int grow_qbuf(double **qbuf, int64_t *cap, int64_t n)
+{
+    if (2 * n <= *cap)
+        return 1;
+    double *b = realloc(*qbuf, (size_t)(4 * n) * sizeof *b);
+    if (!b)
+        return 0;
+    *qbuf = b;
+    *cap = 4 * n;
     return 1;
+}
+
+int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
+{
+    if (m->mode[v] == FM_IM_FIXED || m->changed[v] <= m->smooth_tried[v])
+        return 0;
+    const int64_t n = fm_im_vertex_star(m, v);
+    if (n <= 0)
+        return (int)n;
+    if (!grow_qbuf(&m->qbuf, &m->qbuf_cap, n))
+        return -1;
+    double x[3];
+    if (!smooth_position(m, v, m->star, n, m->qbuf, &m->pred, x)) {
+        m->smooth_tried[v] = m->clock;
+        return 0;
+    }
+    memcpy(&m->k->xyz[3 * v], x, sizeof x);
+    record_move(m, n);
+    return 1;
+}
+
+int fm_im_smooth_compute(const fm_im_mesh *m, int64_t v, fm_im_smooth_scratch *s,
+                         double x[3])
+{
+    const int64_t n = fm_im_vertex_star_scratch(m, v, 0, &s->star);
+    if (n <= 0)
+        return (int)n;
+    if (!grow_qbuf(&s->qbuf, &s->qbuf_cap, n))
+        return -1;
+    return 1 + smooth_position(m, v, s->star.tets, n, s->qbuf, &s->pred, x);
+}
+
+int fm_im_smooth_record(fm_im_mesh *m, int64_t v, int moved)
+{
+    if (!moved) {
+        m->smooth_tried[v] = m->clock;
+        return 0;
+    }
+    const int64_t n = fm_im_vertex_star(m, v);
+    if (n < 0)
+        return -1;
+    record_move(m, n);
+    return 1;
+}
+
+/* ---------------------------------------------------------------- a round on the workers */
+
+/* Vertices per chunk of a wave: one smoothing is long enough to be handed out alone. */
+#define WAVE_CHUNK 1
+
+typedef struct round_job {
+    fm_im_mesh *m;
+    const int64_t *order;   /* the vertices of the current wave */
+    int8_t *status;         /* per vertex of the round (by its place in verts) */
+    const int64_t *place;   /* per entry of order: its place in verts */
+    fm_im_smooth_scratch scratch[FM_MAX_THREADS];
+} round_job;
+
+/* Smooths the vertices [begin, end) of the wave; a vertex that moves is written to the
+ * mesh at once: no other vertex of the wave has it in its star. */
+static void wave_range(void *context, int64_t begin, int64_t end, int worker)
+{
+    round_job *job = context;
+    for (int64_t i = begin; i < end; i++) {
+        const int64_t v = job->order[i];
+        double x[3];
+        const int r = fm_im_smooth_compute(job->m, v, &job->scratch[worker], x);
+        if (r == 2)
+            memcpy(&job->m->k->xyz[3 * v], x, sizeof x);
+        job->status[job->place[i]] = (int8_t)r;
+    }
+}
+
+/* The wave of each vertex of verts (ascending): one more than the latest wave of the
+ * earlier vertices of verts that share a tet with it, 0 without any. Into wave (per
+ * place in verts) with at (per vertex, -1 outside verts, scratch of the caller's);
+ * returns the number of waves, -1 out of memory. */
+static int64_t assign_waves(fm_im_mesh *m, const int64_t *verts, int64_t n, int64_t *wave,
+                            int64_t *at)
+{
+    int64_t waves = 0;
+    for (int64_t i = 0; i < n; i++)
+        at[verts[i]] = i;
+    for (int64_t i = 0; i < n; i++) {
+        const int64_t v = verts[i], ns = fm_im_vertex_star(m, v);
+        if (ns < 0)
+            return -1;
+        int64_t w = 0;
+        for (int64_t k = 0; k < ns; k++)
+            for (int c = 0; c < 4; c++) {
+                const int64_t u = fm_im_tv(m, m->star[k])[c], j = at[u];
+                if (j >= 0 && j < i && wave[j] + 1 > w)
+                    w = wave[j] + 1;
+            }
+        wave[i] = w;
+        waves = w + 1 > waves ? w + 1 : waves;
+    }
+    for (int64_t i = 0; i < n; i++)
+        at[verts[i]] = -1;
+    return waves;
+}
+
+int fm_im_smooth_round(fm_im_mesh *m, const int64_t *verts, int64_t n, int64_t *smoothed,
+                       int64_t *failed_at)
+{
+    *failed_at = -1;
+    if (n == 0)
+        return 0;
+    /* vertex v of a wave sees the final positions of the earlier vertices of verts around
+     * it (earlier waves) and the first ones of the later (later waves, none of which is
+     * its neighbour in the same wave): what the serial loop in the order of verts sees */
+    int64_t *wave = malloc((size_t)n * sizeof *wave), *at = malloc((size_t)m->nv * sizeof *at);
+    int64_t *order = malloc((size_t)n * sizeof *order), *place = malloc((size_t)n * sizeof *place);
+    int8_t *status = malloc((size_t)n);
+    round_job *job = calloc(1, sizeof *job);
+    int64_t waves = -1, *start = NULL;
+    if (wave && at && order && place && status && job) {
+        for (int64_t v = 0; v < m->nv; v++)
+            at[v] = -1;
+        waves = assign_waves(m, verts, n, wave, at);
+    }
+    if (waves >= 0)
+        start = calloc((size_t)waves + 1, sizeof *start);
+    int r = 0;
+    if (!start) {
+        r = -1;
+        goto done;
+    }
+    for (int64_t i = 0; i < n; i++) /* the vertices by wave, each wave ascending */
+        start[wave[i] + 1]++;
+    for (int64_t w = 0; w < waves; w++)
+        start[w + 1] += start[w];
+    for (int64_t i = 0; i < n; i++) {
+        const int64_t k = start[wave[i]]++;
+        order[k] = verts[i];
+        place[k] = i;
+    }
+    for (int64_t w = waves; w > 0; w--)
+        start[w] = start[w - 1];
+    start[0] = 0;
+    job->m = m;
+    job->status = status;
+    for (int w = 0; w < FM_MAX_THREADS; w++)
+        fm_predicates_init(&job->scratch[w].pred);
+    for (int64_t w = 0; w < waves; w++) {
+        job->order = order + start[w];
+        job->place = place + start[w];
+        fm_parallel_for(m->k->threads, start[w + 1] - start[w], WAVE_CHUNK, wave_range, job);
+    }
+    /* the records in the serial order: the change clock as the serial loop advances it */
+    for (int64_t i = 0; i < n && r == 0; i++) {
+        if (status[i] < 0 || (status[i] > 0 && fm_im_smooth_record(m, verts[i], status[i] == 2) < 0)) {
+            *failed_at = verts[i];
+            r = -1;
+        }
+        *smoothed += status[i] == 2;
+    }
+    for (int w = 0; w < FM_MAX_THREADS; w++) {
+        fm_predicates_absorb(&m->pred, &job->scratch[w].pred);
+        fm_predicates_clear(&job->scratch[w].pred);
+        fm_im_star_scratch_clear(&job->scratch[w].star);
+        free(job->scratch[w].qbuf);
+    }
+done:
+    free(wave);
+    free(at);
+    free(order);
+    free(place);
+    free(status);
+    free(start);
+    free(job);
+    return r;
 }

@@ -335,6 +335,75 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
     return n;
 }
 
+/* Adds t to the set of mask + 1 slots (-1 empty); 0 when it was there. */
+static int set_add(int64_t *set, int64_t mask, int64_t t)
+{
+    for (uint64_t h = ((uint64_t)t * 0x9e3779b97f4a7c15ull >> 32) & (uint64_t)mask;;
+         h = (h + 1) & (uint64_t)mask) {
+        if (set[h] == t)
+            return 0;
+        if (set[h] < 0) {
+            set[h] = t;
+            return 1;
+        }
+    }
+}
+
+/* Sizes the visited set of s for room entries at most half full and fills it with the
+ * first n tets of the list; 0 when out of memory. */
+static int set_size(fm_im_star_scratch *s, int64_t room, int64_t n, int64_t *mask)
+{
+    int64_t size = 64;
+    while (size < 2 * (room + 1))
+        size *= 2;
+    if (!fm_grow((void **)&s->set, &s->set_cap, size, sizeof *s->set))
+        return 0;
+    memset(s->set, 0xff, (size_t)size * sizeof *s->set);
+    for (int64_t i = 0; i < n; i++)
+        set_add(s->set, size - 1, s->tets[i]);
+    *mask = size - 1;
+    return 1;
+}
+
+int64_t fm_im_vertex_star_scratch(const fm_im_mesh *m, int64_t v, int64_t limit,
+                                  fm_im_star_scratch *s)
+{
+    const int64_t t0 = m->vtet[v];
+    if (t0 < 0 || !fm_im_live(m, t0))
+        return 0;
+    int64_t n = 0, mask;
+    if (!fm_grow((void **)&s->tets, &s->cap, limit > 0 ? limit : 1, sizeof *s->tets) ||
+        !set_size(s, limit > 0 ? limit : 16, 0, &mask))
+        return -1;
+    s->tets[n++] = t0;
+    set_add(s->set, mask, t0);
+    for (int64_t q = 0; q < n; q++) {
+        const int64_t t = s->tets[q];
+        for (int f = 0; f < 4; f++) {
+            if (fm_im_tv(m, t)[f] == v)
+                continue; /* the face opposite v does not contain it */
+            const int64_t r = fm_im_nb(m, 4 * t + f);
+            if (r < 0 || m->reg[r >> 2] < 0 || !set_add(s->set, mask, r >> 2))
+                continue;
+            if (n == limit)
+                return limit + 1;
+            if (!fm_grow((void **)&s->tets, &s->cap, n + 1, sizeof *s->tets))
+                return -1;
+            s->tets[n++] = r >> 2;
+            if (2 * (n + 1) > mask + 1 && !set_size(s, 2 * n, n, &mask)) /* at most half full */
+                return -1;
+        }
+    }
+    return n;
+}
+
+void fm_im_star_scratch_clear(fm_im_star_scratch *s)
+{
+    free(s->tets);
+    free(s->set);
+    memset(s, 0, sizeof *s);
+}
+
 /* ---------------------------------------------------------------- replacement */
 static int same_cycle(const int64_t *a, const int64_t *b)
 {

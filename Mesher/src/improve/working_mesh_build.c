@@ -264,67 +264,12 @@ static fm_status scan_walls(fm_im_mesh *m, const fm_improve_input *in, uint8_t *
     return st;
 }
 
-/* Per-worker scratch of the star check: the tets found so far, and an open-addressing
- * set of them (-1 empty). */
-typedef struct star_scratch {
-    int64_t *tets, *set;
-    int64_t cap, set_cap;
-    int failed;
-} star_scratch;
-
 typedef struct star_job {
     fm_im_mesh *m;
     const int64_t *count;   /* per vertex: the live tets with it as a corner */
-    star_scratch scratch[FM_MAX_THREADS];
+    fm_im_star_scratch scratch[FM_MAX_THREADS];
+    int failed[FM_MAX_THREADS];
 } star_job;
-
-/* Adds t to the set of mask + 1 slots; 0 when it was there. */
-static int set_add(int64_t *set, int64_t mask, int64_t t)
-{
-    for (uint64_t h = ((uint64_t)t * 0x9e3779b97f4a7c15ull >> 32) & (uint64_t)mask;;
-         h = (h + 1) & (uint64_t)mask) {
-        if (set[h] == t)
-            return 0;
-        if (set[h] < 0) {
-            set[h] = t;
-            return 1;
-        }
-    }
-}
-
-/* The live tets around v reached from m->vtet[v] through faces containing v (the search
- * of fm_im_vertex_star; at most count of them, the live tets with v as a corner);
- * -1 out of memory. */
-static int64_t connected_star(const fm_im_mesh *m, int64_t v, int64_t count, star_scratch *s)
-{
-    const int64_t t0 = m->vtet[v];
-    if (t0 < 0 || !fm_im_live(m, t0))
-        return 0;
-    int64_t size = 16;
-    while (size < 2 * count)
-        size *= 2;
-    if (!fm_grow((void **)&s->tets, &s->cap, count, sizeof *s->tets) ||
-        !fm_grow((void **)&s->set, &s->set_cap, size, sizeof *s->set))
-        return -1;
-    memset(s->set, 0xff, (size_t)size * sizeof *s->set);
-    int64_t n = 0;
-    s->tets[n++] = t0;
-    set_add(s->set, size - 1, t0);
-    for (int64_t q = 0; q < n; q++) {
-        const int64_t t = s->tets[q];
-        for (int f = 0; f < 4; f++) {
-            if (fm_im_tv(m, t)[f] == v)
-                continue; /* the face opposite v does not contain it */
-            const int64_t r = fm_im_nb(m, 4 * t + f);
-            if (r < 0 || m->reg[r >> 2] < 0 || !set_add(s->set, size - 1, r >> 2))
-                continue;
-            if (n == count)
-                return count + 1; /* more than have v as a corner: not connected as counted */
-            s->tets[n++] = r >> 2;
-        }
-    }
-    return n;
-}
 
 /* Fixes each movable vertex of [begin, end) whose star is not connected through faces;
  * writes only the modes of its own vertices. */
@@ -332,13 +277,13 @@ static void star_range(void *context, int64_t begin, int64_t end, int worker)
 {
     star_job *job = context;
     fm_im_mesh *m = job->m;
-    star_scratch *s = &job->scratch[worker];
-    for (int64_t v = begin; v < end && !s->failed; v++) {
+    fm_im_star_scratch *s = &job->scratch[worker];
+    for (int64_t v = begin; v < end && !job->failed[worker]; v++) {
         if (m->mode[v] == FM_IM_FIXED)
             continue;
-        const int64_t n = connected_star(m, v, job->count[v], s);
+        const int64_t n = fm_im_vertex_star_scratch(m, v, job->count[v], s);
         if (n < 0)
-            s->failed = 1;
+            job->failed[worker] = 1;
         else if (n != job->count[v] || n == 0)
             m->mode[v] = FM_IM_FIXED;
     }
@@ -364,10 +309,9 @@ static fm_status fix_pinches(fm_im_mesh *m, fm_error *error)
     fm_parallel_for(m->k->threads, m->nv, STAR_CHUNK, star_range, job);
     fm_status st = FM_OK;
     for (int w = 0; w < FM_MAX_THREADS; w++) {
-        if (job->scratch[w].failed && st == FM_OK)
+        if (job->failed[w] && st == FM_OK)
             st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-        free(job->scratch[w].tets);
-        free(job->scratch[w].set);
+        fm_im_star_scratch_clear(&job->scratch[w]);
     }
     free(job);
     free(count);

@@ -23,7 +23,7 @@ typedef struct {
     double det;
 } tet_frame;
 
-static void frame(const double *const p[4], tet_frame *f)
+static inline void frame(const double *const p[4], tet_frame *f)
 {
     for (int k = 0; k < 4; k++) {
         const double *a = p[fm_tet_out_face[k][0]], *b = p[fm_tet_out_face[k][1]], *c = p[fm_tet_out_face[k][2]];
@@ -40,7 +40,7 @@ static void frame(const double *const p[4], tet_frame *f)
                f->n[0][2] * (p[0][2] - p[1][2]));
 }
 
-static double edge_length(const double *a, const double *b)
+static inline double edge_length(const double *a, const double *b)
 {
     const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
     return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);

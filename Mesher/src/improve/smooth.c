@@ -183,12 +183,12 @@ static int smooth_position(const fm_im_mesh *m, int64_t v, const int64_t *star, 
                 continue;
             const double *p = fm_im_x(m, w);
             const double d[3] = {p[0] - x[0], p[1] - x[1], p[2] - x[2]};
-            shortest = fmin(shortest, sqrt(dot3(d, d)));
+            shortest = fm_fmin(shortest, sqrt(dot3(d, d)));
         }
     double worst = HUGE_VAL;
     for (int64_t k = 0; k < n; k++) {
         q[k] = tet_quality_at(&s, k);
-        worst = fmin(worst, q[k]);
+        worst = fm_fmin(worst, q[k]);
     }
     const double start = worst;
     const int64_t bad_start = star_bad_at(&s, q);
@@ -200,7 +200,7 @@ static int smooth_position(const fm_im_mesh *m, int64_t v, const int64_t *star, 
         double second = HUGE_VAL; /* the best quality outside the active set */
         for (int64_t k = 0; k < n; k++) {
             if (q[k] > worst + ACTIVE_BAND || na == MAX_ACTIVE) {
-                second = fmin(second, q[k]);
+                second = fm_fmin(second, q[k]);
                 continue;
             }
             const double keep[3] = {x[0], x[1], x[2]};
@@ -222,8 +222,8 @@ static int smooth_position(const fm_im_mesh *m, int64_t v, const int64_t *star, 
          * reaches the next tet's quality, at most a quarter of the shortest edge */
         double alpha = 0.25 * shortest / dn;
         if (second < HUGE_VAL)
-            alpha = fmin(alpha, (second - worst) / (dn * dn));
-        alpha = fmax(alpha, 1e-3 * shortest / dn);
+            alpha = fm_fmin(alpha, (second - worst) / (dn * dn));
+        alpha = fm_fmax(alpha, 1e-3 * shortest / dn);
         int accepted = 0;
         const double here[3] = {x[0], x[1], x[2]};
         for (int half = 0; half < MAX_HALVINGS && !accepted; half++, alpha *= 0.5) {
@@ -233,10 +233,10 @@ static int smooth_position(const fm_im_mesh *m, int64_t v, const int64_t *star, 
             /* the active tets first: a trial that fails usually fails on one of them */
             double w = HUGE_VAL;
             for (int a = 0; a < na && w > worst; a++)
-                w = fmin(w, tet_quality_at(&s, act[a]));
+                w = fm_fmin(w, tet_quality_at(&s, act[a]));
             for (int64_t k = 0; k < n && w > worst; k++) {
                 qt[k] = tet_quality_at(&s, k);
-                w = fmin(w, qt[k]);
+                w = fm_fmin(w, qt[k]);
             }
             /* the loop ran to the end when w > worst, so qt is complete then */
             if (w > worst + MIN_GAIN * fabs(worst) && star_bad_at(&s, qt) <= bad_start &&
@@ -250,7 +250,7 @@ static int smooth_position(const fm_im_mesh *m, int64_t v, const int64_t *star, 
         worst = HUGE_VAL;
         for (int64_t k = 0; k < n; k++) {
             q[k] = qt[k];
-            worst = fmin(worst, q[k]);
+            worst = fm_fmin(worst, q[k]);
         }
         memcpy(best, x, sizeof best);
     }

@@ -336,7 +336,7 @@ int64_t fm_im_vertex_star(fm_im_mesh *m, int64_t v)
 }
 
 /* Adds t to the set of mask + 1 slots (-1 empty); 0 when it was there. */
-static int set_add(int64_t *set, int64_t mask, int64_t t)
+static inline int set_add(int64_t *set, int64_t mask, int64_t t)
 {
     for (uint64_t h = ((uint64_t)t * 0x9e3779b97f4a7c15ull >> 32) & (uint64_t)mask;;
          h = (h + 1) & (uint64_t)mask) {
@@ -353,8 +353,8 @@ static int set_add(int64_t *set, int64_t mask, int64_t t)
  * first n tets of the list; 0 when out of memory. */
 static int set_size(fm_im_star_scratch *s, int64_t room, int64_t n, int64_t *mask)
 {
-    int64_t size = 64;
-    while (size < 2 * (room + 1))
+    int64_t size = 16;
+    while (size < 2 * room)
         size *= 2;
     if (!fm_grow((void **)&s->set, &s->set_cap, size, sizeof *s->set))
         return 0;
@@ -387,10 +387,10 @@ int64_t fm_im_vertex_star_scratch(const fm_im_mesh *m, int64_t v, int64_t limit,
                 continue;
             if (n == limit)
                 return limit + 1;
-            if (!fm_grow((void **)&s->tets, &s->cap, n + 1, sizeof *s->tets))
+            if (n + 1 > s->cap && !fm_grow((void **)&s->tets, &s->cap, n + 1, sizeof *s->tets))
                 return -1;
             s->tets[n++] = r >> 2;
-            if (2 * (n + 1) > mask + 1 && !set_size(s, 2 * n, n, &mask)) /* at most half full */
+            if (2 * n > mask + 1 && !set_size(s, 2 * n, n, &mask)) /* at most half full */
                 return -1;
         }
     }

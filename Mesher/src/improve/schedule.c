@@ -2,7 +2,10 @@
  * schedule.c -- fm_improve: the schedule over the working mesh (working_mesh.c, built by
  * working_mesh_build.c): smoothing of every movable vertex, then passes over the bad tets
  * trying smoothing, flip 3-2, flip 4-4, flip 2-3, point insertion (and peel-off when
- * allowed) until nothing helps or the budget is spent, and the result arrays.
+ * allowed) until nothing helps or the budget is spent, and the result arrays. The
+ * statistics, the working mesh's walls and pinches and the first smoothing round run on
+ * the mesh's workers with the results of the serial order (parallel.h); the passes are
+ * serial.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -179,8 +182,10 @@ static fm_status run(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
         free(verts);
         if (r < 0) {
             free(worth);
-            return fm_fail(error, oom, -1, -1, failed, -1, -1,
-                           "out of memory smoothing vertex %lld", (long long)failed);
+            return failed >= 0 ? fm_fail(error, oom, -1, -1, failed, -1, -1,
+                                         "out of memory smoothing vertex %lld", (long long)failed)
+                               : fm_fail(error, oom, -1, -1, -1, -1, -1,
+                                         "out of memory ordering the first smoothing round");
         }
     } else if (in->smooth)
         for (int64_t v = 0; v < m->nv; v++) {

@@ -7,6 +7,9 @@ quality improvement have to work hardest.
   region 1): large input faces meeting a fine mesh.
 - cad_needle_slot: a CAD-like extruded profile with a filleted edge tessellated as long strips
   (triangles with angles of 0.3 degrees) and a slot 0.01 wide and 0.2 deep.
+- cad_fillet_slot: an extruded profile whose thin slot (0.006 wide) opens into a fillet of
+  the top face (radius 0.03, 16 strips) beside an outer fillet (radius 0.05, 40 strips): strip
+  triangles 0.8 long with angles of 0.1 to 0.2 degrees meeting the slot's walls.
 - twisted_extrusion: three regions of a square section extruded with a twist of 4 degrees per
   step; the side quads are not planar and are split into triangle pairs that are nearly
   coplanar.
@@ -120,6 +123,66 @@ def cad_needle_slot():
         'CAD-like solid: a 1 x 0.6 x 0.3 extruded profile with a filleted edge (radius 0.05, '
         '24 strips of 0.6 x 0.0033: triangle angles of 0.3 degrees) and a slot 0.01 wide and '
         '0.2 deep; end caps by ear clipping and Delaunay flips.')
+
+
+def arc(cx, cz, r, a0, a1, segments):
+    """The points of a circular arc in the (x, z) plane from angle a0 to a1 (radians)."""
+    return [(cx + r * math.cos(a0 + (a1 - a0) * k / segments),
+             cz + r * math.sin(a0 + (a1 - a0) * k / segments)) for k in range(segments + 1)]
+
+
+def extruded_profile(prof, length, fillet_fragment):
+    """A closed counter-clockwise profile in (x, z) extruded along y from 0 to length: one
+    quad per profile segment split along one diagonal, end caps by ear clipping and Delaunay
+    flips. fillet_fragment(k) is the fragment of segment k's quad (the caps come after)."""
+    m = fmdata.Model()
+    lo = [m.point([p[0], 0.0, p[1]]) for p in prof]
+    hi = [m.point([p[0], length, p[1]]) for p in prof]
+    n = len(prof)
+    for k in range(n):
+        a, b = prof[k], prof[(k + 1) % n]
+        out = np.array([b[1] - a[1], 0.0, -(b[0] - a[0])])  # right of a->b in (x, z): outward
+        q = (lo[k], lo[(k + 1) % n], hi[(k + 1) % n], hi[k])
+        for t in ((q[0], q[1], q[2]), (q[0], q[2], q[3])):
+            orient(m, t, out, EXT, 0, fillet_fragment(k))
+    caps = max(fillet_fragment(k) for k in range(n)) + 1
+    uv = [(p[0], p[1]) for p in prof]
+    tris = fmdata.delaunay_flips(uv, fmdata.ear_clip(uv))
+    for t in tris:
+        orient(m, [lo[i] for i in t], np.array([0.0, -1.0, 0.0]), EXT, 0, caps)
+        orient(m, [hi[i] for i in t], np.array([0.0, 1.0, 0.0]), EXT, 0, caps + 1)
+    return m
+
+
+def cad_fillet_slot():
+    """A profile in the xz plane extruded 0.8 along y: a 1 x 0.3 block with a slot 0.006
+    wide and 0.25 deep whose left wall meets the top face through a fillet of radius 0.03
+    (16 strips 0.0029 wide), and an outer top-right fillet of radius 0.05 (40 strips 0.002
+    wide): every strip is two needle triangles with angles of 0.14 to 0.21 degrees, and the
+    small fillet ends at the slot's wall."""
+    half = 0.5 * math.pi
+    inner = arc(0.27, 0.27, 0.03, half, 0.0, 16)       # from (0.27, 0.3) down to (0.3, 0.27)
+    outer = arc(0.95, 0.25, 0.05, 0.0, half, 40)       # from (1.0, 0.25) up to (0.95, 0.3)
+    prof = [(0.0, 0.0), (1.0, 0.0)] + outer + [(0.306, 0.3), (0.306, 0.05), (0.3, 0.05)]
+    prof += inner[::-1] + [(0.0, 0.3)]
+    # counter-clockwise in (x, z); each fillet's strips are one fragment (0: outer, 1: the
+    # slot's), every other segment its own
+    first_inner = prof.index(inner[-1])
+    frag, next_id = [], 2
+    for k in range(len(prof)):
+        if 2 <= k < 2 + 40:
+            frag.append(0)
+        elif first_inner <= k < first_inner + 16:
+            frag.append(1)
+        else:
+            frag.append(next_id)
+            next_id += 1
+    m = extruded_profile(prof, 0.8, lambda k: frag[k])
+    return m, 'single-region', (
+        'CAD-like solid: a 1 x 0.8 x 0.3 extruded block with a slot 0.006 wide and 0.25 deep '
+        'whose wall meets the top face through a fillet of radius 0.03 (16 strips of 0.8 x '
+        '0.0029: triangle angles of 0.21 degrees) and an outer fillet of radius 0.05 (40 '
+        'strips of 0.8 x 0.002: 0.14 degrees); end caps by ear clipping and Delaunay flips.')
 
 
 def extrusion(layers, steps, step_heights, twist_deg, cells, alternate):
@@ -275,6 +338,7 @@ def drilled_plate():
 MODELS = {
     'box_fine_sheets': box_fine_sheets,
     'cad_needle_slot': cad_needle_slot,
+    'cad_fillet_slot': cad_fillet_slot,
     'twisted_extrusion': twisted_extrusion,
     'graded_extrusion': graded_extrusion,
     'drilled_plate': drilled_plate,

@@ -728,8 +728,15 @@ static int check_conformity(ctx *c)
     const check_mesh *h = c->h;
     const check_model *m = c->m;
     ksum *area = calloc((size_t)m->n_faces + 1, sizeof(ksum));
-    if (!area)
+    /* per face the sum of 0.5 |u| |w| over its triangles: the rounding of a triangle's
+     * area from its edge vectors u, w is relative to that, not to the area (a needle's
+     * cross product cancels) */
+    double *scale = calloc((size_t)m->n_faces + 1, sizeof *scale);
+    if (!area || !scale) {
+        free(area);
+        free(scale);
         return -1;
+    }
     for (int64_t k = 0; k < h->n_triangles; k++) {
         const int64_t *tv = h->triangles + 3 * k, f = h->triangle_faces[k];
         const face_geom *g = &c->geom[f];
@@ -738,6 +745,7 @@ static int check_conformity(ctx *c)
         sub3(P(c, tv[2]), P(c, tv[0]), w);
         cross3(u, w, n);
         ksum_add(&area[f], 0.5 * norm3(n));
+        scale[f] += 0.5 * norm3(u) * norm3(w);
         const double *a = V(c, g->plane[0]), *b = V(c, g->plane[1]), *cc = V(c, g->plane[2]);
         /* Lengths measured in units of 2^e ~ the face's scale (exact power-of-two
          * scaling), so that neither the normal's norm nor the determinant underflows or
@@ -781,12 +789,13 @@ static int check_conformity(ctx *c)
     }
     for (int64_t f = 0; f < m->n_faces; f++) {
         const double sum = area[f].s + area[f].c, want = c->geom[f].area;
-        if (!(fabs(sum - want) <= CHECK_AREA_RELATIVE * want))
+        if (!(fabs(sum - want) <= CHECK_AREA_RELATIVE * fmax(want, scale[f])))
             fail(&c->t, CHECK_CONFORM_AREA, "face %lld (fragment %d) has area %.17g; its "
                  "constrained triangles sum to %.17g (relative error %.3g)", (long long)f,
                  (int)m->fragment[f], want, sum, fabs(sum - want) / want);
     }
     free(area);
+    free(scale);
     return 0;
 }
 

@@ -175,6 +175,189 @@ static int64_t count_bad(const fm_mesh *mesh, double bad_min, double bad_max)
     return bad;
 }
 
+/* ---------------------------------------------------------------- the checker's rule */
+
+/* The angle between u and v in degrees (acos of the normalised dot product). */
+static long double angle_deg(const long double *u, const long double *v)
+{
+    const long double uv = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    const long double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    const long double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    long double c = uu > 0 && vv > 0 ? uv / sqrtl(uu * vv) : 1;
+    c = c > 1 ? 1 : (c < -1 ? -1 : c);
+    return acosl(c) * 180 / 3.14159265358979323846264338327950288L;
+}
+
+/* One use of an input edge by a triangle: its ends (smaller first) and the third corner. */
+typedef struct {
+    int64_t lo, hi, opp;
+} edge_use;
+
+static int cmp_use(const void *a, const void *b)
+{
+    const edge_use *x = a, *y = b;
+    if (x->lo != y->lo)
+        return x->lo < y->lo ? -1 : 1;
+    if (x->hi != y->hi)
+        return x->hi < y->hi ? -1 : 1;
+    return x->opp < y->opp ? -1 : x->opp > y->opp;
+}
+
+/* The sharp features of a model of triangles at threshold lo (shared/tools/unforced_bad.py):
+ * an input vertex is sharp when a triangle's corner angle there is below lo or it ends a
+ * sharp edge; an edge is sharp when two of its triangles' half-planes are less than lo
+ * apart. sharp_v gets 1 per sharp vertex; *edges the sharp edges (2 ends each), *ne their
+ * number (the caller frees *edges). 0 when a face is not a triangle. */
+static int sharp_features(const fm_model *model, long double lo, uint8_t *sharp_v,
+                          int64_t **edges, int64_t *ne)
+{
+    const int64_t nf = model->num_faces;
+    edge_use *use = malloc((size_t)(3 * nf + 1) * sizeof *use);
+    *edges = malloc((size_t)(6 * nf + 2) * sizeof **edges);
+    *ne = 0;
+    if (!use || !*edges) {
+        free(use);
+        return 0;
+    }
+    for (int64_t f = 0; f < nf; f++) {
+        if (fm_model_face_size(model, f) != 3) {
+            free(use);
+            return 0;
+        }
+        const int64_t *v = fm_model_face_vertices(model, f);
+        for (int k = 0; k < 3; k++) {
+            const double *x = fm_model_vertex(model, v[k]);
+            const double *y = fm_model_vertex(model, v[(k + 1) % 3]);
+            const double *z = fm_model_vertex(model, v[(k + 2) % 3]);
+            long double u[3], w[3];
+            for (int i = 0; i < 3; i++) {
+                u[i] = (long double)y[i] - x[i];
+                w[i] = (long double)z[i] - x[i];
+            }
+            if (angle_deg(u, w) < lo)
+                sharp_v[v[k]] = 1;
+            const int64_t a = v[k], b = v[(k + 1) % 3];
+            use[3 * f + k] = (edge_use){a < b ? a : b, a < b ? b : a, v[(k + 2) % 3]};
+        }
+    }
+    qsort(use, (size_t)(3 * nf), sizeof *use, cmp_use);
+    for (int64_t i = 0, j; i < 3 * nf; i = j) {
+        for (j = i; j < 3 * nf && use[j].lo == use[i].lo && use[j].hi == use[i].hi; j++)
+            ;
+        const double *a = fm_model_vertex(model, use[i].lo), *b = fm_model_vertex(model, use[i].hi);
+        long double e[3], ee = 0;
+        for (int k = 0; k < 3; k++) {
+            e[k] = (long double)b[k] - a[k];
+            ee += e[k] * e[k];
+        }
+        int sharp = 0;
+        for (int64_t p = i; p < j && !sharp; p++)
+            for (int64_t q = p + 1; q < j && !sharp; q++) {
+                long double hp[3], hq[3], sp = 0, sq = 0;
+                const double *zp = fm_model_vertex(model, use[p].opp);
+                const double *zq = fm_model_vertex(model, use[q].opp);
+                for (int k = 0; k < 3; k++) {
+                    hp[k] = (long double)zp[k] - a[k];
+                    hq[k] = (long double)zq[k] - a[k];
+                    sp += hp[k] * e[k];
+                    sq += hq[k] * e[k];
+                }
+                for (int k = 0; k < 3; k++) {
+                    hp[k] -= sp / ee * e[k];
+                    hq[k] -= sq / ee * e[k];
+                }
+                sharp = angle_deg(hp, hq) < lo;
+            }
+        if (sharp) {
+            (*edges)[2 * *ne] = use[i].lo;
+            (*edges)[2 * *ne + 1] = use[i].hi;
+            ++*ne;
+            sharp_v[use[i].lo] = sharp_v[use[i].hi] = 1;
+        }
+    }
+    free(use);
+    return 1;
+}
+
+/* Whether mesh point x is a sharp input vertex (equal coordinates) or within eps of a
+ * sharp input edge (the checker's test, by coordinates only). */
+static int on_sharp(const fm_model *model, const uint8_t *sharp_v, const int64_t *edges,
+                    int64_t ne, double eps, const double *x)
+{
+    for (int64_t v = 0; v < model->num_vertices; v++) {
+        const double *p = fm_model_vertex(model, v);
+        if (sharp_v[v] && p[0] == x[0] && p[1] == x[1] && p[2] == x[2])
+            return 1;
+    }
+    for (int64_t e = 0; e < ne; e++) {
+        const double *a = fm_model_vertex(model, edges[2 * e]);
+        const double *b = fm_model_vertex(model, edges[2 * e + 1]);
+        long double d[3], w[3], dd = 0, wd = 0;
+        for (int k = 0; k < 3; k++) {
+            d[k] = (long double)b[k] - a[k];
+            w[k] = (long double)x[k] - a[k];
+            dd += d[k] * d[k];
+            wd += w[k] * d[k];
+        }
+        long double t = dd > 0 ? wd / dd : 0, r = 0;
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        for (int k = 0; k < 3; k++)
+            r += (w[k] - t * d[k]) * (w[k] - t * d[k]);
+        if (sqrtl(r) <= eps)
+            return 1;
+    }
+    return 0;
+}
+
+/* The bad tets (dihedral below bad_min or above bad_max) that the checker's rule does not
+ * excuse, recomputed from the input triangles; *looser receives the number of tets the
+ * mesher calls forced that the rule does not excuse (it must be 0: causes may be finer than
+ * the rule, never looser). -1 when the model is not one of triangles. */
+static int64_t recount_unforced(const fm_model *model, const fm_mesh *mesh, double bad_min,
+                                double bad_max, int64_t *looser)
+{
+    uint8_t *sharp_v = calloc((size_t)(model->num_vertices + 1), 1);
+    int64_t *edges = NULL, ne = 0;
+    *looser = 0;
+    if (!sharp_v || !sharp_features(model, bad_min, sharp_v, &edges, &ne)) {
+        free(sharp_v);
+        free(edges);
+        return -1;
+    }
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++)
+        lo[k] = hi[k] = model->xyz[k];
+    for (int64_t v = 0; v < model->num_vertices; v++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], model->xyz[3 * v + k]);
+            hi[k] = fmax(hi[k], model->xyz[3 * v + k]);
+        }
+    const double eps = 1e-9 * sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
+                                   (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const double *x = fm_mesh_points(mesh);
+    const int64_t *t = fm_mesh_tets(mesh);
+    const uint8_t *forced = fm_mesh_tet_forced(mesh);
+    int64_t unforced = 0;
+    for (int64_t i = 0; i < fm_mesh_num_tets(mesh); i++) {
+        const double *p[4];
+        for (int k = 0; k < 4; k++)
+            p[k] = &x[3 * t[4 * i + k]];
+        long double dlo, dhi;
+        dihedral_range(p, &dlo, &dhi);
+        if (!(dlo < bad_min || dhi > bad_max))
+            continue;
+        int excused = 0;
+        for (int k = 0; k < 4 && !excused; k++)
+            excused = on_sharp(model, sharp_v, edges, ne, eps, p[k]);
+        unforced += !excused;
+        *looser += forced[i] && !excused;
+    }
+    free(sharp_v);
+    free(edges);
+    return unforced;
+}
+
 static int64_t boundary_points(const fm_mesh *mesh)
 {
     int64_t n = 0;
@@ -229,15 +412,24 @@ static void check_model_splits(const char *name, double bad_min, double bad_max,
     fm_statistics st;
     fm_mesh_statistics(r, &st);
     const int64_t bad = count_bad(r, bad_min, bad_max);
+    int64_t looser = 0;
+    const int64_t unforced = recount_unforced(model, r, bad_min, bad_max, &looser);
     printf("%-18s %g/%g: %lld tets, %lld boundary splits, bad %lld (statistics %lld, forced "
-           "%lld, unforced %lld), boundary points within %.2f ulp, checker %s\n",
+           "%lld, unforced %lld, by the checker's rule %lld), boundary points within %.2f "
+           "ulp, checker %s\n",
            name, bad_min, bad_max, (long long)st.tets, (long long)splits, (long long)bad,
            (long long)st.bad_after, (long long)st.bad_forced,
-           (long long)st.bad_by_cause[FM_FORCED_NONE], ulps, failed ? "FAILED" : "ok");
+           (long long)st.bad_by_cause[FM_FORCED_NONE], (long long)unforced, ulps,
+           failed ? "FAILED" : "ok");
     CHECK(splits > 0);
     CHECK(failed == 0);
     CHECK(ulps >= 0 && ulps <= MAX_ULPS);
     CHECK(bad == st.bad_after);
+    /* the statistics' unforced count is the checker's: no forced tet the rule does not
+     * excuse, and on these models no excused tet without a cause */
+    CHECK(unforced >= 0);
+    CHECK(looser == 0);
+    CHECK(unforced == st.bad_by_cause[FM_FORCED_NONE]);
     if (reach == REACH_NO_BAD)
         CHECK(bad == 0);
     if (reach == REACH_NO_UNFORCED)
@@ -252,5 +444,6 @@ int main(void)
     check_model_splits("box_fine_sheets", 20, 150, REACH_NO_BAD);
     check_model_splits("graded_extrusion", 15, 160, REACH_NO_UNFORCED);
     check_model_splits("cad_needle_slot", 10, 165, REACH_NONE);
+    check_model_splits("cad_fillet_slot", 10, 165, REACH_NONE);
     return ref_report("test_improve_boundary_splits");
 }

@@ -231,7 +231,7 @@ static void consider(double angle, int kind, int64_t a, int64_t b, double *best,
     ids[1] = a < b || b < 0 ? b : a;
 }
 
-int fm_im_forced_cause(const fm_im_mesh *m, int64_t t, int64_t ids[2])
+int fm_im_forced_cause_of(const fm_im_mesh *m, const int64_t v[4], int64_t ids[2])
 {
     const fm_im_sharp *s = m->sharp;
     double best = m->bad_min;
@@ -240,19 +240,25 @@ int fm_im_forced_cause(const fm_im_mesh *m, int64_t t, int64_t ids[2])
     if (!s)
         return kind;
     for (int i = 0; i < 4; i++) {
-        const int64_t v = fm_im_tv(m, t)[i];
-        if (v >= s->num_points)
+        if (v[i] < 0 || v[i] >= s->num_points)
             continue; /* inserted by the improvement: on no input feature */
         int64_t e = -1;
-        if (m->kind[v] == FM_POINT_INPUT) {
-            consider(s->vertex_angle[v], FM_FORCED_FACE_ANGLE, v, -1, &best, &kind, ids);
-            e = s->vertex_edge[v];
-        } else if (m->kind[v] == FM_POINT_EDGE && s->owner) {
-            e = s->owner[v];
+        if (m->kind[v[i]] == FM_POINT_INPUT) {
+            consider(s->vertex_angle[v[i]], FM_FORCED_FACE_ANGLE, v[i], -1, &best, &kind, ids);
+            e = s->vertex_edge[v[i]];
+        } else if (m->kind[v[i]] == FM_POINT_EDGE && s->owner) {
+            e = s->owner[v[i]];
         }
         if (e >= 0 && e < s->num_edges)
             consider(s->edge_angle[e], FM_FORCED_DIHEDRAL, s->edge_ends[2 * e],
                      s->edge_ends[2 * e + 1], &best, &kind, ids);
     }
     return kind;
+}
+
+int fm_im_forced_cause(const fm_im_mesh *m, int64_t t, int64_t ids[2])
+{
+    const int32_t *tv = fm_im_tv(m, t);
+    const int64_t v[4] = {tv[0], tv[1], tv[2], tv[3]};
+    return fm_im_forced_cause_of(m, v, ids);
 }

@@ -244,7 +244,7 @@ int fm_im_insert(fm_im_mesh *m, int64_t t);
  * constrained triangle (an FM_POINT_FACE point), with a cavity around it on every side,
  * each side keeping its region; every constrained triangle through the point is split with
  * it, the pieces keeping its input triangle. Kept only when the worst quality of the live
- * tets replaced rises and no bad tet is added. 1 when applied (the kind of the point in
+ * tets replaced rises and neither a bad tet nor an unforced bad tet is added. 1 when applied (the kind of the point in
  * *kind, may be NULL), 0 when not, -1 out of memory. */
 int fm_im_split_boundary(fm_im_mesh *m, int64_t t, int *kind);
 
@@ -264,6 +264,9 @@ void fm_im_sharp_clear(fm_im_sharp *s);
  * below bad_min the one of smallest angle, its ids (point indices, smaller first; -1
  * where the kind has fewer) into ids; FM_FORCED_NONE and -1 -1 when there is none. */
 int fm_im_forced_cause(const fm_im_mesh *m, int64_t t, int64_t ids[2]);
+/* The same for a would-be tet of vertices v (not yet in the mesh; a vertex beyond the
+ * input's points, added by the improvement, lies on no input feature). */
+int fm_im_forced_cause_of(const fm_im_mesh *m, const int64_t v[4], int64_t ids[2]);
 
 /* ---- stats.c ---- */
 /* Counts bad and forced tets and fills the histograms and extremes of *stats (before:

@@ -27,7 +27,9 @@
  *     the live new tets form, with the pieces, a closed surface, so they tile the live
  *     part of the cavity (the degree argument of fm_im_replace);
  *   - the worst quality of the new live tets is above that of the live tets replaced, and
- *     there are no more bad ones among them.
+ *     there are no more bad ones among them, nor more unforced bad ones (no sharp input
+ *     feature at a vertex, fm_im_forced_cause): trading a forced bad tet for a better
+ *     unforced one would make the mesh worse by the measure that counts.
  * Region -1 tets (the exterior, closing the hull) are re-triangulated combinatorially
  * only, like the boundary that smoothing moves: no operation reads their orientation.
  * A mesh built from arrays has no tet beyond its outer boundary: there a simplex with a
@@ -296,29 +298,42 @@ static void start_cavity(fm_im_mesh *m, ucav *c, const simplex *s, const double 
     }
 }
 
-/* The worst quality and bad count of the cavity's live tets. */
-static double old_worst(const fm_im_mesh *m, const ucav *c, int *bad)
+/* The worst quality of the cavity's live tets, their bad count and, of those, the
+ * unforced ones (no sharp input feature at a vertex: fm_im_forced_cause). */
+static double old_worst(const fm_im_mesh *m, const ucav *c, int *bad, int *unforced)
 {
     double q = HUGE_VAL;
-    *bad = 0;
+    *bad = *unforced = 0;
     for (int i = 0; i < c->n; i++)
         if (m->reg[c->t[i]] >= 0) {
             q = fmin(q, fm_im_quality(m, c->t[i]));
-            *bad += fm_im_is_bad(m, c->t[i], NULL, NULL);
+            if (fm_im_is_bad(m, c->t[i], NULL, NULL)) {
+                int64_t ids[2];
+                ++*bad;
+                *unforced += fm_im_forced_cause(m, c->t[i], ids) == FM_FORCED_NONE;
+            }
         }
     return q;
 }
 
-static int new_bad(const fm_im_mesh *m, const bface *bf, int nb, const double *p)
+/* The bad new live tets (p joined to the boundary faces; p, a new point, lies on no input
+ * feature) and, of those, the unforced ones. */
+static int new_bad(const fm_im_mesh *m, const bface *bf, int nb, const double *p, int *unforced)
 {
     int bad = 0;
+    *unforced = 0;
     for (int i = 0; i < nb; i++) {
         if (!bf[i].live || bf[i].q > m->sine_safe)
             continue;
         int64_t fv[3];
         fm_im_face_out(m, bf[i].t, bf[i].f, fv);
         const double *q[4] = {fm_im_x(m, fv[0]), fm_im_x(m, fv[2]), fm_im_x(m, fv[1]), p};
-        bad += fm_tet_is_bad_cos(q, m->cos_min, m->cos_max);
+        if (fm_tet_is_bad_cos(q, m->cos_min, m->cos_max)) {
+            const int64_t v[4] = {fv[0], fv[1], fv[2], -1};
+            int64_t ids[2];
+            bad++;
+            *unforced += fm_im_forced_cause_of(m, v, ids) == FM_FORCED_NONE;
+        }
     }
     return bad;
 }
@@ -341,10 +356,12 @@ static double best_cavity(fm_im_mesh *m, const simplex *s, const double *p, ucav
                     break;
                 continue; /* made visible; not a growth step */
             }
-            int w, bad_old;
+            int w, bad_old, unforced_old, unforced_new;
             const double q = worst_face(bf, nb, &w);
-            const double q_old = old_worst(m, &c, &bad_old);
-            if (q > q_old && q > q_best && new_bad(m, bf, nb, p) <= bad_old) {
+            const double q_old = old_worst(m, &c, &bad_old, &unforced_old);
+            /* a forced bad tet traded for a better unforced one is no gain */
+            if (q > q_old && q > q_best && new_bad(m, bf, nb, p, &unforced_new) <= bad_old &&
+                unforced_new <= unforced_old) {
                 q_best = q;
                 *best = c;
             }

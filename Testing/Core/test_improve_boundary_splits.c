@@ -3,8 +3,9 @@
  * constrained edges and faces, on the two classes where interior operations are not
  * enough: a box of large triangles around fine dangling sheets (Data/box_fine_sheets.vtp,
  * at 20 / 150 degrees) and CAD-like solids with needle triangles and a thin slot or
- * graded slivers (Data/cad_needle_slot.vtp at the defaults, Data/graded_extrusion.vtp at
- * 15 / 160 degrees), through the public API. Per model, independently of the mesher:
+ * graded slivers (Data/cad_needle_slot.vtp and Data/cad_fillet_slot.vtp at the defaults,
+ * Data/graded_extrusion.vtp at 15 / 160 degrees), through the public API. Per model,
+ * independently of the mesher:
  *   - splits happen: the result has more FACE and EDGE points with the improvement than
  *     without (nothing else in the improvement adds such points);
  *   - the independent checker (support_mesh_check.h): exact validity, conformity, every
@@ -15,7 +16,12 @@
  *   - the bad tets recounted here (dihedral angles in long double) are the statistics'
  *     bad_after, and where the improvement reaches it there is no unforced bad tet: on the
  *     box none is bad at all (it has no sharp input feature at 20 degrees), on the graded
- *     extrusion every bad tet has a cause (the causes' truth is test_forced_certificates').
+ *     extrusion every bad tet has a cause (the causes' truth is test_forced_certificates');
+ *   - the unforced bad tets recounted by the rule of shared/tools/unforced_bad.py from the
+ *     input triangles alone (a bad tet is excused when a vertex is an input vertex with a
+ *     corner angle below the threshold, or lies within 1e-9 of the diagonal of an input
+ *     edge whose half-planes meet at less than it, by coordinates) are the statistics'
+ *     unforced count, and no tet the mesher calls forced is one the rule does not excuse.
  */
 #include <gmp.h>
 #include <math.h>

@@ -5,7 +5,8 @@
  * Data/cad_needle_slot.vtp (needle triangles, a thin slot), Data/graded_extrusion.vtp and
  * a box with a dangling sheet hinged at 5 degrees on a diagonal of its bottom, default options,
  * through the public API. The test recomputes from the input triangles
- * alone, in long double (acos of normalised dot products, not the mesher's formulas):
+ * alone, in long double (acos of normalised dot products, not the mesher's formulas;
+ * support_excuse.c):
  *   - per tet its dihedral angles and whether it is bad (10 / 165 degrees);
  *   - the sharp input vertices (a triangle corner angle below 10 degrees, or the end of a
  *     sharp edge) and the sharp input edges (two of their triangles' half-planes less than
@@ -29,181 +30,10 @@
 #include "fragmesh.h"
 #include "model/model.h"
 #include "reference.h"
+#include "support_excuse.h"
 #include "support_vtp_reader.h"
 
 #define THRESHOLD 10.0L
-
-static const long double DEG = 57.295779513082320876798154814105170332L;
-
-static void diff(const double *a, const double *b, long double *out)
-{
-    for (int k = 0; k < 3; k++)
-        out[k] = (long double)a[k] - (long double)b[k];
-}
-
-static long double dotl(const long double *u, const long double *v)
-{
-    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-}
-
-/* The angle between u and v in degrees, by acos of the normalised dot product. */
-static long double angle(const long double *u, const long double *v)
-{
-    long double c = dotl(u, v) / sqrtl(dotl(u, u) * dotl(v, v));
-    return acosl(c > 1 ? 1 : (c < -1 ? -1 : c)) * DEG;
-}
-
-/* The smallest and largest dihedral angle of tet (p, q, r, s) in degrees. */
-static void dihedral_range(const double *const x[4], long double *lo, long double *hi)
-{
-    static const int E[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
-                                {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
-    *lo = 180;
-    *hi = 0;
-    for (int e = 0; e < 6; e++) {
-        long double d[3], u[3], w[3];
-        diff(x[E[e][1]], x[E[e][0]], d);
-        diff(x[E[e][2]], x[E[e][0]], u);
-        diff(x[E[e][3]], x[E[e][0]], w);
-        const long double su = dotl(u, d) / dotl(d, d), sw = dotl(w, d) / dotl(d, d);
-        for (int k = 0; k < 3; k++) {
-            u[k] -= su * d[k];
-            w[k] -= sw * d[k];
-        }
-        const long double a = angle(u, w);
-        *lo = fminl(*lo, a);
-        *hi = fmaxl(*hi, a);
-    }
-}
-
-typedef struct {
-    int64_t a, b;         /* a < b */
-    long double dihedral; /* smallest angle between two half-planes; 360: one triangle */
-} input_edge;
-
-typedef struct {
-    const fm_model *m;
-    long double *corner_min; /* per input vertex: its smallest corner angle */
-    uint8_t *sharp_vertex;   /* the checker's sharp vertices */
-    input_edge *edges;
-    int64_t ne;
-} features;
-
-static int cmp_edge(const void *x, const void *y)
-{
-    const int64_t *p = x, *q = y;
-    if (p[0] != q[0])
-        return p[0] < q[0] ? -1 : 1;
-    return (p[1] > q[1]) - (p[1] < q[1]);
-}
-
-/* The features of the model's triangles (every face is a triangle in these models). */
-static void features_build(features *f, const fm_model *m)
-{
-    const int64_t nv = m->num_vertices, nf = m->num_faces;
-    f->m = m;
-    f->corner_min = malloc((size_t)nv * sizeof *f->corner_min);
-    f->sharp_vertex = calloc((size_t)nv, 1);
-    for (int64_t v = 0; v < nv; v++)
-        f->corner_min[v] = 360;
-    /* (a, b, opposite vertex) per triangle side, sorted by the edge */
-    int64_t *uses = malloc((size_t)nf * 3 * 3 * sizeof *uses);
-    for (int64_t t = 0; t < nf; t++) {
-        CHECK(fm_model_face_size(m, t) == 3);
-        const int64_t *c = fm_model_face_vertices(m, t);
-        for (int k = 0; k < 3; k++) {
-            const int64_t v = c[k], p = c[(k + 1) % 3], q = c[(k + 2) % 3];
-            long double u[3], w[3];
-            diff(fm_model_vertex(m, p), fm_model_vertex(m, v), u);
-            diff(fm_model_vertex(m, q), fm_model_vertex(m, v), w);
-            f->corner_min[v] = fminl(f->corner_min[v], angle(u, w));
-            int64_t *e = &uses[3 * (3 * t + k)];
-            e[0] = v < p ? v : p;
-            e[1] = v < p ? p : v;
-            e[2] = q;
-        }
-    }
-    for (int64_t v = 0; v < nv; v++)
-        f->sharp_vertex[v] = f->corner_min[v] < THRESHOLD;
-    qsort(uses, (size_t)nf * 3, 3 * sizeof *uses, cmp_edge);
-    f->edges = malloc((size_t)nf * 3 * sizeof *f->edges);
-    f->ne = 0;
-    for (int64_t i = 0, j; i < 3 * nf; i = j) {
-        for (j = i; j < 3 * nf && uses[3 * j] == uses[3 * i] && uses[3 * j + 1] == uses[3 * i + 1];)
-            j++;
-        input_edge *e = &f->edges[f->ne++];
-        e->a = uses[3 * i];
-        e->b = uses[3 * i + 1];
-        e->dihedral = 360;
-        const double *A = fm_model_vertex(m, e->a), *B = fm_model_vertex(m, e->b);
-        long double d[3];
-        diff(B, A, d);
-        for (int64_t x = i; x < j; x++)
-            for (int64_t y = x + 1; y < j; y++) {
-                long double u[3], w[3];
-                diff(fm_model_vertex(m, uses[3 * x + 2]), A, u);
-                diff(fm_model_vertex(m, uses[3 * y + 2]), A, w);
-                const long double su = dotl(u, d) / dotl(d, d), sw = dotl(w, d) / dotl(d, d);
-                for (int k = 0; k < 3; k++) {
-                    u[k] -= su * d[k];
-                    w[k] -= sw * d[k];
-                }
-                e->dihedral = fminl(e->dihedral, angle(u, w));
-            }
-        if (e->dihedral < THRESHOLD)
-            f->sharp_vertex[e->a] = f->sharp_vertex[e->b] = 1;
-    }
-    free(uses);
-}
-
-static void features_free(features *f)
-{
-    free(f->corner_min);
-    free(f->sharp_vertex);
-    free(f->edges);
-}
-
-static const input_edge *find_edge(const features *f, int64_t a, int64_t b)
-{
-    const int64_t key[2] = {a < b ? a : b, a < b ? b : a};
-    for (int64_t lo = 0, hi = f->ne; lo < hi;) {
-        const int64_t mid = (lo + hi) / 2;
-        const int c = cmp_edge(&f->edges[mid].a, key);
-        if (c == 0)
-            return &f->edges[mid];
-        if (c < 0)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return NULL;
-}
-
-/* Whether x is within eps of the segment of input edge e (the checker's test). */
-static int on_segment(const features *f, const input_edge *e, const double *x, long double eps)
-{
-    long double d[3], w[3];
-    diff(fm_model_vertex(f->m, e->b), fm_model_vertex(f->m, e->a), d);
-    diff(x, fm_model_vertex(f->m, e->a), w);
-    long double s = dotl(w, d) / dotl(d, d);
-    s = s < 0 ? 0 : (s > 1 ? 1 : s);
-    for (int k = 0; k < 3; k++)
-        w[k] -= s * d[k];
-    return sqrtl(dotl(w, w)) <= eps;
-}
-
-/* The checker's rule for point x of the mesh: at a sharp vertex's coordinates or on a
- * sharp edge. */
-static int excused_point(const features *f, const double *x, long double eps)
-{
-    for (int64_t v = 0; v < f->m->num_vertices; v++)
-        if (f->sharp_vertex[v] && memcmp(x, fm_model_vertex(f->m, v), 3 * sizeof *x) == 0)
-            return 1;
-    for (int64_t i = 0; i < f->ne; i++)
-        if (f->edges[i].dihedral < THRESHOLD && on_segment(f, &f->edges[i], x, eps))
-            return 1;
-    return 0;
-}
 
 /* Meshes m (freed here) with default options (spacing > 0: that lattice spacing) and
  * checks every certificate; forced tets of kind `expect` must be there (expect < 0: no
@@ -226,19 +56,8 @@ static void check_model(const char *name, fm_model *m, int expect, double spacin
         fm_model_free(m);
         return;
     }
-    features f;
-    features_build(&f, m);
-    long double lo_box[3], hi_box[3], diag = 0;
-    for (int k = 0; k < 3; k++) {
-        lo_box[k] = HUGE_VALL;
-        hi_box[k] = -HUGE_VALL;
-        for (int64_t v = 0; v < m->num_vertices; v++) {
-            lo_box[k] = fminl(lo_box[k], fm_model_vertex(m, v)[k]);
-            hi_box[k] = fmaxl(hi_box[k], fm_model_vertex(m, v)[k]);
-        }
-        diag += (hi_box[k] - lo_box[k]) * (hi_box[k] - lo_box[k]);
-    }
-    const long double eps = 1e-9L * sqrtl(diag);
+    excuse_features f;
+    excuse_build(&f, m, THRESHOLD);
 
     const int64_t nt = fm_mesh_num_tets(mesh), np = fm_mesh_num_points(mesh);
     const int64_t nv = m->num_vertices;
@@ -258,7 +77,7 @@ static void check_model(const char *name, fm_model *m, int expect, double spacin
         for (int i = 0; i < 4; i++)
             x[i] = &xyz[3 * tv[i]];
         long double lo, hi;
-        dihedral_range(x, &lo, &hi);
+        excuse_dihedral_range(x, &lo, &hi);
         const int is_bad = lo < THRESHOLD || hi > 165.0L;
         bad += is_bad;
         CHECK(kind[t] < FM_FORCED_KIND_COUNT);
@@ -274,7 +93,7 @@ static void check_model(const char *name, fm_model *m, int expect, double spacin
         by_cause[kind[t] < FM_FORCED_KIND_COUNT ? kind[t] : 0]++;
         int excused = 0;
         for (int i = 0; i < 4; i++)
-            excused |= excused_point(&f, x[i], eps);
+            excused |= excuse_point(&f, x[i]);
         unexcused += !excused;
         int holds = 0;
         const int64_t a = ids[2 * t], b = ids[2 * t + 1];
@@ -283,16 +102,16 @@ static void check_model(const char *name, fm_model *m, int expect, double spacin
             for (int i = 0; i < 4; i++)
                 at_tet |= tv[i] == a;
             holds = b == -1 && a >= 0 && a < nv && at_tet && pkind[a] == FM_POINT_INPUT &&
-                    f.corner_min[a] < THRESHOLD;
+                    f.corner[a] < THRESHOLD;
         } else if (kind[t] == FM_FORCED_DIHEDRAL) {
-            const input_edge *ie = a >= 0 && a < b && b < nv ? find_edge(&f, a, b) : NULL;
+            const excuse_edge *ie = a >= 0 && a < b && b < nv ? excuse_find_edge(&f, a, b) : NULL;
             int at_end = 0, inside = 0;
             for (int i = 0; ie && i < 4; i++) {
                 const int64_t v = tv[i], *pe = &point_edge[2 * v];
                 const int recorded = pkind[v] == FM_POINT_EDGE &&
                                      ((pe[0] == a && pe[1] == b) || (pe[0] == b && pe[1] == a));
                 at_end |= v == a || v == b;
-                inside |= recorded && on_segment(&f, ie, x[i], eps);
+                inside |= recorded && excuse_on_segment(&f, ie, x[i], f.eps);
             }
             holds = ie && ie->dihedral < THRESHOLD && (at_end || inside);
             via_edge_points += holds && !at_end;
@@ -324,7 +143,7 @@ static void check_model(const char *name, fm_model *m, int expect, double spacin
         CHECK(st.bad_by_cause[k] == by_cause[k]);
     CHECK(fabsl((long double)st.min_dihedral_unforced - lo_unforced) < 1e-9L);
 done:
-    features_free(&f);
+    excuse_free(&f);
     fm_mesh_free(mesh);
     fm_model_free(m);
 }

@@ -42,6 +42,7 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/smooth.c
   src/improve/flip.c
   src/improve/peel.c
+  src/improve/polish.c
   src/improve/split.c
   src/improve/split_simplex.c
   src/improve/insert.c

@@ -71,6 +71,9 @@ typedef struct fm_improve_input {
                                     17.5 degrees; > 1: every movable vertex) */
     int peel;                    /* allow sliver peel-off on the outer boundary (default
                                     off: it changes the meshed volume) */
+    int polish;                  /* after the bad tets, raise the worst good tets with
+                                    smoothing, flips and insertion without touching a bad
+                                    tet (default on; polish.c) */
     int split;                   /* Steiner points on constrained edges and faces where
                                     the interior operations fail (default on; only in
                                     place, fm_improve_tetmesh: fm_improve's result has no

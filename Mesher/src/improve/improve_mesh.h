@@ -95,6 +95,8 @@ typedef struct fm_im_mesh {
     int dirty_lost;
     double *qbuf;          /* per star tet qualities (smooth.c) */
     int64_t qbuf_cap;
+    int keep_bad;              /* fm_im_replace and fm_im_smooth_vertex refuse any change
+                                  that touches a bad tet (the polish, polish.c) */
     uint64_t memory_limit;     /* bytes of the working mesh (fm_im_bytes), 0: none */
     int limit_hit;             /* a growth was refused by the limit */
     fm_improve_stats *stats;
@@ -247,6 +249,14 @@ int fm_im_insert(fm_im_mesh *m, int64_t t);
  * tets replaced rises and no bad tet is added. 1 when applied (the kind of the point in
  * *kind, may be NULL), 0 when not, -1 out of memory. */
 int fm_im_split_boundary(fm_im_mesh *m, int64_t t, int *kind);
+
+/* ---- polish.c ---- */
+/* After the schedule (when in->polish): rounds over the worst good tets with smoothing,
+ * flips and point insertion, with m->keep_bad set, so that no bad tet is touched; at most
+ * a number of attempts proportional to the live tets, and none after in->seconds_budget
+ * from t_start. FM_ERR_MEMORY, FM_ERR_MEMORY_LIMIT. */
+fm_status fm_im_polish(fm_im_mesh *m, const fm_improve_input *in, double t_start,
+                       fm_error *error);
 
 /* ---- peel.c ---- */
 /* Removes bad tet t when it has a boundary face, none of its boundary faces is a

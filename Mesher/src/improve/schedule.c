@@ -44,6 +44,7 @@ void fm_improve_input_default(fm_improve_input *in)
     in->smooth_worth = SMOOTH_WORTH;
     in->peel = 0;
     in->split = 1;
+    in->polish = 1;
 }
 
 void fm_improve_result_free(fm_improve_result *out)
@@ -334,7 +335,10 @@ static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_st
     for (int64_t v = 0; v < m->nv; v++)
         stats->movable_vertices += m->mode[v] != FM_IM_FIXED;
     fm_im_collect(m, stats, 0, NULL, NULL, NULL);
-    return run(m, in, rs, error);
+    const fm_status s2 = run(m, in, rs, error);
+    if (s2 != FM_OK || rs->stopped)
+        return s2;
+    return fm_im_polish(m, in, rs->t_start, error);
 }
 
 /* The statistics known only at the end of a run. */

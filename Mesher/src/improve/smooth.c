@@ -199,6 +199,8 @@ int fm_im_smooth_vertex(fm_im_mesh *m, int64_t v)
     }
     const double start = worst;
     const int64_t bad_start = star_bad_at(&s, q);
+    if (bad_start > 0 && m->keep_bad)
+        return 0;
     const double h = GRADIENT_STEP * shortest;
     for (int step = 0; step < MAX_STEPS; step++) {
         double g[MAX_ACTIVE][3];

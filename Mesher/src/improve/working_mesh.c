@@ -496,8 +496,11 @@ int fm_im_replace(fm_im_mesh *m, const int64_t *old, int nold, const int64_t (*n
         *new_min = worst;
     if (!(worst > must_exceed))
         return 0;
-    /* never more bad tets than before among those touched */
+    /* never more bad tets than before among those touched, none at all with keep_bad */
     int bad_old = 0, bad_new = 0;
+    for (int i = 0; i < nold && m->keep_bad; i++)
+        if (fm_im_is_bad(m, old[i], NULL, NULL))
+            return 0;
     for (int i = 0; i < nold && !(worst > m->sine_safe); i++)
         bad_old += fm_im_is_bad(m, old[i], NULL, NULL);
     for (int k = 0; k < nnew && !(worst > m->sine_safe); k++) {

@@ -2,15 +2,17 @@
  * polish.c -- after the bad tets: raising the worst good tets past the thresholds.
  *
  * The schedule stops once every tet it can fix passes the thresholds, so the smallest
- * dihedral of the mesh ends just above bad_min. The polish takes, in rounds, the worst
- * live tets by quality (at most a share of the mesh per round, worst first) and tries on
- * each the operators that keep the boundary: smoothing of its vertices, flips 3-2, 4-4 and
- * 2-3, point insertion. While it runs the working mesh refuses every change that touches a
- * bad tet (m->keep_bad: a replacement whose old or new tets include one, a vertex move
- * whose star has one), so the set of bad tets, and with it the bad and the unforced
- * counts, is exactly the same after the polish as before it; every accepted change still
- * raises the worst quality of the tets it touches. The work is bounded by the mesh's
- * size: a number of attempts proportional to the live tets, and a few rounds.
+ * dihedral of the mesh ends just above bad_min. The polish takes the good tets whose
+ * quality (smallest sine) is below that of POLISH_MARGIN degrees above bad_min, and in
+ * rounds, worst first, tries on each the operators that keep the boundary: smoothing of
+ * its vertices, flips 3-2, 4-4 and 2-3, point insertion (no boundary split, no peel-off).
+ * While it runs the working mesh refuses every change that touches a bad tet
+ * (m->keep_bad: a replacement whose old tets include one, and with none among the old the
+ * bad-count rule allows none among the new; a vertex move whose star has one), so the
+ * bad tets, and with them the bad and the unforced counts, are exactly the same after the
+ * polish as before; every accepted change still raises the worst quality of the tets it
+ * touches. The work is bounded by the mesh's size: attempts proportional to the live
+ * tets, one scan of the mesh, then only the candidates left and the tets changed.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -20,20 +22,21 @@
 #include "kernel/tet.h"
 
 /* Attempts over the whole polish: one per POLISH_WORK live tets plus WORK_FLOOR, so that
- * the polish costs a fraction of a pass over the mesh. */
+ * the polish costs a fraction of a pass of the schedule over the mesh. */
 #define POLISH_WORK 16
 #define WORK_FLOOR 1024
-#define POLISH_FLOOR 64
 /* Per round the worst 1 / POLISH_SHARE of the candidates plus POLISH_FLOOR are tried, so
  * that the attempts go to the worst tets first. */
 #define POLISH_SHARE 4
-/* The polish leaves alone the tets whose smallest dihedral angle is at least this many
- * degrees above bad_min_dihedral (and whose largest is at most as far from 180): past it
- * the gain in the worst tet is not worth the attempts. */
+#define POLISH_FLOOR 64
+/* The candidates are the tets whose smallest sine is below sin(bad_min + POLISH_MARGIN):
+ * past it (every dihedral within [bad_min + 10, 170 - bad_min] degrees) the gain in the
+ * worst tet is not worth the attempts. */
 #define POLISH_MARGIN 10.0
 /* Rounds; the first scans the mesh, the others look at the candidates left and the tets
  * changed. */
 #define POLISH_ROUNDS 64
+
 typedef struct {
     double q;
     int64_t t;

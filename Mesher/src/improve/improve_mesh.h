@@ -149,6 +149,8 @@ void fm_im_constraint_mode(fm_im_mesh *m, int64_t v);
 /* Whether input triangle tri of the record has input edge e as an edge (edges are unique
  * by their end points). */
 int fm_im_triangle_has_edge(const fm_improve_input *in, int64_t tri, int64_t e);
+/* Sets the bad-tet thresholds (degrees) and the quantities derived from them. */
+void fm_im_set_thresholds(fm_im_mesh *m, double bad_min, double bad_max);
 /* Grow the per-vertex / per-slot arrays to cap entries; 0 when out of memory. */
 int fm_im_grow_vertices(fm_im_mesh *m, int64_t cap);
 int fm_im_grow_slots(fm_im_mesh *m, int64_t cap);

@@ -318,6 +318,39 @@ static fm_status check_options(const fm_improve_input *in, fm_error *error)
     return FM_OK;
 }
 
+/* Thresholds stricter than the defaults are approached in stages of at most STAGE_STEP
+ * degrees (on either threshold) from the defaults. */
+#define STAGE_STEP 2.0
+
+/* The schedule. For thresholds stricter than the defaults (fm_options_default), first to
+ * the defaults and then in steps of STAGE_STEP to the thresholds: every operation refuses
+ * to add bad tets, so at strict thresholds it would not lift a sliver into tets that are
+ * merely below them, and each stage starts from a mesh whose tets pass the previous
+ * stage's thresholds. The attempts made in vain are forgotten between stages (a tet good
+ * for one may be bad for the next); the time budget spans all of them, the pass budget
+ * is per stage. */
+static fm_status run_staged(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
+                            fm_error *error)
+{
+    fm_options o;
+    fm_options_default(&o);
+    const double lo = in->bad_min_dihedral, hi = in->bad_max_dihedral;
+    const double lo0 = fmin(lo, o.bad_min_dihedral), hi0 = fmax(hi, o.bad_max_dihedral);
+    const int stages = (int)ceil(fmax(lo - lo0, hi0 - hi) / STAGE_STEP);
+    for (int k = 0; k < stages; k++) {
+        const double f = (double)k / stages;
+        fm_im_set_thresholds(m, lo0 + f * (lo - lo0), hi0 + f * (hi - hi0));
+        const fm_status s = run(m, in, rs, error);
+        fm_im_set_thresholds(m, lo, hi);
+        if (s != FM_OK || (in->seconds_budget > 0 && fm_seconds() - rs->t_start > in->seconds_budget))
+            return s;
+        rs->stopped = 0;
+        memset(m->tried, 0, (size_t)fm_im_slots(m) * sizeof *m->tried);
+        memset(m->smooth_tried, 0, (size_t)m->nv * sizeof *m->smooth_tried);
+    }
+    return run(m, in, rs, error);
+}
+
 /* The input features of the forced causes (into *sharp, which m points to until the
  * caller clears it), the statistics before, the schedule, and the statistics' remaining
  * fields. */
@@ -335,7 +368,7 @@ static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_st
     for (int64_t v = 0; v < m->nv; v++)
         stats->movable_vertices += m->mode[v] != FM_IM_FIXED;
     fm_im_collect(m, stats, 0, NULL, NULL, NULL);
-    const fm_status s2 = run(m, in, rs, error);
+    const fm_status s2 = run_staged(m, in, rs, error);
     if (s2 != FM_OK || rs->stopped)
         return s2;
     return fm_im_polish(m, in, rs->t_start, error);

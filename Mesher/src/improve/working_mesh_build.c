@@ -247,21 +247,26 @@ void fm_im_mesh_clear(fm_im_mesh *m)
     memset(m, 0, sizeof *m);
 }
 
+void fm_im_set_thresholds(fm_im_mesh *m, double bad_min, double bad_max)
+{
+    m->bad_min = bad_min;
+    m->bad_max = bad_max;
+    m->cos_min = cos(bad_min * (3.14159265358979323846 / 180.0));
+    m->cos_max = cos(bad_max * (3.14159265358979323846 / 180.0));
+    /* sin(angle) >= sin(bad_min) keeps every angle within [bad_min, 180 - bad_min] and
+     * sin(angle) >= sin(180 - bad_max) within [180 - bad_max, bad_max]; the margin covers
+     * the rounding of the two computations */
+    m->sine_safe = fmax(sin(bad_min * (3.14159265358979323846 / 180.0)),
+                        sin((180.0 - bad_max) * (3.14159265358979323846 / 180.0))) +
+                   1e-9;
+}
+
 /* The thresholds and the per-vertex arrays for the m->nv vertices of m->k (kinds from
  * in->kind), and the per-slot arrays beside the region array m->reg of m->scap slots. */
 static fm_status init_common(fm_im_mesh *m, const fm_improve_input *in, fm_error *error)
 {
     fm_predicates_init(&m->pred);
-    m->bad_min = in->bad_min_dihedral;
-    m->bad_max = in->bad_max_dihedral;
-    m->cos_min = cos(in->bad_min_dihedral * (3.14159265358979323846 / 180.0));
-    m->cos_max = cos(in->bad_max_dihedral * (3.14159265358979323846 / 180.0));
-    /* sin(angle) >= sin(bad_min) keeps every angle within [bad_min, 180 - bad_min] and
-     * sin(angle) >= sin(180 - bad_max) within [180 - bad_max, bad_max]; the margin covers
-     * the rounding of the two computations */
-    m->sine_safe = fmax(sin(in->bad_min_dihedral * (3.14159265358979323846 / 180.0)),
-                        sin((180.0 - in->bad_max_dihedral) * (3.14159265358979323846 / 180.0))) +
-                   1e-9;
+    fm_im_set_thresholds(m, in->bad_min_dihedral, in->bad_max_dihedral);
     m->memory_limit = in->memory_limit;
     const int64_t slots = m->scap;
     if (m->memory_limit && fm_im_bytes(m, m->nv, slots) > m->memory_limit)

@@ -4,7 +4,8 @@
  * the default pipeline leaves no bad tet that the input does not excuse.
  *
  * Models: Data/twisted_extrusion.vtp, and shared/data compsolid and polyhedral_complex
- * when ../shared/data is present (skipped one by one otherwise). Through the public API;
+ * at the three, t16 at 15 / 160 and elephant at 20 / 150, when ../shared/data is present
+ * (skipped one by one otherwise). Through the public API;
  * the test recomputes from the output coordinates and the input triangles alone
  * (support_excuse.c, the rule of shared/tools/unforced_bad.py with the same threshold):
  *   - every tet positively oriented (exact reference orient3d);
@@ -74,7 +75,11 @@ static void check_run(const char *name, const fm_model *m, double bad_min, doubl
     fm_mesh_free(mesh);
 }
 
-static void check_model(const char *dir, const char *name)
+/* The threshold pairs of the runs. */
+static const double thresholds[3][2] = {{10, 165}, {15, 160}, {20, 150}};
+
+/* Meshes model dir/name at the thresholds pairs[0..n) (indices into thresholds). */
+static void check_model(const char *dir, const char *name, const int *pairs, int n)
 {
     char path[1024], err[256];
     snprintf(path, sizeof path, "%s/%s.vtp", dir, name);
@@ -89,16 +94,19 @@ static void check_model(const char *dir, const char *name)
         CHECK(0);
         return;
     }
-    static const double thresholds[3][2] = {{10, 165}, {15, 160}, {20, 150}};
-    for (int k = 0; k < 3; k++)
-        check_run(name, m, thresholds[k][0], thresholds[k][1]);
+    for (int k = 0; k < n; k++)
+        check_run(name, m, thresholds[pairs[k]][0], thresholds[pairs[k]][1]);
     fm_model_free(m);
 }
 
 int main(void)
 {
-    check_model(FRAGMESH_DATA_DIR, "twisted_extrusion");
-    check_model(FRAGMESH_SHARED_DATA, "compsolid");
-    check_model(FRAGMESH_SHARED_DATA, "polyhedral_complex");
+    static const int all[3] = {0, 1, 2}, strict[1] = {1}, strictest[1] = {2};
+    check_model(FRAGMESH_DATA_DIR, "twisted_extrusion", all, 3);
+    check_model(FRAGMESH_SHARED_DATA, "compsolid", all, 3);
+    check_model(FRAGMESH_SHARED_DATA, "polyhedral_complex", all, 3);
+    /* slivers that the strict thresholds' bad-count rule alone would keep */
+    check_model(FRAGMESH_SHARED_DATA, "t16", strict, 1);
+    check_model(FRAGMESH_SHARED_DATA, "elephant", strictest, 1);
     return ref_report("test_improve_targets");
 }

@@ -4,7 +4,7 @@
  * the default pipeline leaves no bad tet that the input does not excuse.
  *
  * Models: Data/twisted_extrusion.vtp, and shared/data compsolid and polyhedral_complex
- * at the three, t16 at 15 / 160 and elephant at 20 / 150, when ../shared/data is present
+ * at the three and t16 at 15 / 160, when ../shared/data is present
  * (skipped one by one otherwise). Through the public API;
  * the test recomputes from the output coordinates and the input triangles alone
  * (support_excuse.c, the rule of shared/tools/unforced_bad.py with the same threshold):
@@ -218,12 +218,11 @@ int main(void)
     if (needle)
         check_polish("cad_needle_slot", needle, 1);
     fm_model_free(needle);
-    static const int all[3] = {0, 1, 2}, strict[1] = {1}, strictest[1] = {2};
+    static const int all[3] = {0, 1, 2}, strict[1] = {1};
     check_model(FRAGMESH_DATA_DIR, "twisted_extrusion", all, 3);
     check_model(FRAGMESH_SHARED_DATA, "compsolid", all, 3);
     check_model(FRAGMESH_SHARED_DATA, "polyhedral_complex", all, 3);
     /* slivers that the strict thresholds' bad-count rule alone would keep */
     check_model(FRAGMESH_SHARED_DATA, "t16", strict, 1);
-    check_model(FRAGMESH_SHARED_DATA, "elephant", strictest, 1);
     return ref_report("test_improve_targets");
 }

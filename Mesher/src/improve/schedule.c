@@ -322,33 +322,48 @@ static fm_status check_options(const fm_improve_input *in, fm_error *error)
  * degrees (on either threshold) from the defaults. */
 #define STAGE_STEP 2.0
 
-/* The schedule. For thresholds stricter than the defaults (fm_options_default), first to
- * the defaults and then in steps of STAGE_STEP to the thresholds: every operation refuses
- * to add bad tets, so at strict thresholds it would not lift a sliver into tets that are
- * merely below them, and each stage starts from a mesh whose tets pass the previous
- * stage's thresholds. The attempts made in vain are forgotten between stages (a tet good
- * for one may be bad for the next); the time budget spans all of them, the pass budget
- * is per stage. */
+/* Whether a live tet is bad without a forced cause. */
+static int unforced_left(const fm_im_mesh *m)
+{
+    for (int64_t t = 0; t < fm_im_slots(m); t++) {
+        int64_t ids[2];
+        if (fm_im_live(m, t) && fm_im_is_bad(m, t, NULL, NULL) &&
+            fm_im_forced_cause(m, t, ids) == FM_FORCED_NONE)
+            return 1;
+    }
+    return 0;
+}
+
+/* The schedule. When it converges at thresholds stricter than the defaults
+ * (fm_options_default) but leaves unforced bad tets, again from the defaults and in steps
+ * of STAGE_STEP to the thresholds: every operation refuses to add bad tets, so at strict
+ * thresholds it does not lift a sliver into tets that are merely below them, and each
+ * stage starts from a mesh whose tets pass the previous stage's thresholds. The attempts
+ * made in vain are forgotten between stages (a tet good for one may be bad for the next);
+ * the time budget spans all of them, the pass budget is per stage. A run that converges
+ * without unforced bad tets, or ends on a budget, is kept as it is. */
 static fm_status run_staged(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
                             fm_error *error)
 {
+    fm_status s = run(m, in, rs, error);
     fm_options o;
     fm_options_default(&o);
     const double lo = in->bad_min_dihedral, hi = in->bad_max_dihedral;
     const double lo0 = fmin(lo, o.bad_min_dihedral), hi0 = fmax(hi, o.bad_max_dihedral);
     const int stages = (int)ceil(fmax(lo - lo0, hi0 - hi) / STAGE_STEP);
-    for (int k = 0; k < stages; k++) {
-        const double f = (double)k / stages;
-        fm_im_set_thresholds(m, lo0 + f * (lo - lo0), hi0 + f * (hi - hi0));
-        const fm_status s = run(m, in, rs, error);
-        fm_im_set_thresholds(m, lo, hi);
-        if (s != FM_OK || (in->seconds_budget > 0 && fm_seconds() - rs->t_start > in->seconds_budget))
+    for (int k = 0; k <= stages && stages > 0 && s == FM_OK; k++) {
+        if ((in->seconds_budget > 0 && fm_seconds() - rs->t_start > in->seconds_budget) ||
+            (k == 0 && (rs->stopped || !unforced_left(m))))
             return s;
         rs->stopped = 0;
         memset(m->tried, 0, (size_t)fm_im_slots(m) * sizeof *m->tried);
         memset(m->smooth_tried, 0, (size_t)m->nv * sizeof *m->smooth_tried);
+        const double f = (double)k / stages;
+        fm_im_set_thresholds(m, lo0 + f * (lo - lo0), hi0 + f * (hi - hi0));
+        s = run(m, in, rs, error);
+        fm_im_set_thresholds(m, lo, hi);
     }
-    return run(m, in, rs, error);
+    return s;
 }
 
 /* The input features of the forced causes (into *sharp, which m points to until the

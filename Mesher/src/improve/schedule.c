@@ -47,6 +47,7 @@ void fm_improve_input_default(fm_improve_input *in)
     in->smooth_worth = SMOOTH_WORTH;
     in->peel = 0;
     in->split = 1;
+    in->polish = 1;
 }
 
 void fm_improve_result_free(fm_improve_result *out)
@@ -357,6 +358,54 @@ static fm_status check_options(const fm_improve_input *in, fm_error *error)
     return FM_OK;
 }
 
+/* Thresholds stricter than the defaults are approached in stages of at most STAGE_STEP
+ * degrees (on either threshold) from the defaults. */
+#define STAGE_STEP 2.0
+
+/* Whether a live tet is bad without a forced cause. */
+static int unforced_left(const fm_im_mesh *m)
+{
+    for (int64_t t = 0; t < fm_im_slots(m); t++) {
+        int64_t ids[2];
+        if (fm_im_live(m, t) && fm_im_is_bad(m, t, NULL, NULL) &&
+            fm_im_forced_cause(m, t, ids) == FM_FORCED_NONE)
+            return 1;
+    }
+    return 0;
+}
+
+/* The schedule. When it converges at thresholds stricter than the defaults
+ * (fm_options_default) but leaves unforced bad tets, again from the defaults and in steps
+ * of STAGE_STEP to the thresholds: every operation refuses to add bad tets, so at strict
+ * thresholds it does not lift a sliver into tets that are merely below them, and each
+ * stage starts from a mesh whose tets pass the previous stage's thresholds. The attempts
+ * made in vain are forgotten between stages (a tet good for one may be bad for the next);
+ * the time budget spans all of them, the pass budget is per stage. A run that converges
+ * without unforced bad tets, or ends on a budget, is kept as it is. */
+static fm_status run_staged(fm_im_mesh *m, const fm_improve_input *in, run_state *rs,
+                            const uint8_t *screen, fm_error *error)
+{
+    fm_status s = run(m, in, rs, screen, error);
+    fm_options o;
+    fm_options_default(&o);
+    const double lo = in->bad_min_dihedral, hi = in->bad_max_dihedral;
+    const double lo0 = fmin(lo, o.bad_min_dihedral), hi0 = fmax(hi, o.bad_max_dihedral);
+    const int stages = (int)ceil(fmax(lo - lo0, hi0 - hi) / STAGE_STEP);
+    for (int k = 0; k <= stages && stages > 0 && s == FM_OK; k++) {
+        if ((in->seconds_budget > 0 && fm_seconds() - rs->t_start > in->seconds_budget) ||
+            (k == 0 && (rs->stopped || !unforced_left(m))))
+            return s;
+        rs->stopped = 0;
+        memset(m->tried, 0, (size_t)fm_im_slots(m) * sizeof *m->tried);
+        memset(m->smooth_tried, 0, (size_t)m->nv * sizeof *m->smooth_tried);
+        const double f = (double)k / stages;
+        fm_im_set_thresholds(m, lo0 + f * (lo - lo0), hi0 + f * (hi - hi0));
+        s = run(m, in, rs, NULL, error); /* the screen describes the mesh before the first run */
+        fm_im_set_thresholds(m, lo, hi);
+    }
+    return s;
+}
+
 /* The input features of the forced causes (into *sharp, which m points to until the
  * caller clears it), the statistics before, the schedule, and the statistics' remaining
  * fields. */
@@ -380,9 +429,11 @@ static fm_status improve_built(fm_im_mesh *m, const fm_improve_input *in, run_st
                           ? calloc(slots, 1)
                           : NULL;
     fm_im_collect(m, stats, 0, NULL, NULL, NULL, screen, in->smooth_worth);
-    s = run(m, in, rs, screen, error);
+    s = run_staged(m, in, rs, screen, error);
     free(screen);
-    return s;
+    if (s != FM_OK || rs->stopped)
+        return s;
+    return fm_im_polish(m, in, rs->t_start, error);
 }
 
 /* The statistics known only at the end of a run. */

@@ -72,6 +72,11 @@ static void rt_free(rt *s)
     free(s->front);
     free(s->tets);
     free(s->cand);
+    free(s->cand_base);
+    free(s->cand_apex);
+    free(s->front_base);
+    free(s->front_apex);
+    free(s->front_contact);
     free(s->slots);
     free(s->own);
     free(s->bseg);
@@ -106,22 +111,75 @@ static int bad_contact(fm_seg_tri st)
     return st == FM_ST_CROSS || st == FM_ST_ENDPOINT_IN || st == FM_ST_TOUCH_EDGE;
 }
 
+/* The index of vertex v among the part's candidates (sorted), -1 when it is not one. */
+static int64_t cand_index(const rt *s, int32_t v)
+{
+    int64_t lo = 0, hi = s->ncand;
+    while (lo < hi) {
+        int64_t mid = lo + (hi - lo) / 2;
+        if (s->cand[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < s->ncand && s->cand[lo] == v ? lo : -1;
+}
+
+/* orient3d(F, v) for face f of the tested tet: face 3 is the step's front face uvw and f
+ * < 3 goes through the apex; each value is computed once per step (f = 3) or per apex. */
+static int face_side(rt *s, int32_t F[4][3], int f, int32_t v)
+{
+    int64_t i = cand_index(s, v);
+    int8_t *slot = i < 0 ? NULL : f == 3 ? &s->cand_base[i] : &s->cand_apex[3 * i + f];
+    if (slot && *slot != 2)
+        return *slot;
+    int o = fm_orient3d(s->pred, P(s, F[f][0]), P(s, F[f][1]), P(s, F[f][2]), P(s, v));
+    if (slot)
+        *slot = (int8_t)o;
+    return o;
+}
+
+/* orient3d(G, T[k]) for front face g: once per step for the corners of uvw (k < 3), once
+ * per apex for the apex (k = 3). */
+static int front_side(rt *s, int64_t g, const int32_t T[4], int k)
+{
+    int8_t *slot = k < 3 ? &s->front_base[3 * g + k] : &s->front_apex[g];
+    if (*slot == 2) {
+        const int32_t *G = s->front[g].v;
+        *slot = (int8_t)fm_orient3d(s->pred, P(s, G[0]), P(s, G[1]), P(s, G[2]), P(s, T[k]));
+    }
+    return *slot;
+}
+
+/* Whether segment xy and triangle abc meet badly, from the orientations of x and y
+ * against abc's plane. */
+static int bad_sides(rt *s, int32_t x, int32_t y, const int32_t *abc, int ox, int oy)
+{
+    if (ox * oy > 0)
+        return 0;
+    return bad_contact(fm_segment_triangle_sides(s->pred, P(s, x), P(s, y), P(s, abc[0]),
+                                                 P(s, abc[1]), P(s, abc[2]), ox, oy));
+}
+
 /* Whether the tet T (positively oriented) on front face `skip` has a part's vertex in it
- * or on its boundary, or meets a front face other than its own in its interior. */
+ * or on its boundary, or meets a front face other than its own in its interior. Every
+ * test is the exact predicate on the same points as when it is evaluated afresh; the
+ * caches of the step and of the apex (retri_state.h) only keep its value. */
 static int tet_valid(rt *s, const int32_t T[4], int64_t skip)
 {
     int32_t F[4][3];
     for (int i = 0; i < 4; i++)
         for (int k = 0; k < 3; k++)
             F[i][k] = T[fm_inward_face[i][k]];
+    memset(s->cand_apex, 2, (size_t)(3 * s->ncand));
+    memset(s->front_apex, 2, (size_t)s->nfront);
     for (int64_t i = 0; i < s->ncand; i++) {
         int32_t x = s->cand[i];
         if (x == T[0] || x == T[1] || x == T[2] || x == T[3])
             continue;
-        int inside = 1;
-        for (int f = 0; f < 4 && inside; f++)
-            inside = fm_orient3d(s->pred, P(s, F[f][0]), P(s, F[f][1]), P(s, F[f][2]),
-                                 P(s, x)) >= 0;
+        int inside = face_side(s, F, 3, x) >= 0;
+        for (int f = 0; f < 3 && inside; f++)
+            inside = face_side(s, F, f, x) >= 0;
         if (inside)
             return 0;
     }
@@ -134,15 +192,23 @@ static int tet_valid(rt *s, const int32_t T[4], int64_t skip)
             own = same_set(G, F[f]);
         if (own)
             continue;
+        uint16_t *contact = &s->front_contact[g];
         for (int e = 0; e < 3; e++) {
             int32_t x = G[e], y = G[(e + 1) % 3];
             int xin = x == T[0] || x == T[1] || x == T[2] || x == T[3];
             int yin = y == T[0] || y == T[1] || y == T[2] || y == T[3];
             if (xin && yin)
                 continue;
-            for (int f = 0; f < 4; f++)
-                if (bad_contact(fm_segment_triangle(s->pred, P(s, x), P(s, y), P(s, F[f][0]),
-                                                    P(s, F[f][1]), P(s, F[f][2]))))
+            if (!(*contact >> (2 * e) & 1)) { /* against uvw: the same for every apex */
+                int bad = bad_contact(fm_segment_triangle(s->pred, P(s, x), P(s, y),
+                                                          P(s, F[3][0]), P(s, F[3][1]),
+                                                          P(s, F[3][2])));
+                *contact |= (uint16_t)((1 | bad << 1) << (2 * e));
+            }
+            if (*contact >> (2 * e + 1) & 1)
+                return 0;
+            for (int f = 0; f < 3; f++)
+                if (bad_sides(s, x, y, F[f], face_side(s, F, f, x), face_side(s, F, f, y)))
                     return 0;
         }
         for (int i = 0; i < 4; i++)
@@ -152,8 +218,18 @@ static int tet_valid(rt *s, const int32_t T[4], int64_t skip)
                 int yin = y == G[0] || y == G[1] || y == G[2];
                 if (xin && yin)
                     continue;
-                if (bad_contact(fm_segment_triangle(s->pred, P(s, x), P(s, y), P(s, G[0]),
-                                                    P(s, G[1]), P(s, G[2]))))
+                if (j < 3) { /* an edge of uvw: the same for every apex */
+                    int bit = 6 + 2 * (i + j - 1);
+                    if (!(*contact >> bit & 1)) {
+                        int bad = bad_sides(s, x, y, G, front_side(s, g, T, i),
+                                            front_side(s, g, T, j));
+                        *contact |= (uint16_t)((1 | bad << 1) << bit);
+                    }
+                    if (*contact >> (bit + 1) & 1)
+                        return 0;
+                    continue;
+                }
+                if (bad_sides(s, x, y, G, front_side(s, g, T, i), front_side(s, g, T, j)))
                     return 0;
             }
     }
@@ -211,16 +287,31 @@ static int fill_part(rt *s, int side)
             s->cand[j] = s->cand[j - 1];
             s->cand[j - 1] = x;
         }
+    if (!fm_grow((void **)&s->cand_base, &s->cap_cand_base, s->ncand + 1, 1) ||
+        !fm_grow((void **)&s->cand_apex, &s->cap_cand_apex, 3 * s->ncand + 3, 1))
+        return RT_OOM;
     int64_t steps = 0, limit = 4 * (s->nfront + s->ncand) + 16;
     while (s->nfront > 0) {
         if (++steps > limit)
             return RT_REFUSE;
+        if (!fm_grow((void **)&s->front_base, &s->cap_front_base, 3 * s->nfront + 3, 1) ||
+            !fm_grow((void **)&s->front_apex, &s->cap_front_apex, s->nfront + 1, 1) ||
+            !fm_grow((void **)&s->front_contact, &s->cap_front_contact, s->nfront + 1,
+                     sizeof *s->front_contact))
+            return RT_OOM;
+        memset(s->cand_base, 2, (size_t)s->ncand);
+        memset(s->front_base, 2, (size_t)(3 * s->nfront));
+        memset(s->front_contact, 0, (size_t)s->nfront * sizeof *s->front_contact);
         int32_t u = s->front[0].v[0], v = s->front[0].v[1], w = s->front[0].v[2];
         int32_t best = -1;
         for (int64_t i = 0; i < s->ncand; i++) {
             int32_t x = s->cand[i];
-            if (x == u || x == v || x == w ||
-                fm_orient3d(s->pred, P(s, u), P(s, v), P(s, w), P(s, x)) <= 0)
+            if (x == u || x == v || x == w)
+                continue;
+            if (s->cand_base[i] == 2) /* not yet computed by an earlier apex's test */
+                s->cand_base[i] =
+                    (int8_t)fm_orient3d(s->pred, P(s, u), P(s, v), P(s, w), P(s, x));
+            if (s->cand_base[i] <= 0)
                 continue;
             if (best >= 0) {
                 int64_t ids[5] = {fm_vertex_id(s->m, u), fm_vertex_id(s->m, v),

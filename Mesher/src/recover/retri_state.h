@@ -90,6 +90,15 @@ typedef struct {
     int64_t ntets, captets;
     int32_t *cand;
     int64_t ncand, capcand;
+    /* Orientations the gift-wrapping reuses (retri.c), 2 while not computed. For the
+     * step on front face uvw: orient3d(u, v, w, candidate) (cand_base), per front face G
+     * orient3d(G, u), (G, v), (G, w) (front_base, 3 each) and its contacts with uvw and
+     * uvw's edges (front_contact, 2 bits per test: known, bad); for the tested apex x:
+     * orient3d(face, candidate) for the three faces through x (cand_apex, 3 each) and
+     * orient3d(G, x) (front_apex). */
+    int8_t *cand_base, *cand_apex, *front_base, *front_apex;
+    uint16_t *front_contact;
+    int64_t cap_cand_base, cap_cand_apex, cap_front_base, cap_front_apex, cap_front_contact;
     rt_slot *slots;
     int64_t nslots, capslots;
     int crossed_edges;

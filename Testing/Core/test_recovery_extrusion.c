@@ -238,9 +238,13 @@ static void mesh_and_check(const shape *s)
 int main(void)
 {
     /* thin layers (the last step of each layer 0.5 / steps x ratio^(steps - 1) high, the
-     * section's edges 0.5 long) under small twists, and graded layers without twist */
+     * section's edges 0.5 long) under small twists, graded layers without twist, and a
+     * strong twist over graded layers, where the side triangles of one stack are nearly
+     * coplanar with each other and lean over the interfaces: their re-triangulations
+     * fail on mesh edges between rounded Steiner points of a triangle that cross in its
+     * plane, and on cavities crossed by the next layer's edges */
     static const shape shapes[] = {
-        {2, 3, 2.0, 0.5}, {2, 3, 10.0, 0.6}, {2, 4, 0.0, 0.5}};
+        {2, 3, 2.0, 0.5}, {2, 3, 10.0, 0.6}, {2, 4, 0.0, 0.5}, {2, 4, 30.0, 0.7}};
     setvbuf(stdout, NULL, _IOLBF, 0);
     for (size_t k = 0; k < sizeof shapes / sizeof shapes[0]; k++)
         mesh_and_check(&shapes[k]);

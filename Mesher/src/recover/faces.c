@@ -11,7 +11,12 @@
  * mesh non-Delaunay and the insertion kernel needs a Delaunay mesh. With
  * r->local_steiner, so is a missing triangle with Steiner points (its edges are chains of
  * mesh edges after the edge passes): refining two such triangles that meet at a sharp
- * dihedral angle may never converge, their re-triangulation needs no new point.
+ * dihedral angle may never converge, their re-triangulation needs no new point. When its
+ * re-triangulation fails, its Steiner point goes where a mesh edge that made it fail
+ * crosses it (fm_retri_crossing_point) rather than into the tiling's gap, which may be far
+ * from the crossing edges and leave them in place pass after pass. A triangle whose edges
+ * are not all chains of mesh edges after a point of this pass waits for the next round's
+ * edge passes.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -89,6 +94,24 @@ static fm_status split_boundary(fm_recovery *r, const fm_cover_scratch *s, int64
     return fm_split_subsegment(r, e, a, b, inserted, error);
 }
 
+/* The boundary subsegment of the gathered triangle whose diametral ball holds x (the
+ * longest of them; its first index in s->boundary), -1 when none does. */
+static int64_t encroached(fm_recovery *r, const fm_cover_scratch *s, const double *x)
+{
+    int64_t enc = -1;
+    double enc_len = 0;
+    for (int64_t i = 0; i < s->boundary_len; i += 2) {
+        const double *p = P(r, s->boundary[i]), *q = P(r, s->boundary[i + 1]);
+        double mid[3] = {0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])};
+        double l2 = dist2(p, q);
+        if (dist2(x, mid) < 0.25 * l2 && l2 > enc_len) {
+            enc = i;
+            enc_len = l2;
+        }
+    }
+    return enc;
+}
+
 /* Adds one Steiner point for the uncovered triangle t. */
 static fm_status refine_triangle(fm_recovery *r, fm_cover_scratch *s, int64_t t, fm_error *error)
 {
@@ -159,18 +182,8 @@ static fm_status refine_triangle(fm_recovery *r, fm_cover_scratch *s, int64_t t,
         double cc[3];
         if (best >= 0 && circumcentre(u, v, P(r, best), cc)) {
             /* A circumcentre that encroaches on the triangle's boundary splits the
-             * boundary instead (the subsegment with the largest encroachment). */
-            int64_t enc = -1;
-            double enc_len = 0;
-            for (int64_t i = 0; i < s->boundary_len; i += 2) {
-                const double *p = P(r, s->boundary[i]), *q = P(r, s->boundary[i + 1]);
-                double mid[3] = {0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])};
-                double l2 = dist2(p, q);
-                if (dist2(cc, mid) < 0.25 * l2 && l2 > enc_len) {
-                    enc = i;
-                    enc_len = l2;
-                }
-            }
+             * boundary instead. */
+            int64_t enc = encroached(r, s, cc);
             if (enc >= 0)
                 return split_boundary(r, s, t, s->boundary[enc], s->boundary[enc + 1],
                                       &inserted, error);
@@ -248,6 +261,22 @@ static int push_deferred(fm_recovery *r, int64_t t)
     return 1;
 }
 
+/* Whether every edge of input triangle t is a chain of mesh edges. 1 yes, 0 no, -1 out of
+ * memory. */
+static int edges_recovered(fm_recovery *r, int64_t t)
+{
+    for (int k = 0; k < 3; k++) {
+        int64_t n = fm_edge_chain(r->con, r->mesh, r->con->tri_edges[3 * t + k], &r->chain,
+                                  &r->chain_cap);
+        if (n < 0)
+            return -1;
+        for (int64_t i = 0; i + 1 < n; i++)
+            if (!fm_mesh_has_edge(r->mesh, (int32_t)r->chain[i], (int32_t)r->chain[i + 1]))
+                return 0;
+    }
+    return 1;
+}
+
 fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *error)
 {
     *insertions = 0;
@@ -286,21 +315,57 @@ fm_status fm_recover_faces_pass(fm_recovery *r, int64_t *insertions, fm_error *e
         }
         if (fm_cover_tiles(&s))
             continue;
+        /* The edge passes before this pass left every input edge a chain of mesh edges:
+         * a triangle with an edge that is not is next to a point this pass inserted, and
+         * waits for the next round's edge passes (which this insertion guarantees) rather
+         * than being refined, or failing a re-triangulation, on edges about to change. */
+        if (*insertions > 0) {
+            int rec = edges_recovered(r, t);
+            if (rec < 0) {
+                st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
+                break;
+            }
+            if (!rec)
+                continue;
+        }
         if (r->local_steiner && !r->refine_mark[t] &&
             r->steiner_tries[t] < FM_LOCAL_STEINER_TRIES && !fm_triangle_is_plain(r, t)) {
             int defer;
-            uint64_t sig = r->retri_sig[t];
             st = fm_retriangulate_face(r, t, 0, &defer, error);
             if (st != FM_OK)
                 break;
-            /* a success with the signature unchanged reused the last filling */
-            if (!defer || r->retri_sig[t] != sig)
+            /* only a refused filling counts: a triangle that stays fillable stays
+             * deferred, however often its cavity changes */
+            if (!defer)
                 r->steiner_tries[t]++;
             if (defer) {
                 if (!push_deferred(r, t)) {
                     st = fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
                     break;
                 }
+                continue;
+            }
+        }
+        if (r->local_steiner && !fm_triangle_is_plain(r, t)) {
+            /* The cavity could not be filled: a point where an edge crosses the triangle
+             * removes that edge (it is strictly inside the circumsphere of every tet
+             * around it) and the next cavity is smaller, where a point chosen from the
+             * tiling's gap alone may leave the crossing edges in place. */
+            int64_t before = r->mesh->num_vertices;
+            int crossing = 0, inserted = 0;
+            double x[3];
+            st = fm_retri_crossing_point(r, t, x, &crossing, error);
+            if (st == FM_OK && crossing) {
+                int64_t enc = encroached(r, &s, x);
+                r->last_refined = t;
+                st = enc >= 0 ? split_boundary(r, &s, t, s.boundary[enc], s.boundary[enc + 1],
+                                               &inserted, error)
+                              : fm_recovery_insert(r, x, FM_POINT_FACE, t, &inserted, error);
+            }
+            if (st != FM_OK)
+                break;
+            if (inserted) {
+                *insertions += r->mesh->num_vertices - before;
                 continue;
             }
         }

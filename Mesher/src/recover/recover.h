@@ -50,15 +50,13 @@ struct fm_retri_index;
  * far-away vertex) are not affected elsewhere. */
 #define FM_MIN_SPLIT_RELATIVE 0x1p-44
 
-/* A triangle with Steiner points has its cavity filled by dry runs at most this many
- * times (at most once per face pass in which it is missing), then it is left to
- * refinement: a filling is cubic in the cavity, in exact arithmetic, and a triangle
- * deferred while refinement elsewhere goes on (Phase B only runs once nothing is
- * inserted) would pay it every round up to the bound on rounds; this bound keeps the
- * fillings of one triangle a constant factor of its cost. A dry run that finds the cavity
- * its last successful one filled (same subfaces, boundary faces and vertex sides: the
- * filling would be the same) answers from that and is not counted, so a triangle that
- * stays fillable stays deferred. */
+/* A triangle with Steiner points whose cavity a dry run fails to fill this many times
+ * (at most once per face pass in which it is missing) is left to refinement: a triangle
+ * whose fillings keep failing would otherwise pay a filling every round up to the bound on
+ * rounds. A filling that succeeds is not counted: a triangle that stays fillable stays
+ * deferred, however often its cavity changes (a dry run that finds the cavity its last
+ * successful one filled, same subfaces, boundary faces and vertex sides, answers from
+ * that without filling). */
 #define FM_LOCAL_STEINER_TRIES 16
 
 typedef struct fm_recovery {
@@ -78,7 +76,7 @@ typedef struct fm_recovery {
     int64_t retri_stats[FM_RETRI_STATS];
     uint8_t *refine_mark;     /* per input triangle: 1 = recover by refinement only */
     uint8_t *steiner_tries;   /* per input triangle: dry runs with Steiner points that
-                               * filled its cavity, failed or not (see retri_sig) */
+                               * failed to fill its cavity */
     uint64_t *retri_sig;      /* per input triangle: the signature of the cavity its last
                                * successful dry run filled, 0: none (retri.c) */
     int64_t *deferred;        /* triangles the last face pass left to Phase B */

@@ -53,6 +53,7 @@
  * orientation of the new tets and the pairing of their faces with the cavity's
  * boundary, both exact, and Phase B checks afterwards that every input triangle is tiled.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -303,15 +304,42 @@ static int fill_part(rt *s, int side)
         memset(s->front_base, 2, (size_t)(3 * s->nfront));
         memset(s->front_contact, 0, (size_t)s->nfront * sizeof *s->front_contact);
         int32_t u = s->front[0].v[0], v = s->front[0].v[1], w = s->front[0].v[2];
-        int32_t best = -1;
+        /* The Delaunay apex d (the positive candidate whose sphere with uvw holds no
+         * other one: spheres through uvw are ordered, the perturbed insphere is that
+         * order) is what the scan below chooses whenever d is valid (it lies inside the
+         * sphere of every other candidate, and no candidate lies inside its sphere): it
+         * is tested first, and the scan runs only when it is not valid. */
+        int32_t best = -1, d = -1;
         for (int64_t i = 0; i < s->ncand; i++) {
             int32_t x = s->cand[i];
             if (x == u || x == v || x == w)
                 continue;
-            if (s->cand_base[i] == 2) /* not yet computed by an earlier apex's test */
+            if (s->cand_base[i] == 2)
                 s->cand_base[i] =
                     (int8_t)fm_orient3d(s->pred, P(s, u), P(s, v), P(s, w), P(s, x));
             if (s->cand_base[i] <= 0)
+                continue;
+            if (d >= 0) {
+                int64_t ids[5] = {fm_vertex_id(s->m, u), fm_vertex_id(s->m, v),
+                                  fm_vertex_id(s->m, w), fm_vertex_id(s->m, d),
+                                  fm_vertex_id(s->m, x)};
+                if (fm_insphere_perturbed(s->pred, P(s, u), P(s, v), P(s, w), P(s, d),
+                                          P(s, x), ids) <= 0)
+                    continue;
+            }
+            d = x;
+        }
+        if (d >= 0) {
+            int32_t T[4] = {u, v, w, d};
+            s->work += s->ncand + 18 * s->nfront;
+            if (s->work > RT_WORK_MAX)
+                return RT_REFUSE;
+            if (tet_valid(s, T, 0))
+                best = d;
+        }
+        for (int64_t i = 0; d >= 0 && best != d && i < s->ncand; i++) {
+            int32_t x = s->cand[i];
+            if (x == u || x == v || x == w || s->cand_base[i] <= 0)
                 continue;
             if (best >= 0) {
                 int64_t ids[5] = {fm_vertex_id(s->m, u), fm_vertex_id(s->m, v),
@@ -479,48 +507,62 @@ static uint64_t cavity_signature(const rt *s)
     return h ? h : 1;
 }
 
+/* Sets up the re-triangulation of triangle t in s (the subfaces, the cavity and its
+ * checks): 0 when the cavity can be filled next, RT_REFUSE, RT_OOM, or 1 when t is
+ * degenerate (refused by validation, never recovered here). */
+static int setup(rt *s, fm_recovery *r, int64_t t)
+{
+    memset(s, 0, sizeof *s);
+    if (!r->retri_index) {
+        r->retri_index = fm_rt_index_build(r->con);
+        if (!r->retri_index)
+            return RT_OOM;
+    }
+    if (!fm_rt_side_cache_open(r))
+        return RT_OOM;
+    s->r = r;
+    s->m = r->mesh;
+    s->pred = &r->mesh->pred;
+    s->t = t;
+    s->clash[0] = -1;
+    for (int k = 0; k < 3; k++)
+        s->abc[k] = (int32_t)r->con->tri_vertices[3 * t + k];
+    memcpy(s->A, P(s, s->abc[0]), sizeof s->A);
+    memcpy(s->B, P(s, s->abc[1]), sizeof s->B);
+    memcpy(s->C, P(s, s->abc[2]), sizeof s->C);
+    s->axis = fm_dominant_axis(s->pred, s->A, s->B, s->C);
+    s->tri_sign = s->axis >= 0 ? fm_orient2d_axis(s->pred, s->A, s->B, s->C, s->axis) : 0;
+    if (s->tri_sign == 0)
+        return 1;
+    s->steiner = !fm_triangle_is_plain(r, t);
+    int x = 0;
+    if (s->steiner) {
+        x = fm_rt_choose_subfaces(s);
+    } else {
+        if (!GROW(s->sub, s->nsub, s->capsub))
+            x = RT_OOM;
+        else
+            s->sub[s->nsub++] = (rt_sub){{s->abc[0], s->abc[1], s->abc[2]}, 0};
+    }
+    if (x == 0)
+        x = fm_rt_analyse(s);
+    for (int64_t i = 0; i < s->ntested; i++)
+        s->m->tet_mark[s->tested[i]] = 0;
+    if (x == 0 && s->steiner)
+        x = fm_rt_check_subfaces(s);
+    return x;
+}
+
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error)
 {
     *done = 0;
-    if (!r->retri_index) {
-        r->retri_index = fm_rt_index_build(r->con);
-        if (!r->retri_index)
-            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    }
-    if (!fm_rt_side_cache_open(r))
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     rt s;
-    memset(&s, 0, sizeof s);
-    s.r = r;
-    s.m = r->mesh;
-    s.pred = &r->mesh->pred;
-    s.t = t;
-    for (int k = 0; k < 3; k++)
-        s.abc[k] = (int32_t)r->con->tri_vertices[3 * t + k];
-    memcpy(s.A, P(&s, s.abc[0]), sizeof s.A);
-    memcpy(s.B, P(&s, s.abc[1]), sizeof s.B);
-    memcpy(s.C, P(&s, s.abc[2]), sizeof s.C);
-    s.axis = fm_dominant_axis(s.pred, s.A, s.B, s.C);
-    s.tri_sign = s.axis >= 0 ? fm_orient2d_axis(s.pred, s.A, s.B, s.C, s.axis) : 0;
-    if (s.tri_sign == 0) /* degenerate: refused by validation, never recovered here */
+    int x = setup(&s, r, t);
+    if (x == 1) {
+        rt_free(&s);
         return FM_OK;
-    s.steiner = !fm_triangle_is_plain(r, t);
-    int x = 0;
-    if (s.steiner) {
-        x = fm_rt_choose_subfaces(&s);
-    } else {
-        if (!GROW(s.sub, s.nsub, s.capsub))
-            x = RT_OOM;
-        else
-            s.sub[s.nsub++] = (rt_sub){{s.abc[0], s.abc[1], s.abc[2]}, 0};
     }
-    if (x == 0)
-        x = fm_rt_analyse(&s);
-    for (int64_t i = 0; i < s.ntested; i++)
-        s.m->tet_mark[s.tested[i]] = 0;
-    if (x == 0 && s.steiner)
-        x = fm_rt_check_subfaces(&s);
     /* a dry run on the cavity of the last successful one: the same answer, no filling */
     uint64_t sig = x == 0 && !apply && r->retri_sig ? cavity_signature(&s) : 0;
     int reused = sig != 0 && r->retri_sig[t] == sig;
@@ -550,6 +592,86 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
     }
     rt_free(&s);
     return st;
+}
+
+fm_status fm_retri_crossing_point(fm_recovery *r, int64_t t, double xyz[3], int *found,
+                                  fm_error *error)
+{
+    *found = 0;
+    rt s;
+    int x = setup(&s, r, t);
+    if (x == RT_OOM) {
+        rt_free(&s);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory re-triangulating around face %lld",
+                       (long long)r->con->tri_face[t]);
+    }
+    double n[3], u[3], v[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = s.B[k] - s.A[k];
+        v[k] = s.C[k] - s.A[k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    if (x == RT_REFUSE && s.clash[0] >= 0 && !(n[s.axis] == 0)) {
+        /* the crossing of the two mesh edges in the projection, lifted onto the plane */
+        int c0 = (s.axis + 1) % 3, c1 = (s.axis + 2) % 3;
+        const double *p = P(&s, s.clash[0]), *q = P(&s, s.clash[1]);
+        const double *a = P(&s, s.clash[2]), *b = P(&s, s.clash[3]);
+        double d0 = q[c0] - p[c0], d1 = q[c1] - p[c1], e0 = b[c0] - a[c0], e1 = b[c1] - a[c1];
+        double den = d0 * e1 - d1 * e0;
+        double lambda = ((a[c0] - p[c0]) * e1 - (a[c1] - p[c1]) * e0) / den;
+        if (den != 0 && lambda > 0 && lambda < 1) {
+            double c[3];
+            c[c0] = p[c0] + lambda * d0;
+            c[c1] = p[c1] + lambda * d1;
+            c[s.axis] = s.A[s.axis] - (n[c0] * (c[c0] - s.A[c0]) + n[c1] * (c[c1] - s.A[c1])) /
+                                          n[s.axis];
+            if (isfinite(c[s.axis]) &&
+                fm_orient2d_axis(s.pred, s.A, s.B, c, s.axis) == s.tri_sign &&
+                fm_orient2d_axis(s.pred, s.B, s.C, c, s.axis) == s.tri_sign &&
+                fm_orient2d_axis(s.pred, s.C, s.A, c, s.axis) == s.tri_sign) {
+                memcpy(xyz, c, sizeof c);
+                *found = 1;
+            }
+        }
+    }
+    double best_d2 = -1;
+    for (int64_t i = 0; x == 0 && i < s.nxedges; i++) {
+        const double *p = P(&s, (int32_t)(s.xedges[i] >> 32));
+        const double *q = P(&s, (int32_t)(s.xedges[i] & 0xFFFFFFFFu));
+        double dp = 0, dq = 0;
+        for (int k = 0; k < 3; k++) {
+            dp += n[k] * (p[k] - s.A[k]);
+            dq += n[k] * (q[k] - s.A[k]);
+        }
+        if (!(dp != dq))
+            continue;
+        double c[3], lambda = dp / (dp - dq);
+        for (int k = 0; k < 3; k++)
+            c[k] = p[k] + lambda * (q[k] - p[k]);
+        if (fm_orient2d_axis(s.pred, s.A, s.B, c, s.axis) != s.tri_sign ||
+            fm_orient2d_axis(s.pred, s.B, s.C, c, s.axis) != s.tri_sign ||
+            fm_orient2d_axis(s.pred, s.C, s.A, c, s.axis) != s.tri_sign)
+            continue;
+        /* the crossing farthest from the triangle's own vertices */
+        double d2 = -1;
+        for (int64_t j = 0; j < (s.steiner ? s.nown : 3); j++) {
+            const double *o = P(&s, s.steiner ? s.own[j].v : s.abc[j]);
+            double e = (c[0] - o[0]) * (c[0] - o[0]) + (c[1] - o[1]) * (c[1] - o[1]) +
+                       (c[2] - o[2]) * (c[2] - o[2]);
+            if (d2 < 0 || e < d2)
+                d2 = e;
+        }
+        if (d2 > best_d2) {
+            best_d2 = d2;
+            memcpy(xyz, c, sizeof c);
+            *found = 1;
+        }
+    }
+    rt_free(&s);
+    return FM_OK;
 }
 
 void fm_recovery_free_local(fm_recovery *r)

@@ -38,6 +38,17 @@
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error);
 
+/* For a triangle t whose re-triangulation fails, a Steiner point of t that removes what
+ * made it fail (*found = 1; rounded, strictly inside the triangle in the projection along
+ * its dominant axis): when its subfaces are refused because two mesh edges between its own
+ * vertices cross in that projection, their crossing lifted onto t's plane; when the cavity
+ * is accepted but not filled, the point where a crossing mesh edge meets t's plane, the
+ * farthest from t's own vertices of all such crossings. Either edge then lies strictly
+ * inside the circumsphere of every tet around it and leaves the mesh at the insertion.
+ * *found = 0 otherwise. Fails only on allocation failure. */
+fm_status fm_retri_crossing_point(fm_recovery *r, int64_t t, double xyz[3], int *found,
+                                  fm_error *error);
+
 /* Releases the re-triangulation state of r (marks, deferred list, index). */
 void fm_recovery_free_local(fm_recovery *r);
 

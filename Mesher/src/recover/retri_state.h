@@ -117,6 +117,9 @@ typedef struct {
     int64_t nsub, capsub;
     uint32_t *seeds;
     int64_t nseeds, capseeds;
+    /* When the subfaces are refused because two mesh edges between own vertices cross in
+     * the projection (rounding put the own vertices off the plane): their ends, else -1. */
+    int32_t clash[4];
 } rt;
 
 static inline const double *P(const rt *s, int32_t v) { return fm_vertex(s->m, v); }

@@ -196,8 +196,21 @@ int fm_rt_choose_subfaces(rt *s)
                 int64_t j = tv[q] > s->own[i].v ? own_index(s, tv[q]) : -1;
                 if (j < 0 || adj[i * n + j])
                     continue;
-                if ((s->own[i].edges & s->own[j].edges) || !try_edge(s, n, adj, list, &nlist, i, j))
-                    goto out; /* along an edge but not a subsegment, or crossing */
+                if (s->own[i].edges & s->own[j].edges)
+                    goto out; /* along an edge but not a subsegment */
+                if (!try_edge(s, n, adj, list, &nlist, i, j)) {
+                    /* crossing a kept edge (in the projection): kept for the caller */
+                    for (int64_t e = 0; e < nlist && s->clash[0] < 0; e++) {
+                        int64_t a = list[2 * e], b = list[2 * e + 1];
+                        if (i != a && i != b && j != a && j != b && conflict(s, i, j, a, b)) {
+                            s->clash[0] = s->own[i].v;
+                            s->clash[1] = s->own[j].v;
+                            s->clash[2] = s->own[a].v;
+                            s->clash[3] = s->own[b].v;
+                        }
+                    }
+                    goto out;
+                }
             }
         }
     }

@@ -53,6 +53,7 @@
  * orientation of the new tets and the pairing of their faces with the cavity's
  * boundary, both exact, and Phase B checks afterwards that every input triangle is tiled.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -72,6 +73,11 @@ static void rt_free(rt *s)
     free(s->front);
     free(s->tets);
     free(s->cand);
+    free(s->cand_base);
+    free(s->cand_apex);
+    free(s->front_base);
+    free(s->front_apex);
+    free(s->front_contact);
     free(s->slots);
     free(s->own);
     free(s->bseg);
@@ -106,22 +112,75 @@ static int bad_contact(fm_seg_tri st)
     return st == FM_ST_CROSS || st == FM_ST_ENDPOINT_IN || st == FM_ST_TOUCH_EDGE;
 }
 
+/* The index of vertex v among the part's candidates (sorted), -1 when it is not one. */
+static int64_t cand_index(const rt *s, int32_t v)
+{
+    int64_t lo = 0, hi = s->ncand;
+    while (lo < hi) {
+        int64_t mid = lo + (hi - lo) / 2;
+        if (s->cand[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < s->ncand && s->cand[lo] == v ? lo : -1;
+}
+
+/* orient3d(F, v) for face f of the tested tet: face 3 is the step's front face uvw and f
+ * < 3 goes through the apex; each value is computed once per step (f = 3) or per apex. */
+static int face_side(rt *s, int32_t F[4][3], int f, int32_t v)
+{
+    int64_t i = cand_index(s, v);
+    int8_t *slot = i < 0 ? NULL : f == 3 ? &s->cand_base[i] : &s->cand_apex[3 * i + f];
+    if (slot && *slot != 2)
+        return *slot;
+    int o = fm_orient3d(s->pred, P(s, F[f][0]), P(s, F[f][1]), P(s, F[f][2]), P(s, v));
+    if (slot)
+        *slot = (int8_t)o;
+    return o;
+}
+
+/* orient3d(G, T[k]) for front face g: once per step for the corners of uvw (k < 3), once
+ * per apex for the apex (k = 3). */
+static int front_side(rt *s, int64_t g, const int32_t T[4], int k)
+{
+    int8_t *slot = k < 3 ? &s->front_base[3 * g + k] : &s->front_apex[g];
+    if (*slot == 2) {
+        const int32_t *G = s->front[g].v;
+        *slot = (int8_t)fm_orient3d(s->pred, P(s, G[0]), P(s, G[1]), P(s, G[2]), P(s, T[k]));
+    }
+    return *slot;
+}
+
+/* Whether segment xy and triangle abc meet badly, from the orientations of x and y
+ * against abc's plane. */
+static int bad_sides(rt *s, int32_t x, int32_t y, const int32_t *abc, int ox, int oy)
+{
+    if (ox * oy > 0)
+        return 0;
+    return bad_contact(fm_segment_triangle_sides(s->pred, P(s, x), P(s, y), P(s, abc[0]),
+                                                 P(s, abc[1]), P(s, abc[2]), ox, oy));
+}
+
 /* Whether the tet T (positively oriented) on front face `skip` has a part's vertex in it
- * or on its boundary, or meets a front face other than its own in its interior. */
+ * or on its boundary, or meets a front face other than its own in its interior. Every
+ * test is the exact predicate on the same points as when it is evaluated afresh; the
+ * caches of the step and of the apex (retri_state.h) only keep its value. */
 static int tet_valid(rt *s, const int32_t T[4], int64_t skip)
 {
     int32_t F[4][3];
     for (int i = 0; i < 4; i++)
         for (int k = 0; k < 3; k++)
             F[i][k] = T[fm_inward_face[i][k]];
+    memset(s->cand_apex, 2, (size_t)(3 * s->ncand));
+    memset(s->front_apex, 2, (size_t)s->nfront);
     for (int64_t i = 0; i < s->ncand; i++) {
         int32_t x = s->cand[i];
         if (x == T[0] || x == T[1] || x == T[2] || x == T[3])
             continue;
-        int inside = 1;
-        for (int f = 0; f < 4 && inside; f++)
-            inside = fm_orient3d(s->pred, P(s, F[f][0]), P(s, F[f][1]), P(s, F[f][2]),
-                                 P(s, x)) >= 0;
+        int inside = face_side(s, F, 3, x) >= 0;
+        for (int f = 0; f < 3 && inside; f++)
+            inside = face_side(s, F, f, x) >= 0;
         if (inside)
             return 0;
     }
@@ -134,15 +193,23 @@ static int tet_valid(rt *s, const int32_t T[4], int64_t skip)
             own = same_set(G, F[f]);
         if (own)
             continue;
+        uint16_t *contact = &s->front_contact[g];
         for (int e = 0; e < 3; e++) {
             int32_t x = G[e], y = G[(e + 1) % 3];
             int xin = x == T[0] || x == T[1] || x == T[2] || x == T[3];
             int yin = y == T[0] || y == T[1] || y == T[2] || y == T[3];
             if (xin && yin)
                 continue;
-            for (int f = 0; f < 4; f++)
-                if (bad_contact(fm_segment_triangle(s->pred, P(s, x), P(s, y), P(s, F[f][0]),
-                                                    P(s, F[f][1]), P(s, F[f][2]))))
+            if (!(*contact >> (2 * e) & 1)) { /* against uvw: the same for every apex */
+                int bad = bad_contact(fm_segment_triangle(s->pred, P(s, x), P(s, y),
+                                                          P(s, F[3][0]), P(s, F[3][1]),
+                                                          P(s, F[3][2])));
+                *contact |= (uint16_t)((1 | bad << 1) << (2 * e));
+            }
+            if (*contact >> (2 * e + 1) & 1)
+                return 0;
+            for (int f = 0; f < 3; f++)
+                if (bad_sides(s, x, y, F[f], face_side(s, F, f, x), face_side(s, F, f, y)))
                     return 0;
         }
         for (int i = 0; i < 4; i++)
@@ -152,8 +219,18 @@ static int tet_valid(rt *s, const int32_t T[4], int64_t skip)
                 int yin = y == G[0] || y == G[1] || y == G[2];
                 if (xin && yin)
                     continue;
-                if (bad_contact(fm_segment_triangle(s->pred, P(s, x), P(s, y), P(s, G[0]),
-                                                    P(s, G[1]), P(s, G[2]))))
+                if (j < 3) { /* an edge of uvw: the same for every apex */
+                    int bit = 6 + 2 * (i + j - 1);
+                    if (!(*contact >> bit & 1)) {
+                        int bad = bad_sides(s, x, y, G, front_side(s, g, T, i),
+                                            front_side(s, g, T, j));
+                        *contact |= (uint16_t)((1 | bad << 1) << bit);
+                    }
+                    if (*contact >> (bit + 1) & 1)
+                        return 0;
+                    continue;
+                }
+                if (bad_sides(s, x, y, G, front_side(s, g, T, i), front_side(s, g, T, j)))
                     return 0;
             }
     }
@@ -211,16 +288,58 @@ static int fill_part(rt *s, int side)
             s->cand[j] = s->cand[j - 1];
             s->cand[j - 1] = x;
         }
+    if (!fm_grow((void **)&s->cand_base, &s->cap_cand_base, s->ncand + 1, 1) ||
+        !fm_grow((void **)&s->cand_apex, &s->cap_cand_apex, 3 * s->ncand + 3, 1))
+        return RT_OOM;
     int64_t steps = 0, limit = 4 * (s->nfront + s->ncand) + 16;
     while (s->nfront > 0) {
         if (++steps > limit)
             return RT_REFUSE;
+        if (!fm_grow((void **)&s->front_base, &s->cap_front_base, 3 * s->nfront + 3, 1) ||
+            !fm_grow((void **)&s->front_apex, &s->cap_front_apex, s->nfront + 1, 1) ||
+            !fm_grow((void **)&s->front_contact, &s->cap_front_contact, s->nfront + 1,
+                     sizeof *s->front_contact))
+            return RT_OOM;
+        memset(s->cand_base, 2, (size_t)s->ncand);
+        memset(s->front_base, 2, (size_t)(3 * s->nfront));
+        memset(s->front_contact, 0, (size_t)s->nfront * sizeof *s->front_contact);
         int32_t u = s->front[0].v[0], v = s->front[0].v[1], w = s->front[0].v[2];
-        int32_t best = -1;
+        /* The Delaunay apex d (the positive candidate whose sphere with uvw holds no
+         * other one: spheres through uvw are ordered, the perturbed insphere is that
+         * order) is what the scan below chooses whenever d is valid (it lies inside the
+         * sphere of every other candidate, and no candidate lies inside its sphere): it
+         * is tested first, and the scan runs only when it is not valid. */
+        int32_t best = -1, d = -1;
         for (int64_t i = 0; i < s->ncand; i++) {
             int32_t x = s->cand[i];
-            if (x == u || x == v || x == w ||
-                fm_orient3d(s->pred, P(s, u), P(s, v), P(s, w), P(s, x)) <= 0)
+            if (x == u || x == v || x == w)
+                continue;
+            if (s->cand_base[i] == 2)
+                s->cand_base[i] =
+                    (int8_t)fm_orient3d(s->pred, P(s, u), P(s, v), P(s, w), P(s, x));
+            if (s->cand_base[i] <= 0)
+                continue;
+            if (d >= 0) {
+                int64_t ids[5] = {fm_vertex_id(s->m, u), fm_vertex_id(s->m, v),
+                                  fm_vertex_id(s->m, w), fm_vertex_id(s->m, d),
+                                  fm_vertex_id(s->m, x)};
+                if (fm_insphere_perturbed(s->pred, P(s, u), P(s, v), P(s, w), P(s, d),
+                                          P(s, x), ids) <= 0)
+                    continue;
+            }
+            d = x;
+        }
+        if (d >= 0) {
+            int32_t T[4] = {u, v, w, d};
+            s->work += s->ncand + 18 * s->nfront;
+            if (s->work > RT_WORK_MAX)
+                return RT_REFUSE;
+            if (tet_valid(s, T, 0))
+                best = d;
+        }
+        for (int64_t i = 0; d >= 0 && best != d && i < s->ncand; i++) {
+            int32_t x = s->cand[i];
+            if (x == u || x == v || x == w || s->cand_base[i] <= 0)
                 continue;
             if (best >= 0) {
                 int64_t ids[5] = {fm_vertex_id(s->m, u), fm_vertex_id(s->m, v),
@@ -388,48 +507,62 @@ static uint64_t cavity_signature(const rt *s)
     return h ? h : 1;
 }
 
+/* Sets up the re-triangulation of triangle t in s (the subfaces, the cavity and its
+ * checks): 0 when the cavity can be filled next, RT_REFUSE, RT_OOM, or 1 when t is
+ * degenerate (refused by validation, never recovered here). */
+static int setup(rt *s, fm_recovery *r, int64_t t)
+{
+    memset(s, 0, sizeof *s);
+    if (!r->retri_index) {
+        r->retri_index = fm_rt_index_build(r->con);
+        if (!r->retri_index)
+            return RT_OOM;
+    }
+    if (!fm_rt_side_cache_open(r))
+        return RT_OOM;
+    s->r = r;
+    s->m = r->mesh;
+    s->pred = &r->mesh->pred;
+    s->t = t;
+    s->clash[0] = -1;
+    for (int k = 0; k < 3; k++)
+        s->abc[k] = (int32_t)r->con->tri_vertices[3 * t + k];
+    memcpy(s->A, P(s, s->abc[0]), sizeof s->A);
+    memcpy(s->B, P(s, s->abc[1]), sizeof s->B);
+    memcpy(s->C, P(s, s->abc[2]), sizeof s->C);
+    s->axis = fm_dominant_axis(s->pred, s->A, s->B, s->C);
+    s->tri_sign = s->axis >= 0 ? fm_orient2d_axis(s->pred, s->A, s->B, s->C, s->axis) : 0;
+    if (s->tri_sign == 0)
+        return 1;
+    s->steiner = !fm_triangle_is_plain(r, t);
+    int x = 0;
+    if (s->steiner) {
+        x = fm_rt_choose_subfaces(s);
+    } else {
+        if (!GROW(s->sub, s->nsub, s->capsub))
+            x = RT_OOM;
+        else
+            s->sub[s->nsub++] = (rt_sub){{s->abc[0], s->abc[1], s->abc[2]}, 0};
+    }
+    if (x == 0)
+        x = fm_rt_analyse(s);
+    for (int64_t i = 0; i < s->ntested; i++)
+        s->m->tet_mark[s->tested[i]] = 0;
+    if (x == 0 && s->steiner)
+        x = fm_rt_check_subfaces(s);
+    return x;
+}
+
 fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
                                 fm_error *error)
 {
     *done = 0;
-    if (!r->retri_index) {
-        r->retri_index = fm_rt_index_build(r->con);
-        if (!r->retri_index)
-            return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
-    }
-    if (!fm_rt_side_cache_open(r))
-        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     rt s;
-    memset(&s, 0, sizeof s);
-    s.r = r;
-    s.m = r->mesh;
-    s.pred = &r->mesh->pred;
-    s.t = t;
-    for (int k = 0; k < 3; k++)
-        s.abc[k] = (int32_t)r->con->tri_vertices[3 * t + k];
-    memcpy(s.A, P(&s, s.abc[0]), sizeof s.A);
-    memcpy(s.B, P(&s, s.abc[1]), sizeof s.B);
-    memcpy(s.C, P(&s, s.abc[2]), sizeof s.C);
-    s.axis = fm_dominant_axis(s.pred, s.A, s.B, s.C);
-    s.tri_sign = s.axis >= 0 ? fm_orient2d_axis(s.pred, s.A, s.B, s.C, s.axis) : 0;
-    if (s.tri_sign == 0) /* degenerate: refused by validation, never recovered here */
+    int x = setup(&s, r, t);
+    if (x == 1) {
+        rt_free(&s);
         return FM_OK;
-    s.steiner = !fm_triangle_is_plain(r, t);
-    int x = 0;
-    if (s.steiner) {
-        x = fm_rt_choose_subfaces(&s);
-    } else {
-        if (!GROW(s.sub, s.nsub, s.capsub))
-            x = RT_OOM;
-        else
-            s.sub[s.nsub++] = (rt_sub){{s.abc[0], s.abc[1], s.abc[2]}, 0};
     }
-    if (x == 0)
-        x = fm_rt_analyse(&s);
-    for (int64_t i = 0; i < s.ntested; i++)
-        s.m->tet_mark[s.tested[i]] = 0;
-    if (x == 0 && s.steiner)
-        x = fm_rt_check_subfaces(&s);
     /* a dry run on the cavity of the last successful one: the same answer, no filling */
     uint64_t sig = x == 0 && !apply && r->retri_sig ? cavity_signature(&s) : 0;
     int reused = sig != 0 && r->retri_sig[t] == sig;
@@ -459,6 +592,86 @@ fm_status fm_retriangulate_face(fm_recovery *r, int64_t t, int apply, int *done,
     }
     rt_free(&s);
     return st;
+}
+
+fm_status fm_retri_crossing_point(fm_recovery *r, int64_t t, double xyz[3], int *found,
+                                  fm_error *error)
+{
+    *found = 0;
+    rt s;
+    int x = setup(&s, r, t);
+    if (x == RT_OOM) {
+        rt_free(&s);
+        return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1,
+                       "out of memory re-triangulating around face %lld",
+                       (long long)r->con->tri_face[t]);
+    }
+    double n[3], u[3], v[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = s.B[k] - s.A[k];
+        v[k] = s.C[k] - s.A[k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    if (x == RT_REFUSE && s.clash[0] >= 0 && !(n[s.axis] == 0)) {
+        /* the crossing of the two mesh edges in the projection, lifted onto the plane */
+        int c0 = (s.axis + 1) % 3, c1 = (s.axis + 2) % 3;
+        const double *p = P(&s, s.clash[0]), *q = P(&s, s.clash[1]);
+        const double *a = P(&s, s.clash[2]), *b = P(&s, s.clash[3]);
+        double d0 = q[c0] - p[c0], d1 = q[c1] - p[c1], e0 = b[c0] - a[c0], e1 = b[c1] - a[c1];
+        double den = d0 * e1 - d1 * e0;
+        double lambda = ((a[c0] - p[c0]) * e1 - (a[c1] - p[c1]) * e0) / den;
+        if (den != 0 && lambda > 0 && lambda < 1) {
+            double c[3];
+            c[c0] = p[c0] + lambda * d0;
+            c[c1] = p[c1] + lambda * d1;
+            c[s.axis] = s.A[s.axis] - (n[c0] * (c[c0] - s.A[c0]) + n[c1] * (c[c1] - s.A[c1])) /
+                                          n[s.axis];
+            if (isfinite(c[s.axis]) &&
+                fm_orient2d_axis(s.pred, s.A, s.B, c, s.axis) == s.tri_sign &&
+                fm_orient2d_axis(s.pred, s.B, s.C, c, s.axis) == s.tri_sign &&
+                fm_orient2d_axis(s.pred, s.C, s.A, c, s.axis) == s.tri_sign) {
+                memcpy(xyz, c, sizeof c);
+                *found = 1;
+            }
+        }
+    }
+    double best_d2 = -1;
+    for (int64_t i = 0; x == 0 && i < s.nxedges; i++) {
+        const double *p = P(&s, (int32_t)(s.xedges[i] >> 32));
+        const double *q = P(&s, (int32_t)(s.xedges[i] & 0xFFFFFFFFu));
+        double dp = 0, dq = 0;
+        for (int k = 0; k < 3; k++) {
+            dp += n[k] * (p[k] - s.A[k]);
+            dq += n[k] * (q[k] - s.A[k]);
+        }
+        if (!(dp != dq))
+            continue;
+        double c[3], lambda = dp / (dp - dq);
+        for (int k = 0; k < 3; k++)
+            c[k] = p[k] + lambda * (q[k] - p[k]);
+        if (fm_orient2d_axis(s.pred, s.A, s.B, c, s.axis) != s.tri_sign ||
+            fm_orient2d_axis(s.pred, s.B, s.C, c, s.axis) != s.tri_sign ||
+            fm_orient2d_axis(s.pred, s.C, s.A, c, s.axis) != s.tri_sign)
+            continue;
+        /* the crossing farthest from the triangle's own vertices */
+        double d2 = -1;
+        for (int64_t j = 0; j < (s.steiner ? s.nown : 3); j++) {
+            const double *o = P(&s, s.steiner ? s.own[j].v : s.abc[j]);
+            double e = (c[0] - o[0]) * (c[0] - o[0]) + (c[1] - o[1]) * (c[1] - o[1]) +
+                       (c[2] - o[2]) * (c[2] - o[2]);
+            if (d2 < 0 || e < d2)
+                d2 = e;
+        }
+        if (d2 > best_d2) {
+            best_d2 = d2;
+            memcpy(xyz, c, sizeof c);
+            *found = 1;
+        }
+    }
+    rt_free(&s);
+    return FM_OK;
 }
 
 void fm_recovery_free_local(fm_recovery *r)

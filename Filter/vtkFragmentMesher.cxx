@@ -1,6 +1,7 @@
 #include "vtkFragmentMesher.h"
 
 #include "fragmeshArrayNames.h"
+#include "fragmeshPiece.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
@@ -19,6 +20,7 @@
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTypeInt32Array.h"
 #include "vtkTypeInt8Array.h"
 #include "vtkTypeInt64Array.h"
@@ -300,9 +302,45 @@ int vtkFragmentMesher::FillOutputPortInformation(int port, vtkInformation* info)
 }
 
 //------------------------------------------------------------------------------
+int vtkFragmentMesher::RequestInformation(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  for (int port = 0; port < 2; ++port)
+  {
+    outputVector->GetInformationObject(port)->Set(CAN_HANDLE_PIECE_REQUEST(), 1);
+  }
+  return 1;
+}
+
+// Every piece meshes the whole model, so each input is asked for whole.
+int vtkFragmentMesher::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  for (int port = 0; port < 2; ++port)
+  {
+    for (int c = 0; c < inputVector[port]->GetNumberOfInformationObjects(); ++c)
+    {
+      vtkInformation* info = inputVector[port]->GetInformationObject(c);
+      info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
+      info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+      info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+    }
+  }
+  return 1;
+}
+
+//------------------------------------------------------------------------------
 int vtkFragmentMesher::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const int pieces = std::max(1,
+    outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+      ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+      : 1);
+  const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    : 0;
   vtkUnstructuredGrid* tets = vtkUnstructuredGrid::GetData(outputVector, 0);
   vtkPolyData* triangles = vtkPolyData::GetData(outputVector, 1);
   vtkPointSet* seeds = vtkPointSet::GetData(inputVector[1], 0);
@@ -337,10 +375,24 @@ int vtkFragmentMesher::RequestData(
   {
     return 1;
   }
+  std::vector<int32_t> tetPart;
+  if (pieces > 1)
+  {
+    tetPart.resize(static_cast<size_t>(fm_mesh_num_tets(mesh.get())));
+    if (fm_mesh_region_parts(mesh.get(), pieces, tetPart.data(), nullptr, &error) != FM_OK)
+    {
+      this->Fail(FM_ERR_INTERNAL, std::string("fragmesh core: ") + error.message);
+      return 1;
+    }
+  }
   Internals::ConvertTets(mesh.get(), model, tets);
   Internals::ConvertTriangles(mesh.get(), model, tets, triangles);
   Internals::CopySeedAttributes(this, seeds, seedOf, tets);
   Internals::AddStatistics(mesh.get(), tets);
+  if (pieces > 1)
+  {
+    fragmesh::ExtractPiece(tets, triangles, tetPart, piece);
+  }
   this->UpdateProgress(1.0);
   return 1;
 }

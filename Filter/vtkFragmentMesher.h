@@ -24,6 +24,16 @@
  * Output port 1: vtkPolyData of the constrained triangles with cell data FragmentId,
  * RegionPositive, RegionNegative, InputFaceId.
  *
+ * Pieces (a distributed pipeline, pvbatch under MPI, or UpdatePiece): every piece reads the
+ * whole input, the core splits the mesh into as many parts of whole regions as there are
+ * pieces (fm_mesh_region_parts) and piece p holds part p: its tets and their points, and
+ * the constrained triangles with one of its regions on a side, so that a triangle between
+ * two parts is in both pieces with the same coordinates. Each piece carries the point and
+ * cell GlobalIds attributes (GlobalPointIds, GlobalCellIds: the index in the whole mesh,
+ * the same in every piece) and the whole run's statistics. With one piece the output is
+ * the whole mesh, without global ids. Every process builds the whole mesh today: pieces
+ * distribute the output, not yet the work.
+ *
  * Errors of the input or of the core are reported with vtkErrorMacro carrying the core's
  * message; the outputs are then empty and GetLastStatus() returns the fm_status.
  */
@@ -175,6 +185,8 @@ protected:
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int Lattice;

@@ -53,6 +53,7 @@ set(FRAGMESH_CORE_SOURCES
   src/pipeline.c
   src/result/locate.c
   src/result/seeds.c
+  src/result/parts.c
 )
 
 add_library(fragmesh_core STATIC ${FRAGMESH_CORE_SOURCES})

@@ -8,7 +8,8 @@ foreach(reader IN LISTS FRAGMESH_READER_CLASSES)
 endforeach()
 vtk_module_add_module(fragmesh::fragmeshFilter
   CLASSES ${classes}
-  PRIVATE_HEADERS ../fragmeshArrayNames.h ../fragmeshRegionVolumes.h)
+  SOURCES ../fragmeshPiece.cxx
+  PRIVATE_HEADERS ../fragmeshArrayNames.h ../fragmeshRegionVolumes.h ../fragmeshPiece.h)
 vtk_module_include(fragmesh::fragmeshFilter PUBLIC
   "$<BUILD_INTERFACE:${FRAGMESH_FILTER_SOURCE_DIR}>"
   "$<BUILD_INTERFACE:${FRAGMESH_FILTER_SOURCE_DIR}/Readers>")

@@ -424,6 +424,19 @@ fm_status fm_mesh_apply_region_seeds(fm_mesh *mesh, const double *xyz, const int
  * statistics' histograms (fm_mesh_num_tets entries each; either may be NULL). */
 void fm_mesh_tet_dihedral_range(const fm_mesh *mesh, double *min_degrees, double *max_degrees);
 
+/* ------------------------------------------------------------------------------------
+ * Distributing a result: parts made of whole regions
+ * ---------------------------------------------------------------------------------- */
+/* Splits the mesh into parts of whole regions, for a run on several processes: every
+ * region goes to one part, the regions taken by decreasing tet count (ties: the smaller
+ * region id first), each to the part with the fewest tets so far (ties: the lower part).
+ * tet_part (fm_mesh_num_tets entries) receives each tet's part in 0..parts-1; part_tets,
+ * when not NULL, has parts entries and receives each part's tet count. A part gets no
+ * region when there are fewer regions than parts. The split depends on the mesh alone
+ * (not on the threads). FM_ERR_ARGUMENT when parts < 1 or the tet regions were taken. */
+fm_status fm_mesh_region_parts(const fm_mesh *mesh, int parts, int32_t *tet_part,
+                               int64_t *part_tets, fm_error *error);
+
 #ifdef __cplusplus
 }
 #endif

@@ -44,6 +44,14 @@ if(FRAGMESH_PYTHON)
   set_tests_properties(python_test_report PROPERTIES LABELS "python;cli" ENVIRONMENT "${_python_env}")
 endif()
 
+# Pieces of a distributed output, through UpdatePiece.
+if(FRAGMESH_PYTHON)
+  add_test(NAME python_test_pieces
+    COMMAND ${FRAGMESH_TEST_PYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/test_pieces.py"
+      --data "${_data}" --shared "${_shared_data}" --scratch "${_scratch}/pieces")
+  set_tests_properties(python_test_pieces PROPERTIES LABELS python ENVIRONMENT "${_python_env}")
+endif()
+
 # The CLI.
 add_test(NAME cli_fragmesh
   COMMAND ${FRAGMESH_TEST_PYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py"
@@ -59,6 +67,18 @@ if(FRAGMESH_WITH_PARAVIEW)
       --plugin "$<TARGET_FILE:FragmeshPlugin>" --data "${_data}" --scratch "${_scratch}/pvbatch"
       --readers "${_readers}")
   set_tests_properties(paraview_pvbatch PROPERTIES LABELS paraview)
+  # The distributed filter on 2 and 3 MPI ranks (oversubscribed: the test machine may have
+  # fewer cores than ranks).
+  find_program(FRAGMESH_MPIRUN mpirun REQUIRED)
+  foreach(ranks IN ITEMS 2 3)
+    add_test(NAME paraview_pvbatch_mpi_${ranks}
+      COMMAND "${FRAGMESH_MPIRUN}" --oversubscribe -np ${ranks} "${FRAGMESH_PVBATCH}" --symmetric
+        "${CMAKE_CURRENT_SOURCE_DIR}/test_pvbatch_mpi.py" --plugin "$<TARGET_FILE:FragmeshPlugin>"
+        --data "${_data}" --scratch "${_scratch}/pvbatch_mpi_${ranks}"
+        --script "${PROJECT_SOURCE_DIR}/Filter/fragmesh_pvbatch.py")
+    set_tests_properties(paraview_pvbatch_mpi_${ranks} PROPERTIES LABELS paraview
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
 endif()
 
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Readers/CMakeLists.txt")

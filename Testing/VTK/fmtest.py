@@ -158,3 +158,83 @@ def write_off_cube(path, size=1.0):
         for t in tris:
             f.write("3 %d %d %d\n" % t)
     return v, tris
+
+
+def check_pieces(name, pieces, expected, whole=None):
+    """The pieces of a distributed mesh, [(tets, triangles)] (vtkUnstructuredGrid, vtkPolyData
+    with GlobalPointIds, GlobalCellIds), against properties computed here: the tets' global
+    ids number the union once each; a global point id means one coordinate triple in every
+    piece; the union is conforming (a tet face is shared by at most two tets, and a face of
+    only one is a constrained triangle); every region lies in one piece and has the input's
+    volume `expected` {region: volume}; a constrained triangle is in a piece exactly when
+    one of its sides is a region of that piece, with the same coordinates in each. whole:
+    the one-piece (tets, triangles), which the union must equal tet by tet."""
+    coord = {}
+    gid_tets, regions_of, tri_keys = [], [], []
+    volumes = {}
+    for k, (tets, tris) in enumerate(pieces):
+        gp, gc = point_array(tets, "GlobalPointIds"), cell_array(tets, "GlobalCellIds")
+        if not check(gp is not None and gc is not None, "%s piece %d: no global ids" % (name, k)):
+            return
+        pts = vtk_points(tets)
+        for g, p in zip(gp.tolist(), map(tuple, pts.tolist())):
+            if not check(coord.setdefault(g, p) == p,
+                         "%s piece %d: global point %d at %r here, %r elsewhere"
+                         % (name, k, g, p, coord[g])):
+                return
+        t = cells(tets, 4)
+        region = cell_array(tets, "RegionId")
+        gid_tets.append((gc, gp[t]))
+        regions_of.append(set(np.unique(region).tolist()))
+        for r, v in tet_volumes(pts, t, region)[0].items():
+            volumes[r] = volumes.get(r, 0.0) + v
+        tp = point_array(tris, "GlobalPointIds")
+        check(tp is not None and np.array_equal(tp, gp),
+              "%s piece %d: the triangles' points are not the tets' points" % (name, k))
+        tri = np.sort(gp[cells(tris, 3)], axis=1)
+        side = np.stack([cell_array(tris, "RegionPositive"), cell_array(tris, "RegionNegative")], 1)
+        tri_keys.append({tuple(x): tuple(s) for x, s in zip(tri.tolist(), side.tolist())})
+    for a in range(len(pieces)):
+        for b in range(a + 1, len(pieces)):
+            check(not (regions_of[a] & regions_of[b]), "%s: regions %s in pieces %d and %d"
+                  % (name, sorted(regions_of[a] & regions_of[b]), a, b))
+    cell_ids = np.concatenate([g for g, _ in gid_tets])
+    check(np.array_equal(np.sort(cell_ids), np.arange(len(cell_ids))),
+          "%s: the pieces' GlobalCellIds are not 0..%d once each" % (name, len(cell_ids) - 1))
+    for r, v in expected.items():
+        check(near(volumes.get(r, 0.0), v), "%s: region %d volume %r over the pieces, input %r"
+              % (name, r, volumes.get(r), v))
+    # conformity of the union, by global point ids
+    union = np.concatenate([t for _, t in gid_tets])
+    faces = np.sort(np.concatenate([union[:, [1, 2, 3]], union[:, [0, 2, 3]], union[:, [0, 1, 3]],
+                                    union[:, [0, 1, 2]]]), axis=1)
+    uniq, count = np.unique(faces, axis=0, return_counts=True)
+    check(count.max() <= 2, "%s: a face is shared by %d tets" % (name, count.max()))
+    constrained = set().union(*[set(keys) for keys in tri_keys])
+    open_faces = [tuple(f) for f in uniq[count == 1].tolist()]
+    missing = [f for f in open_faces if f not in constrained]
+    check(not missing, "%s: %d faces of one tet are no constrained triangle (first %s)"
+          % (name, len(missing), missing[:1]))
+    # each constrained triangle in exactly the pieces of its sides' regions
+    all_tris = {}
+    for keys in tri_keys:
+        all_tris.update(keys)
+    for key, (pos, neg) in all_tris.items():
+        holders = {k for k, regs in enumerate(regions_of) if pos in regs or neg in regs}
+        found = {k for k, keys in enumerate(tri_keys) if key in keys}
+        if not check(holders == found, "%s: triangle %s (regions %d/%d) in pieces %s, expected %s"
+                     % (name, key, pos, neg, sorted(found), sorted(holders))):
+            break
+    if whole is not None:
+        wt, _ = whole
+        wp, wc = vtk_points(wt), cells(wt, 4)
+        check(len(cell_ids) == len(wc), "%s: %d tets over the pieces, %d in one piece"
+              % (name, len(cell_ids), len(wc)))
+        for gc, t in gid_tets:
+            if not check(np.array_equal(wc[gc], t), "%s: a piece's tets differ from the "
+                         "whole mesh's tets of the same global ids" % name):
+                break
+        check(all(coord[g] == tuple(wp[g].tolist()) for g in coord),
+              "%s: a global point's coordinates differ from the whole mesh's" % name)
+    print("%s: %d pieces, tets %s, regions %s" % (name, len(pieces),
+          [len(g) for g, _ in gid_tets], [sorted(r) for r in regions_of]), flush=True)

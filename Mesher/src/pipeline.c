@@ -4,6 +4,7 @@
  * and abort plumbing between them, and the result arrays.
  */
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -684,6 +685,19 @@ static fm_status finish_statistics(build *b, fm_error *error)
  * time). */
 #define SELF_TIMED ((size_t)-1)
 
+/* Appends to a memory-limit message the stage that stopped: the caller learns where the
+ * limit was met, not only by how much (edge and face recovery are one stage). */
+static void name_stage(fm_error *error, fm_stage stage)
+{
+    if (!error)
+        return;
+    const char *name = stage == FM_STAGE_EDGES ? "Recovering edges and faces"
+                                               : fm_stage_name(stage);
+    size_t used = strlen(error->message);
+    if (used + 1 < sizeof error->message)
+        snprintf(error->message + used, sizeof error->message - used, " (stage: %s)", name);
+}
+
 /* The stages in the order they run. Each reports its start (an abort asked for there
  * stops the build before the stage), and its time goes to its field of fm_statistics. */
 static const struct {
@@ -736,6 +750,8 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
         }
         double t0 = fm_seconds();
         s = STAGES[i].run(&b, error);
+        if (s == FM_ERR_MEMORY_LIMIT)
+            name_stage(error, STAGES[i].stage);
         if (STAGES[i].seconds != SELF_TIMED)
             *(double *)((char *)&b.st + STAGES[i].seconds) = fm_seconds() - t0;
     }

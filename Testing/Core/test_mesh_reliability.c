@@ -3,7 +3,8 @@
  *   - determinism: the same model and options give bit-identical results, run after run;
  *   - re-entrancy: two meshes built at once in two threads equal the ones built in turn;
  *   - the memory limit: a limit far below the need is refused with FM_ERR_MEMORY_LIMIT
- *     before the allocation, naming the sizes;
+ *     before the allocation, naming the sizes and the stage (the one the progress was in),
+ *     in each stage that allocates by the limit;
  *   - abort: a progress callback that asks to stop gets FM_ERR_ABORTED, no result, and
  *     (under the sanitizers) no leak;
  *   - the caller's model is not modified.
@@ -60,6 +61,21 @@ static int stop_at_recovery(void *user, fm_stage stage, double fraction)
     int *calls = user;
     (*calls)++;
     return stage == FM_STAGE_EDGES || stage == FM_STAGE_FACES || stage == FM_STAGE_CLASSIFY;
+}
+
+static int last_stage(void *user, fm_stage stage, double fraction)
+{
+    (void)fraction;
+    *(fm_stage *)user = stage;
+    return 0;
+}
+
+/* The stage name a memory-limit message must carry when the last progress report was
+ * from stage s (edge and face recovery run as one stage). */
+static const char *stage_in_message(fm_stage s)
+{
+    return s == FM_STAGE_EDGES || s == FM_STAGE_FACES ? "Recovering edges and faces"
+                                                      : fm_stage_name(s);
 }
 
 static fm_model *load(const char *name)
@@ -119,18 +135,28 @@ int main(void)
             fm_mesh_free(par[i].mesh);
         }
     }
-    /* memory limit: 1 kB cannot hold the mesh */
-    {
+    /* memory limit: 1 kB cannot hold the lattice; larger limits that this model's build
+     * meets later (in the Delaunay step, the recovery, the improvement) stop later stages;
+     * each message names the stage the progress reports were in */
+    const uint64_t limits[] = {1024, 100000, 300000, 600000};
+    for (int k = 0; k < 4; k++) {
         fm_options o;
         fm_options_default(&o);
-        o.memory_limit = 1024;
+        o.memory_limit = limits[k];
+        fm_stage stage = FM_STAGE_DONE;
+        o.progress = last_stage;
+        o.progress_user = &stage;
         fm_mesh *r = (fm_mesh *)&o; /* must be reset to NULL */
         fm_error e;
         fm_status s = fm_mesh_build(m[0], &o, &r, &e);
         CHECK(s == FM_ERR_MEMORY_LIMIT);
         CHECK(r == NULL);
         CHECK(strstr(e.message, "memory limit") != NULL);
-        printf("memory limit: %s: %s\n", fm_status_name(s), e.message);
+        char named[96];
+        snprintf(named, sizeof named, "(stage: %s)", stage_in_message(stage));
+        CHECK(strstr(e.message, named) != NULL);
+        printf("memory limit %llu: %s: %s\n", (unsigned long long)o.memory_limit,
+               fm_status_name(s), e.message);
     }
     /* abort from the progress callback */
     {

@@ -103,8 +103,8 @@ fm_status fm_mesh_region_parts(const fm_mesh *mesh, int parts, int32_t *tet_part
         }
         r[*slot].tets++;
     }
-    /* the parts in the order of the regions sorted by weight; the slots still index r as
-     * it was filled, so the assignment goes through a sorted copy of the indices' order */
+    /* the regions are assigned in weight order from a sorted copy; the map still indexes
+     * r, which receives each region's part */
     region_weight *sorted = malloc((size_t)(n ? n : 1) * sizeof *sorted);
     if (!sorted)
         goto oom;

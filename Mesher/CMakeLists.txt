@@ -51,6 +51,10 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/stats.c
   src/improve/forced.c
   src/pipeline.c
+  src/parts/frozen.c
+  src/parts/interfaces.c
+  src/parts/part.c
+  src/parts/delaunay_faces.c
   src/result/locate.c
   src/result/seeds.c
 )

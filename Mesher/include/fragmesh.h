@@ -424,6 +424,93 @@ fm_status fm_mesh_apply_region_seeds(fm_mesh *mesh, const double *xyz, const int
  * statistics' histograms (fm_mesh_num_tets entries each; either may be NULL). */
 void fm_mesh_tet_dihedral_range(const fm_mesh *mesh, double *min_degrees, double *max_degrees);
 
+/* ------------------------------------------------------------------------------------
+ * One mesh in parts: the interfaces once, then each part on its own
+ * ---------------------------------------------------------------------------------- */
+/* A part is a group of regions. The interface stage (fm_interfaces_build) triangulates
+ * every input face once, for all parts: the model is meshed without a lattice and
+ * without improvement, with the boundary sizing points of the lattice the parts will use
+ * (so each face's triangles are about the lattice's local spacing), and the recovered
+ * triangles of the faces are kept with their points. A part build (fm_part_build) then
+ * meshes one part alone, taking the triangles of every face that bounds one of its
+ * regions as frozen: its lattice keeps the guard distance from them, recovery and the
+ * improvement may add and move points inside the part's regions only, and the build
+ * fails (FM_ERR_RECOVERY_FAILED, naming the frozen triangle's input face and the point)
+ * rather than split a frozen triangle. The union of the part meshes is then one
+ * conforming mesh: a triangle between two parts is a face of both, with the same three
+ * points (bit-identical coordinates), and each region's volume is the one its frozen
+ * triangles enclose. Parts may be built in any order, in separate processes, each with
+ * its own copy of the same fm_interfaces (the build is deterministic). */
+typedef struct fm_interfaces fm_interfaces;
+
+/* Builds the interfaces of model for the parts part_of_region[r] (num_regions entries,
+ * the regions fm_mesh_build finds: the labels of a labelled model, the flood fill's
+ * numbering of an unlabelled one; parts numbered 0 .. max, a part may be empty).
+ * options: the parts' lattice (kind, spacing, relative spacing, coarse spacing), seed,
+ * threads and progress; options may be NULL. FM_ERR_ARGUMENT when num_regions is not the
+ * model's region count or a part number is negative; the errors of fm_mesh_build. */
+fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
+                              const int32_t *part_of_region, int32_t num_regions,
+                              fm_interfaces **out, fm_error *error);
+void fm_interfaces_free(fm_interfaces *ifc);
+
+int32_t fm_interfaces_num_parts(const fm_interfaces *ifc);
+int32_t fm_interfaces_num_regions(const fm_interfaces *ifc);
+/* The interface points: the input vertices first, in input order (point i is input
+ * vertex i), then the Steiner points of the faces' triangles; their kinds
+ * (FM_POINT_INPUT, FM_POINT_EDGE or FM_POINT_FACE). The index of a point here is its
+ * global id in every part (fm_part_global_ids). */
+int64_t fm_interfaces_num_points(const fm_interfaces *ifc);
+const double *fm_interfaces_points(const fm_interfaces *ifc);      /* 3 per point */
+const uint8_t *fm_interfaces_point_kinds(const fm_interfaces *ifc);
+/* The faces' triangles (3 interface points each, right-hand-rule normal towards the
+ * positive side), per triangle its input face and the regions on its two sides. */
+int64_t fm_interfaces_num_triangles(const fm_interfaces *ifc);
+const int64_t *fm_interfaces_triangles(const fm_interfaces *ifc);
+const int64_t *fm_interfaces_triangle_faces(const fm_interfaces *ifc);
+const int32_t *fm_interfaces_triangle_region_positive(const fm_interfaces *ifc);
+const int32_t *fm_interfaces_triangle_region_negative(const fm_interfaces *ifc);
+/* The lattice spacing every part uses (the floor for the adaptive lattice; 0 without a
+ * lattice), and the stage's wall and CPU seconds (the CPU time of the calling thread). */
+double fm_interfaces_spacing(const fm_interfaces *ifc);
+double fm_interfaces_seconds(const fm_interfaces *ifc);
+double fm_interfaces_cpu_seconds(const fm_interfaces *ifc);
+
+/* Meshes part `part` of ifc into *out, an fm_mesh as fm_mesh_build makes (every accessor
+ * applies). Its points are the part's interface points first (fm_part_num_shared_points
+ * of them, in ascending global id), then the points made inside the part; tet regions,
+ * triangle faces, fragments and sides are the model's (a triangle between two parts
+ * appears in both part meshes, with the same input face and sides); the point kinds and
+ * constraints of the shared points are the interface stage's. The lattice (kind and
+ * spacing) is the interface stage's; of options the improvement, the quality thresholds,
+ * the lattice guard, the budgets, memory limit, seed, threads and progress are used
+ * (NULL: defaults). The forced-tet certificates are computed from the part's frozen
+ * triangles. FM_ERR_ARGUMENT for a part out of range or empty; FM_ERR_RECOVERY_FAILED
+ * when a frozen triangle cannot be recovered without a split; the errors of
+ * fm_mesh_build. */
+typedef struct fm_part_report {
+    int attempts;             /* builds run: after one that could not recover a frozen edge
+                                 or triangle without a split, the part is built again with
+                                 its lattice kept out of a growing ball around each edge
+                                 split (at most 6 builds) */
+    int64_t protected_edges;  /* the frozen edges that needed such a ball */
+    double seconds, cpu_seconds;  /* wall and calling-thread CPU time of all attempts */
+} fm_part_report;
+fm_status fm_part_build(const fm_interfaces *ifc, int32_t part, const fm_options *options,
+                        fm_part_report *report, fm_mesh **out, fm_error *error);
+/* The number of interface points of the part (the first points of its mesh): a part's
+ * mesh has fm_mesh_num_points - fm_part_num_shared_points interior points. -1 for a part
+ * out of range. */
+int64_t fm_part_num_shared_points(const fm_interfaces *ifc, int32_t part);
+/* Per point of mesh (built by fm_part_build for this part) its global id, one id per
+ * geometric point across all parts: a shared point's interface index, and
+ * first_interior_id + k for the k-th interior point. With first_interior_id =
+ * fm_interfaces_num_points plus the interior points of the parts before this one (a
+ * prefix sum over the parts, MPI_Exscan across ranks) the ids are unique and dense.
+ * ids: fm_mesh_num_points entries. FM_ERR_ARGUMENT when mesh is not that part's. */
+fm_status fm_part_global_ids(const fm_interfaces *ifc, int32_t part, const fm_mesh *mesh,
+                             int64_t first_interior_id, int64_t *ids, fm_error *error);
+
 #ifdef __cplusplus
 }
 #endif

@@ -14,6 +14,8 @@
 #include "model/model.h"
 #include "model/validate.h"
 #include "parallel.h"
+#include "parts/frozen.h"
+#include "pipeline.h"
 #include "recover/classify.h"
 #include "recover/sizing.h"
 
@@ -193,7 +195,7 @@ static fm_status record_point_constraints(fm_mesh *r, const fm_constraints *con,
  * edge along it, input points never. Point insertion appends volume points and marks the
  * free lattice/volume points it swallows in imp->removed; *region grows with the slots. */
 static fm_status improve_result(fm_recovery *rec, const fm_constrained *cons, int32_t **region,
-                                const fm_options *o, fm_statistics *st,
+                                const fm_options *o, int frozen, fm_statistics *st,
                                 fm_improve_tetmesh_result *imp, fm_error *error)
 {
     const fm_constraints *con = rec->con;
@@ -216,6 +218,7 @@ static fm_status improve_result(fm_recovery *rec, const fm_constrained *cons, in
     if (o->improve_passes > 0)
         in.max_passes = o->improve_passes;
     in.memory_limit = o->memory_limit;
+    in.split = !frozen;
     in.progress = o->progress;
     in.progress_user = o->progress_user;
     fm_status s = fm_improve_tetmesh(rec->mesh, region, &in, imp, error);
@@ -430,6 +433,7 @@ static fm_status drop_lattice_on_unused(const fm_model *model, const fm_model_tr
 typedef struct build {
     const fm_model *model;
     const fm_options *options;
+    fm_build_mode mode;        /* zero: the default build */
     fm_statistics st;
     fm_model_triangles tris;   /* the model's faces cut into triangles */
     fm_constraints con;        /* borrows tris; kept to the end for the improvement */
@@ -469,13 +473,21 @@ static fm_status stage_points(build *b, fm_error *error)
     fm_size_field field;
     s = fm_lattice_generate(model, &b->tris, options, &b->mesh.pred, &b->lattice_xyz,
                             &b->num_lattice, &ls, &field, error);
+    if (b->mode.lattice)
+        *b->mode.lattice = ls;
+    if (b->mode.sizing_only)
+        b->num_lattice = 0;
     if (s == FM_OK)
         s = drop_lattice_on_unused(model, &b->tris, b->lattice_xyz, &b->num_lattice, error);
+    if (s == FM_OK && b->mode.frozen)
+        s = fm_frozen_clear_edge_balls(&b->con, model->xyz, b->mode.protect, b->lattice_xyz,
+                                       &b->num_lattice, error);
     if (s == FM_OK) {
         b->st.lattice_proposed = ls.proposed;
         b->st.lattice_rejected = ls.proposed - b->num_lattice;
         b->st.lattice_inserted = b->num_lattice;
-        s = fm_boundary_sizing(model, &b->con, &field, &b->sizing, error);
+        if (!b->mode.frozen)
+            s = fm_boundary_sizing(model, &b->con, &field, &b->sizing, error);
     }
     fm_size_field_free(&field);
     return s;
@@ -548,7 +560,11 @@ static fm_status stage_recover(build *b, fm_error *error)
     if (s != FM_OK)
         return s;
     fm_recovery_init(&b->rec, &b->mesh, &b->dt, &b->con);
-    return fm_recover(&b->rec, b->options, &b->st, error);
+    s = fm_recover(&b->rec, b->options, &b->st, error);
+    if (s == FM_OK && b->mode.frozen)
+        s = fm_frozen_check(&b->con, &b->mesh, b->model->num_vertices, b->mode.protect,
+                            error);
+    return s;
 }
 
 /* What the Delaunay, recovery and classification stages built and the result no longer
@@ -619,7 +635,7 @@ static fm_status adopt_split_triangles(fm_classification *cls, fm_improve_tetmes
 static fm_status stage_improve(build *b, fm_error *error)
 {
     fm_status s = improve_result(&b->rec, &b->cls.triangles, &b->cls.region, b->options,
-                                 &b->st, &b->improved, error);
+                                 b->mode.frozen, &b->st, &b->improved, error);
     if (s == FM_OK && b->improved.triangles)
         s = adopt_split_triangles(&b->cls, &b->improved, error);
     return s;
@@ -703,6 +719,12 @@ static const struct {
 fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mesh **out,
                         fm_error *error)
 {
+    return fm_mesh_build_mode(model, options, NULL, out, error);
+}
+
+fm_status fm_mesh_build_mode(const fm_model *model, const fm_options *options,
+                             const fm_build_mode *mode, fm_mesh **out, fm_error *error)
+{
     fm_error_clear(error);
     if (!out)
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no output handle given");
@@ -719,6 +741,8 @@ fm_status fm_mesh_build(const fm_model *model, const fm_options *options, fm_mes
     memset(&b, 0, sizeof b);
     b.model = model;
     b.options = options;
+    if (mode)
+        b.mode = *mode;
     b.st.input_vertices = model->num_vertices;
     b.st.input_faces = model->num_faces;
     fm_tetmesh_init(&b.mesh);
@@ -840,5 +864,9 @@ void fm_mesh_arrays_of(fm_mesh *m, fm_mesh_arrays *a)
     a->triangle_fragments = m->triangle_fragments;
     a->triangle_positive = m->triangle_positive;
     a->triangle_negative = m->triangle_negative;
+    a->num_points = m->num_points;
+    a->kinds = m->kinds;
+    a->point_edge = m->point_edge;
+    a->point_face = m->point_face;
     a->stats = &m->stats;
 }

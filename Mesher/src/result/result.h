@@ -23,6 +23,9 @@ typedef struct fm_mesh_arrays {
     int64_t *triangles;     /* 3 per triangle */
     int64_t *triangle_faces;
     int32_t *triangle_fragments, *triangle_positive, *triangle_negative;
+    int64_t num_points;
+    uint8_t *kinds;         /* per point */
+    int64_t *point_edge, *point_face;  /* 2 and 1 per point */
     fm_statistics *stats;
 } fm_mesh_arrays;
 

@@ -464,10 +464,12 @@ int64_t fm_interfaces_num_points(const fm_interfaces *ifc);
 const double *fm_interfaces_points(const fm_interfaces *ifc);      /* 3 per point */
 const uint8_t *fm_interfaces_point_kinds(const fm_interfaces *ifc);
 /* The faces' triangles (3 interface points each, right-hand-rule normal towards the
- * positive side), per triangle its input face and the regions on its two sides. */
+ * positive side), per triangle its input face, fragment and the regions on its two
+ * sides. */
 int64_t fm_interfaces_num_triangles(const fm_interfaces *ifc);
 const int64_t *fm_interfaces_triangles(const fm_interfaces *ifc);
 const int64_t *fm_interfaces_triangle_faces(const fm_interfaces *ifc);
+const int32_t *fm_interfaces_triangle_fragments(const fm_interfaces *ifc);
 const int32_t *fm_interfaces_triangle_region_positive(const fm_interfaces *ifc);
 const int32_t *fm_interfaces_triangle_region_negative(const fm_interfaces *ifc);
 /* The lattice spacing every part uses (the floor for the adaptive lattice; 0 without a

@@ -219,6 +219,10 @@ const int64_t *fm_interfaces_triangle_faces(const fm_interfaces *i)
 {
     return i ? i->triangle_face : NULL;
 }
+const int32_t *fm_interfaces_triangle_fragments(const fm_interfaces *i)
+{
+    return i ? i->triangle_fragment : NULL;
+}
 const int32_t *fm_interfaces_triangle_region_positive(const fm_interfaces *i)
 {
     return i ? i->triangle_positive : NULL;

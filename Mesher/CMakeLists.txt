@@ -54,7 +54,6 @@ set(FRAGMESH_CORE_SOURCES
   src/parts/frozen.c
   src/parts/interfaces.c
   src/parts/part.c
-  src/parts/delaunay_faces.c
   src/result/locate.c
   src/result/seeds.c
 )

@@ -2,9 +2,12 @@
  * bench_parts.c -- a build in parts, run part after part on one machine, with the
  * figures of the distributed run it stands for (bench_parts.sh drives it).
  *
- *   bench_parts MODEL.vtp --parts K [--lattice none|cubic|hexagonal|adaptive]
+ *   bench_parts MODEL.vtp|grid:N --parts K [--lattice none|cubic|hexagonal|adaptive]
  *               [--spacing REL] [--improve 0|1] [--threads N] [--guard G] [--single 0|1]
  *
+ * grid:N is the unit cube cut into N x N x N cells, one region each (conforming square
+ * faces between them): a model with as many regions as 16 or 64 parts need, which no
+ * shared model has.
  * The model's regions go to K parts in contiguous groups (region r to part r * K / R:
  * groups of neighbouring ids, which in the layered models are neighbouring layers); with
  * fewer regions than parts only R parts are made (the rest would need cut surfaces, which
@@ -98,6 +101,49 @@ static run_figures run_child(const fm_model *model, const fm_interfaces *ifc, in
     return f;
 }
 
+/* The unit cube in n^3 cubic regions: region (i, j, k) = i + n (j + n k). */
+static fm_model *grid_model(int n)
+{
+    fm_model *m = NULL;
+    if (fm_model_create(&m) != FM_OK)
+        return NULL;
+    const int q = n + 1;
+    for (int k = 0; k <= n; k++)
+        for (int j = 0; j <= n; j++)
+            for (int i = 0; i <= n; i++) {
+                const double x[3] = {(double)i / n, (double)j / n, (double)k / n};
+                fm_model_add_vertices(m, x, 1);
+            }
+#define V(i, j, k) ((int64_t)(i) + q * ((int64_t)(j) + q * (int64_t)(k)))
+#define R(i, j, k) ((i) < 0 || (j) < 0 || (k) < 0 || (i) >= n || (j) >= n || (k) >= n         \
+                        ? FM_EXTERIOR                                                       \
+                        : (int32_t)((i) + n * ((j) + n * (k))))
+    int32_t fragment = 0;
+    for (int k = 0; k <= n; k++)
+        for (int j = 0; j <= n; j++)
+            for (int i = 0; i <= n; i++) {
+                /* the faces at x = i, y = j, z = k with the cell after them positive */
+                if (j < n && k < n) {
+                    const int64_t f[4] = {V(i, j, k), V(i, j + 1, k), V(i, j + 1, k + 1),
+                                          V(i, j, k + 1)};
+                    fm_model_add_face(m, f, 4, fragment++, R(i, j, k), R(i - 1, j, k));
+                }
+                if (i < n && k < n) {
+                    const int64_t f[4] = {V(i, j, k), V(i, j, k + 1), V(i + 1, j, k + 1),
+                                          V(i + 1, j, k)};
+                    fm_model_add_face(m, f, 4, fragment++, R(i, j, k), R(i, j - 1, k));
+                }
+                if (i < n && j < n) {
+                    const int64_t f[4] = {V(i, j, k), V(i + 1, j, k), V(i + 1, j + 1, k),
+                                          V(i, j + 1, k)};
+                    fm_model_add_face(m, f, 4, fragment++, R(i, j, k), R(i, j, k - 1));
+                }
+            }
+#undef V
+#undef R
+    return m;
+}
+
 static int by_time_desc(const void *a, const void *b)
 {
     const double x = *(const double *)a, y = *(const double *)b;
@@ -162,8 +208,9 @@ int main(int argc, char **argv)
         }
     }
     fm_model *model = NULL;
-    char err[512];
-    if (read_fragment_vtp(argv[1], &model, err, sizeof err) != 0) {
+    char err[512] = "cannot make the grid model";
+    if (!strncmp(argv[1], "grid:", 5) ? !(model = grid_model(atoi(argv[1] + 5)))
+                                      : read_fragment_vtp(argv[1], &model, err, sizeof err) != 0) {
         fprintf(stderr, "bench_parts: %s: %s\n", argv[1], err);
         return 1;
     }

@@ -193,8 +193,6 @@ fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
     fm_mesh_statistics(m, &st);
     s = keep_triangles(m, st.input_vertices, ifc, error);
     fm_mesh_free(m);
-    if (s == FM_OK)
-        s = fm_interfaces_make_delaunay(ifc, error);
     if (s != FM_OK) {
         fm_interfaces_free(ifc);
         return s;

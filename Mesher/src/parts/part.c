@@ -6,9 +6,10 @@
  * regions), in ascending global id; its faces are the interface triangles that bound one
  * of its regions, in interface order, each a face of its own with the side of another
  * part exterior; its regions are numbered 0.. in ascending model id. It is built with
- * every face frozen (pipeline.h), then checked (the frozen triangles are its constrained
- * triangles, once each, on its first points at their interface coordinates) and given
- * the model's ids back. Everything is deterministic, so the vertex list can be made
+ * every face frozen (pipeline.h), again with the lattice kept out of growing balls around
+ * the frozen edges an attempt had to split (frozen.h, at most FM_PART_ATTEMPTS builds),
+ * then checked (the frozen triangles are its constrained triangles, once each, on its
+ * first points at their interface coordinates) and given the model's ids back. Everything is deterministic, so the vertex list can be made
  * again for the global ids instead of being stored in the mesh.
  */
 #include <stdlib.h>
@@ -236,8 +237,6 @@ fm_status fm_part_build(const fm_interfaces *ifc, int32_t part, const fm_options
     o.spacing = ifc->spacing;
     o.relative_spacing = 0;
     o.lattice_coarse = ifc->coarse;
-    if (!(o.lattice_guard > 0))
-        o.lattice_guard = FM_PART_GUARD;
     fm_frozen_protect protect;
     memset(&protect, 0, sizeof protect);
     const fm_build_mode mode = {.frozen = 1, .protect = &protect};

@@ -34,16 +34,10 @@ static inline int fm_interfaces_triangle_in_part(const fm_interfaces *ifc, int64
     return (a >= 0 && ifc->part_of_region[a] == p) || (b >= 0 && ifc->part_of_region[b] == p);
 }
 
-/* Flips the interface triangles to a Delaunay triangulation within each input face
- * (delaunay_faces.c). FM_ERR_MEMORY. */
-fm_status fm_interfaces_make_delaunay(fm_interfaces *ifc, fm_error *error);
-
-/* A part's lattice keeps FM_PART_GUARD spacings from its frozen triangles unless the
- * options ask for another guard (and stays out of the frozen edges' balls, frozen.h). */
-#define FM_PART_GUARD 1.0
 /* Builds of a part at most: after an attempt that had to split frozen edges, the next one
- * keeps the lattice out of growing balls around them (frozen.h); measured on the layered
- * shared models, two or three attempts suffice. */
+ * keeps the lattice out of growing balls around them (frozen.h). Measured (hexagonal):
+ * layers_fault needs 1 to 2 at the automatic spacing and 4 at relative spacing 0.01,
+ * layered_fault_box up to 4, the 64-cell grid model 1. */
 #define FM_PART_ATTEMPTS 6
 
 #endif

@@ -33,6 +33,13 @@ constexpr const char* PointKindName = "PointKind";
 // identify boundary nodes by them.
 constexpr const char* ConstraintEdgeName = "ConstraintEdge";
 constexpr const char* ConstraintFaceName = "ConstraintFace";
+// A piece of a distributed output (vtkFragmentMesher.h: pieces), point and cell data: the
+// global ids (the GlobalIds attribute), the same for the same point in every piece.
+constexpr const char* GlobalPointIdsName = "GlobalPointIds";
+constexpr const char* GlobalCellIdsName = "GlobalCellIds";
+// Field data of a piece: 1 when its part was meshed alone (frozen interfaces), 0 when it was
+// cut from the whole mesh.
+constexpr const char* MeshedInPartsName = "MeshedInParts";
 // Field data of the tet output: the core's status of the run (0 = ok) and its message.
 constexpr const char* StatusName = "FragmeshStatus";
 constexpr const char* StatusMessageName = "FragmeshMessage";

@@ -16,7 +16,6 @@
 #include "vtkSmartPointer.h"
 #include "vtkUnstructuredGrid.h"
 
-#include <unordered_map>
 
 namespace
 {
@@ -49,20 +48,21 @@ vtkSmartPointer<vtkIdTypeArray> Ids(const char* name, vtkIdList* keep)
 }
 
 void fragmesh::ExtractPiece(vtkUnstructuredGrid* tets, vtkPolyData* triangles,
-  const std::vector<int32_t>& tetPart, int piece)
+  const std::vector<int32_t>& regionPart, int piece)
 {
   const vtkIdType np = tets->GetNumberOfPoints();
   vtkDataArray* region = tets->GetCellData()->GetArray(fragmesh::RegionIdName);
-  std::unordered_map<int32_t, bool> mine; // region -> whether this piece's part holds it
+  const auto mine = [&regionPart, piece](double r) {
+    const int32_t id = static_cast<int32_t>(r);
+    return id >= 0 && id < static_cast<int32_t>(regionPart.size()) && regionPart[id] == piece;
+  };
   vtkNew<vtkIdList> keptTets;
   std::vector<vtkIdType> newPoint(static_cast<size_t>(np), -1);
   auto tetCells = vtk::TakeSmartPointer(tets->GetCells()->NewIterator());
   vtkIdType t = 0;
   for (tetCells->GoToFirstCell(); !tetCells->IsDoneWithTraversal(); tetCells->GoToNextCell(), ++t)
   {
-    const bool keep = tetPart[static_cast<size_t>(t)] == piece;
-    mine[static_cast<int32_t>(region->GetComponent(t, 0))] = keep;
-    if (!keep)
+    if (!mine(region->GetComponent(t, 0)))
     {
       continue;
     }
@@ -110,13 +110,9 @@ void fragmesh::ExtractPiece(vtkUnstructuredGrid* tets, vtkPolyData* triangles,
   vtkNew<vtkIdList> keptTriangles;
   vtkDataArray* positive = triangles->GetCellData()->GetArray(fragmesh::RegionPositiveName);
   vtkDataArray* negative = triangles->GetCellData()->GetArray(fragmesh::RegionNegativeName);
-  auto holds = [&mine](double r) {
-    auto it = mine.find(static_cast<int32_t>(r));
-    return it != mine.end() && it->second;
-  };
   for (vtkIdType c = 0; c < triangles->GetNumberOfCells(); ++c)
   {
-    if (holds(positive->GetComponent(c, 0)) || holds(negative->GetComponent(c, 0)))
+    if (mine(positive->GetComponent(c, 0)) || mine(negative->GetComponent(c, 0)))
     {
       keptTriangles->InsertNextId(c);
     }

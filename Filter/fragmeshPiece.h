@@ -12,17 +12,13 @@ class vtkUnstructuredGrid;
 
 namespace fragmesh
 {
-// Names of the global ids a piece carries (the point and cell data's GlobalIds attribute):
-// a point's or tet's index in the whole mesh, the same in every piece that holds it.
-constexpr const char* GlobalPointIdsName = "GlobalPointIds";
-constexpr const char* GlobalCellIdsName = "GlobalCellIds";
-
 // Replaces tets and triangles (the filter's two outputs of the whole mesh, sharing their
-// points) by piece `piece`: the tets t with tetPart[t] == piece and the points they use, in
-// ascending order of their whole-mesh index; the triangles with a side in a region of that
-// part. Every point, cell and field array is kept; the global ids are added.
+// points) by piece `piece`: the tets whose region regionPart maps to piece and the points
+// they use, in ascending order of their whole-mesh index; the triangles with a side in a
+// region of that part. Every point, cell and field array is kept; the global ids (the
+// whole-mesh indices) are added.
 void ExtractPiece(vtkUnstructuredGrid* tets, vtkPolyData* triangles,
-  const std::vector<int32_t>& tetPart, int piece);
+  const std::vector<int32_t>& regionPart, int piece);
 }
 
 #endif

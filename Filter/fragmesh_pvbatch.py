@@ -45,9 +45,14 @@ def mesh(plugin, model, out, properties):
         raise SystemExit("fragmesh_pvbatch: the output must be a .pvtu file: %s" % out)
     SaveData(out, proxy=mesher)
     SaveData(out[:-len(".pvtu")] + ".boundary.pvtp", proxy=OutputPort(mesher, 1))
-    # a failed mesher leaves its outputs empty, without the run's statistics (field data),
-    # which every piece of a successful run carries, an empty one too
-    failed = summed(0 if "Tets" in mesher.FieldData.keys() else 1)
+    # each piece carries its status as field data (FragmeshStatus, 0: ok); one process
+    # meshing alone writes the run's statistics instead, which a failed run lacks
+    field = mesher.FieldData
+    if "FragmeshStatus" in field.keys():
+        ok = field["FragmeshStatus"].GetRange()[1] == 0
+    else:
+        ok = "Tets" in field.keys()
+    failed = summed(0 if ok else 1)
     return mesher, summed(mesher.GetDataInformation().GetNumberOfCells()), failed
 
 

@@ -13,6 +13,8 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMath.h"
+#include "vtkMultiProcessController.h"
+#include "vtkCommunicator.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -110,6 +112,36 @@ struct MeshDeleter
 {
   void operator()(fm_mesh* m) const { fm_mesh_free(m); }
 };
+struct InterfacesDeleter
+{
+  void operator()(fm_interfaces* i) const { fm_interfaces_free(i); }
+};
+
+// An empty piece carries the (empty) global id arrays too, so that every piece has the
+// same arrays.
+void AddEmptyGlobalIds(vtkUnstructuredGrid* tets, vtkPolyData* triangles)
+{
+  if (tets->GetNumberOfPoints() > 0 || tets->GetPointData()->GetGlobalIds())
+  {
+    return;
+  }
+  vtkNew<vtkIdTypeArray> points, cells;
+  points->SetName(fragmesh::GlobalPointIdsName);
+  cells->SetName(fragmesh::GlobalCellIdsName);
+  tets->GetPointData()->SetGlobalIds(points);
+  triangles->GetPointData()->SetGlobalIds(points);
+  tets->GetCellData()->SetGlobalIds(cells);
+}
+
+// One Int64 value as field data of the tets.
+void AddCount(vtkUnstructuredGrid* tets, const char* name, int64_t value)
+{
+  vtkNew<vtkTypeInt64Array> array;
+  array->SetName(name);
+  array->SetNumberOfValues(1);
+  array->SetValue(0, value);
+  tets->GetFieldData()->AddArray(array);
+}
 
 // The model as handed to the core, and how to go back to the input's numbering.
 struct ConvertedModel
@@ -117,6 +149,9 @@ struct ConvertedModel
   std::unique_ptr<fm_model, ModelDeleter> Model;
   std::vector<vtkIdType> VertexToInput; // merged vertex -> first input point (all connections)
   std::vector<vtkIdType> FaceToInput;   // model face -> input cell (all connections)
+  // A mesh point -> the model vertex it is (values below VertexToInput.size()) or a larger
+  // id; empty: point i is model vertex i (fm_mesh_build numbers them first).
+  std::vector<int64_t> MeshToModelVertex;
   bool Labelled = false;
 };
 
@@ -246,6 +281,12 @@ struct vtkFragmentMesher::Internals
   static void CopySeedAttributes(vtkFragmentMesher* self, vtkPointSet* seeds,
     const RegionSeeds& seedOf, vtkUnstructuredGrid* tets);
   static void AddStatistics(const fm_mesh* mesh, vtkUnstructuredGrid* tets);
+  static bool FailCore(vtkFragmentMesher* self, fm_status status, const fm_error& error);
+  static void MeshPiece(vtkFragmentMesher* self, ConvertedModel& model, vtkPointSet* seeds,
+    int piece, int pieces, vtkUnstructuredGrid* tets, vtkPolyData* triangles);
+  static void ConvertPart(fm_mesh* part, const ConvertedModel& model,
+    const std::vector<int64_t>& ids, int64_t base, vtkUnstructuredGrid* tets,
+    vtkPolyData* triangles);
   static void MakeEmpty(vtkUnstructuredGrid* tets, vtkPolyData* triangles);
 };
 
@@ -356,6 +397,13 @@ int vtkFragmentMesher::RequestData(
   {
     return 1;
   }
+  if (pieces > 1)
+  {
+    Internals::MeshPiece(this, model, seeds, piece, pieces, tets, triangles);
+    AddCount(tets, fragmesh::StatusName, this->LastStatus);
+    this->UpdateProgress(1.0);
+    return 1;
+  }
   fm_options options = Internals::MakeCoreOptions(this);
   fm_mesh* built = nullptr;
   fm_error error;
@@ -365,9 +413,7 @@ int vtkFragmentMesher::RequestData(
   model.Model.reset(); // the core keeps no reference to it; the id maps are what is left to use
   if (status != FM_OK || !mesh)
   {
-    const std::string message = error.message[0] ? error.message : "(no message)";
-    this->Fail(status != FM_OK ? status : FM_ERR_INTERNAL,
-      std::string("fragmesh core: ") + fm_status_name(status) + ": " + message);
+    Internals::FailCore(this, status, error);
     return 1;
   }
   RegionSeeds seedOf;
@@ -375,29 +421,143 @@ int vtkFragmentMesher::RequestData(
   {
     return 1;
   }
-  std::vector<int32_t> tetPart;
-  if (pieces > 1)
-  {
-    tetPart.resize(static_cast<size_t>(fm_mesh_num_tets(mesh.get())));
-    if (fm_mesh_region_parts(mesh.get(), pieces, tetPart.data(), nullptr, &error) != FM_OK)
-    {
-      this->Fail(FM_ERR_INTERNAL, std::string("fragmesh core: ") + error.message);
-      return 1;
-    }
-  }
   Internals::ConvertTets(mesh.get(), model, tets);
   Internals::ConvertTriangles(mesh.get(), model, tets, triangles);
   Internals::CopySeedAttributes(this, seeds, seedOf, tets);
   Internals::AddStatistics(mesh.get(), tets);
-  if (pieces > 1)
-  {
-    fragmesh::ExtractPiece(tets, triangles, tetPart, piece);
-  }
   this->UpdateProgress(1.0);
   return 1;
 }
 
 //------------------------------------------------------------------------------
+// Piece `piece` of `pieces`. The interface stage (every face triangulated once, the same on
+// every process) splits the regions into parts of about equal work (fm_interfaces_balance).
+// Under MPI with one process per piece, each process meshes its part alone with its
+// interface triangles frozen (fm_part_build); interface points keep their interface-stage
+// index as global id, interior points and tets are numbered from piece * 2^32, unique across
+// pieces without the processes exchanging counts. When a part cannot be built that way (a
+// frozen edge that recovery had to split), every process learns it (one reduction) and all
+// fall back to the whole mesh, of which each keeps its part (fragmeshPiece.h) - as a single
+// process asked for pieces one by one always does, since it could not share the work.
+void vtkFragmentMesher::Internals::MeshPiece(vtkFragmentMesher* self, ConvertedModel& model,
+  vtkPointSet* seeds, int piece, int pieces, vtkUnstructuredGrid* tets, vtkPolyData* triangles)
+{
+  if (seeds && seeds->GetNumberOfPoints() > 0)
+  {
+    self->Fail(FM_ERR_ARGUMENT,
+      "seed points are not supported when the mesh is built in pieces (" +
+        std::to_string(pieces) + " here): label the model's regions instead");
+    return;
+  }
+  fm_options options = MakeCoreOptions(self);
+  fm_error error;
+  std::memset(&error, 0, sizeof error);
+  fm_interfaces* built = nullptr;
+  fm_status status = fm_interfaces_build(model.Model.get(), &options, nullptr, 0, &built, &error);
+  std::unique_ptr<fm_interfaces, InterfacesDeleter> ifc(built);
+  if (status == FM_OK)
+  {
+    status = fm_interfaces_balance(ifc.get(), pieces, &error);
+  }
+  if (status != FM_OK)
+  {
+    FailCore(self, status, error);
+    return;
+  }
+  const int32_t* partOf = fm_interfaces_part_of_region(ifc.get());
+  const std::vector<int32_t> regionPart(partOf, partOf + fm_interfaces_num_regions(ifc.get()));
+  const bool empty =
+    std::find(regionPart.begin(), regionPart.end(), piece) == regionPart.end();
+
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  if (controller && controller->GetNumberOfProcesses() == pieces &&
+    controller->GetLocalProcessId() == piece)
+  {
+    fm_part_report report;
+    std::memset(&report, 0, sizeof report);
+    fm_mesh* part = nullptr;
+    status = empty ? FM_OK : fm_part_build(ifc.get(), piece, &options, &report, &part, &error);
+    std::unique_ptr<fm_mesh, MeshDeleter> mesh(part);
+    const int64_t base = static_cast<int64_t>(piece) << 32;
+    std::vector<int64_t> ids(static_cast<size_t>(part ? fm_mesh_num_points(part) : 0));
+    if (status == FM_OK && part)
+    {
+      status = fm_part_global_ids(
+        ifc.get(), piece, part, fm_interfaces_num_points(ifc.get()) + base, ids.data(), &error);
+    }
+    const int ok = status == FM_OK ? 1 : 0;
+    int everyOk = 0;
+    controller->AllReduce(&ok, &everyOk, 1, vtkCommunicator::MIN_OP);
+    if (everyOk)
+    {
+      if (part)
+      {
+        model.MeshToModelVertex = ids;
+        ConvertPart(part, model, ids, base, tets, triangles);
+        AddCount(tets, "PartBuilds", report.attempts);
+      }
+      AddCount(tets, fragmesh::MeshedInPartsName, 1);
+      AddEmptyGlobalIds(tets, triangles);
+      return;
+    }
+    if (!ok)
+    {
+      vtkWarningWithObjectMacro(self,
+        << "part " << piece << " of " << pieces << " cannot be meshed alone: " << error.message
+        << "; every piece is cut from the whole mesh instead");
+    }
+  }
+  if (!empty)
+  {
+    fm_mesh* whole = nullptr;
+    status = fm_mesh_build(model.Model.get(), &options, &whole, &error);
+    std::unique_ptr<fm_mesh, MeshDeleter> mesh(whole);
+    if (status != FM_OK || !mesh)
+    {
+      FailCore(self, status, error);
+      return;
+    }
+    ConvertTets(whole, model, tets);
+    ConvertTriangles(whole, model, tets, triangles);
+    AddStatistics(whole, tets);
+    fragmesh::ExtractPiece(tets, triangles, regionPart, piece);
+  }
+  AddCount(tets, fragmesh::MeshedInPartsName, 0);
+  AddEmptyGlobalIds(tets, triangles);
+}
+
+// A part mesh as the two outputs, with its global ids (ids per point; cells from base).
+void vtkFragmentMesher::Internals::ConvertPart(fm_mesh* part, const ConvertedModel& model,
+  const std::vector<int64_t>& ids, int64_t base, vtkUnstructuredGrid* tets, vtkPolyData* triangles)
+{
+  ConvertTets(part, model, tets);
+  ConvertTriangles(part, model, tets, triangles);
+  AddStatistics(part, tets);
+  vtkNew<vtkIdTypeArray> pointIds;
+  pointIds->SetName(fragmesh::GlobalPointIdsName);
+  pointIds->SetNumberOfValues(static_cast<vtkIdType>(ids.size()));
+  std::copy(ids.begin(), ids.end(), pointIds->GetPointer(0));
+  tets->GetPointData()->SetGlobalIds(pointIds);
+  triangles->GetPointData()->SetGlobalIds(pointIds);
+  vtkNew<vtkIdTypeArray> cellIds;
+  cellIds->SetName(fragmesh::GlobalCellIdsName);
+  cellIds->SetNumberOfValues(tets->GetNumberOfCells());
+  for (vtkIdType t = 0; t < tets->GetNumberOfCells(); ++t)
+  {
+    cellIds->SetValue(t, base + t);
+  }
+  tets->GetCellData()->SetGlobalIds(cellIds);
+}
+
+//------------------------------------------------------------------------------
+bool vtkFragmentMesher::Internals::FailCore(
+  vtkFragmentMesher* self, fm_status status, const fm_error& error)
+{
+  const std::string message = error.message[0] ? error.message : "(no message)";
+  return self->Fail(status != FM_OK ? status : FM_ERR_INTERNAL,
+    std::string("fragmesh core: ") + fm_status_name(status) + ": " + message);
+}
+
 bool vtkFragmentMesher::Fail(int status, const std::string& message)
 {
   this->LastStatus = status;
@@ -608,10 +768,14 @@ void vtkFragmentMesher::Internals::ConvertTets(
   inputVertex->SetName(fragmesh::InputVertexIdName);
   inputVertex->SetNumberOfValues(np);
   const vtkIdType modelVertices = static_cast<vtkIdType>(model.VertexToInput.size());
+  const auto modelVertex = [&model](int64_t v) -> int64_t {
+    return model.MeshToModelVertex.empty() || v < 0 ? v : model.MeshToModelVertex[v];
+  };
   for (vtkIdType i = 0; i < np; ++i)
   {
-    const bool input = i < modelVertices && (!kinds || kinds[i] == FM_POINT_INPUT);
-    inputVertex->SetValue(i, input ? model.VertexToInput[i] : -1);
+    const int64_t v = modelVertex(i);
+    const bool input = v < modelVertices && (!kinds || kinds[i] == FM_POINT_INPUT);
+    inputVertex->SetValue(i, input ? model.VertexToInput[v] : -1);
   }
   output->GetPointData()->AddArray(inputVertex);
   if (kinds)
@@ -621,7 +785,8 @@ void vtkFragmentMesher::Internals::ConvertTets(
   }
   // The constraint record and the forced causes name the core's vertices and faces; they
   // are rewritten to the input's point and cell ids (-1 stays -1).
-  const auto toInputPoint = [&model](int64_t v) -> vtkIdType {
+  const auto toInputPoint = [&model, &modelVertex](int64_t point) -> vtkIdType {
+    const int64_t v = modelVertex(point);
     return v >= 0 && v < static_cast<int64_t>(model.VertexToInput.size()) ? model.VertexToInput[v]
                                                                             : -1;
   };

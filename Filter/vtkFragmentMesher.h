@@ -25,14 +25,18 @@
  * RegionPositive, RegionNegative, InputFaceId.
  *
  * Pieces (a distributed pipeline, pvbatch under MPI, or UpdatePiece): every piece reads the
- * whole input, the core splits the mesh into as many parts of whole regions as there are
- * pieces (fm_mesh_region_parts) and piece p holds part p: its tets and their points, and
- * the constrained triangles with one of its regions on a side, so that a triangle between
- * two parts is in both pieces with the same coordinates. Each piece carries the point and
- * cell GlobalIds attributes (GlobalPointIds, GlobalCellIds: the index in the whole mesh,
- * the same in every piece) and the whole run's statistics. With one piece the output is
- * the whole mesh, without global ids. Every process builds the whole mesh today: pieces
- * distribute the output, not yet the work.
+ * whole input; the core's interface stage triangulates every input face once and splits
+ * the regions into as many parts of whole regions as there are pieces
+ * (fm_interfaces_balance), and piece p holds part p: its tets and their points, and the
+ * constrained triangles with one of its regions on a side, so that a triangle between two
+ * parts is in both pieces with the same coordinates. Under MPI with one process per piece
+ * each process meshes its part alone with the interface triangles frozen (fm_part_build);
+ * if any part cannot be built that way, or in one process, each piece is cut from the
+ * whole mesh instead (field data MeshedInParts: 1 or 0). Each piece carries the point and
+ * cell GlobalIds attributes (GlobalPointIds, GlobalCellIds: unique across pieces, the same
+ * for a point shared by pieces; not dense when the parts were meshed alone), its status
+ * (field data FragmeshStatus) and its statistics. Seed points are refused in pieces. With
+ * one piece the output is the whole mesh, without global ids.
  *
  * Errors of the input or of the core are reported with vtkErrorMacro carrying the core's
  * message; the outputs are then empty and GetLastStatus() returns the fm_status.

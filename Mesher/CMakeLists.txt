@@ -54,9 +54,9 @@ set(FRAGMESH_CORE_SOURCES
   src/parts/frozen.c
   src/parts/interfaces.c
   src/parts/part.c
+  src/parts/balance.c
   src/result/locate.c
   src/result/seeds.c
-  src/result/parts.c
 )
 
 add_library(fragmesh_core STATIC ${FRAGMESH_CORE_SOURCES})

@@ -425,18 +425,6 @@ fm_status fm_mesh_apply_region_seeds(fm_mesh *mesh, const double *xyz, const int
 void fm_mesh_tet_dihedral_range(const fm_mesh *mesh, double *min_degrees, double *max_degrees);
 
 /* ------------------------------------------------------------------------------------
- * Distributing a result: parts made of whole regions
- * ---------------------------------------------------------------------------------- */
-/* Splits the mesh into parts of whole regions, for a run on several processes: every
- * region goes to one part, the regions taken by decreasing tet count (ties: the smaller
- * region id first), each to the part with the fewest tets so far (ties: the lower part).
- * tet_part (fm_mesh_num_tets entries) receives each tet's part in 0..parts-1; part_tets,
- * when not NULL, has parts entries and receives each part's tet count. A part gets no
- * region when there are fewer regions than parts. The split depends on the mesh alone
- * (not on the threads). FM_ERR_ARGUMENT when parts < 1 or the tet regions were taken. */
-fm_status fm_mesh_region_parts(const fm_mesh *mesh, int parts, int32_t *tet_part,
-                               int64_t *part_tets, fm_error *error);
-
  * One mesh in parts: the interfaces once, then each part on its own
  * ---------------------------------------------------------------------------------- */
 /* A part is a group of regions. The interface stage (fm_interfaces_build) triangulates
@@ -458,6 +446,8 @@ typedef struct fm_interfaces fm_interfaces;
 /* Builds the interfaces of model for the parts part_of_region[r] (num_regions entries,
  * the regions fm_mesh_build finds: the labels of a labelled model, the flood fill's
  * numbering of an unlabelled one; parts numbered 0 .. max, a part may be empty).
+ * part_of_region NULL: the regions as the stage finds them (num_regions is ignored), all
+ * in part 0, to be split by fm_interfaces_balance.
  * options: the parts' lattice (kind, spacing, relative spacing, coarse spacing), seed,
  * threads and progress; options may be NULL. FM_ERR_ARGUMENT when num_regions is not the
  * model's region count or a part number is negative; the errors of fm_mesh_build. */
@@ -466,8 +456,19 @@ fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
                               fm_interfaces **out, fm_error *error);
 void fm_interfaces_free(fm_interfaces *ifc);
 
+/* Splits the regions of ifc into `parts` parts (0 .. parts-1) of about equal work,
+ * replacing the parts it was built with: a region's weight is 12 tets per cube of the
+ * lattice spacing in the volume its triangles enclose, plus 2 per triangle on its
+ * boundary; the regions are taken by decreasing weight (ties: the lower region first),
+ * each to the part with the least weight so far (ties: the lower part). Parts stay empty
+ * when there are fewer regions than parts. Deterministic: every process that balances
+ * the same interfaces gets the same parts. FM_ERR_ARGUMENT when parts < 1. */
+fm_status fm_interfaces_balance(fm_interfaces *ifc, int32_t parts, fm_error *error);
+
 int32_t fm_interfaces_num_parts(const fm_interfaces *ifc);
 int32_t fm_interfaces_num_regions(const fm_interfaces *ifc);
+/* The part of every region (fm_interfaces_num_regions entries). */
+const int32_t *fm_interfaces_part_of_region(const fm_interfaces *ifc);
 /* The interface points: the input vertices first, in input order (point i is input
  * vertex i), then the Steiner points of the faces' triangles; their kinds
  * (FM_POINT_INPUT, FM_POINT_EDGE or FM_POINT_FACE). The index of a point here is its

@@ -17,11 +17,7 @@
  *    centroid lies, the unseeded region follows the largest id, and every triangle's
  *    sides are the regions of the two tets on its sides (orientation by the reference);
  *  - two seeds giving one id: one region, one seed applied, the other told so;
- *  - the dihedral range per tet against an independent long-double computation;
- *  - parts of whole regions (fm_mesh_region_parts): each region's tets in one part, the
- *    part counts the tets', the largest part within the greedy rule's bound (at most the
- *    best split's largest part plus the heaviest region, both recomputed here), empty
- *    parts only when there are fewer regions than parts, bad arguments refused.
+ *  - the dihedral range per tet against an independent long-double computation.
  */
 #include <math.h>
 #include <stdio.h>
@@ -481,70 +477,6 @@ static void test_take_arrays(void)
     }
 }
 
-/* Region weights recounted from the tets, for the part checks. */
-static void test_region_parts(void)
-{
-    fm_mesh *mesh = build("layered_fault_box", 1, FM_LATTICE_HEXAGONAL);
-    if (!mesh)
-        return;
-    const int64_t nt = fm_mesh_num_tets(mesh);
-    const int32_t *region = fm_mesh_tet_regions(mesh);
-    int32_t nr = 0;
-    for (int64_t t = 0; t < nt; t++)
-        nr = region[t] + 1 > nr ? region[t] + 1 : nr;
-    int64_t *weight = calloc((size_t)nr, sizeof *weight);
-    int32_t *part = malloc((size_t)nt * sizeof *part);
-    CHECK(weight && part);
-    for (int64_t t = 0; t < nt; t++)
-        weight[region[t]]++;
-    int64_t heaviest = 0;
-    for (int32_t r = 0; r < nr; r++)
-        heaviest = weight[r] > heaviest ? weight[r] : heaviest;
-    for (int parts = 1; parts <= nr + 2; parts++) {
-        int64_t count[16] = {0}, got[16] = {0};
-        int32_t part_of[64];
-        fm_error e;
-        CHECK(parts <= 16 && nr <= 64);
-        CHECK(fm_mesh_region_parts(mesh, parts, part, count, &e) == FM_OK);
-        for (int32_t r = 0; r < nr; r++)
-            part_of[r] = -1;
-        int one_part = 1;
-        for (int64_t t = 0; t < nt; t++) {
-            one_part &= part[t] >= 0 && part[t] < parts &&
-                        (part_of[region[t]] < 0 || part_of[region[t]] == part[t]);
-            if (part[t] >= 0 && part[t] < parts) {
-                part_of[region[t]] = part[t];
-                got[part[t]]++;
-            }
-        }
-        CHECK(one_part);
-        int64_t largest = 0;
-        int empty = 0;
-        for (int p = 0; p < parts; p++) {
-            CHECK(got[p] == count[p]);
-            largest = got[p] > largest ? got[p] : largest;
-            empty += got[p] == 0;
-        }
-        /* the best split's largest part is at least the average: the greedy rule never
-         * puts a region on a part already above it */
-        CHECK(largest * parts <= nt + (int64_t)parts * heaviest);
-        CHECK(empty == (parts > nr ? parts - nr : 0));
-        /* the same answer again */
-        int32_t *again = malloc((size_t)nt * sizeof *again);
-        CHECK(again && fm_mesh_region_parts(mesh, parts, again, NULL, &e) == FM_OK);
-        CHECK(again && memcmp(again, part, (size_t)nt * sizeof *part) == 0);
-        free(again);
-    }
-    fm_error e;
-    CHECK(fm_mesh_region_parts(mesh, 0, part, NULL, &e) == FM_ERR_ARGUMENT);
-    CHECK(fm_mesh_region_parts(NULL, 2, part, NULL, &e) == FM_ERR_ARGUMENT);
-    free(fm_mesh_take_array(mesh, FM_ARRAY_TET_REGIONS));
-    CHECK(fm_mesh_region_parts(mesh, 2, part, NULL, &e) == FM_ERR_ARGUMENT);
-    free(weight);
-    free(part);
-    fm_mesh_free(mesh);
-}
-
 int main(void)
 {
     test_locate();
@@ -554,6 +486,5 @@ int main(void)
     test_shared_id();
     test_dihedral_range();
     test_take_arrays();
-    test_region_parts();
     return ref_report("test_mesh_seeds");
 }

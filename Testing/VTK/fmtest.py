@@ -128,6 +128,12 @@ def dihedral_range(points, tets):
     return lo, hi
 
 
+def field_value(dataset, name):
+    """The first value of a field-data array, None when absent."""
+    a = dataset.GetFieldData().GetArray(name)
+    return None if a is None else a.GetTuple1(0)
+
+
 def near(a, b, rel=1e-9):
     return abs(a - b) <= rel * max(1.0, abs(a), abs(b))
 
@@ -160,15 +166,15 @@ def write_off_cube(path, size=1.0):
     return v, tris
 
 
-def check_pieces(name, pieces, expected, whole=None):
+def check_pieces(name, pieces, expected):
     """The pieces of a distributed mesh, [(tets, triangles)] (vtkUnstructuredGrid, vtkPolyData
     with GlobalPointIds, GlobalCellIds), against properties computed here: the tets' global
-    ids number the union once each; a global point id means one coordinate triple in every
+    ids are unique over the union; a global point id means one coordinate triple in every
     piece; the union is conforming (a tet face is shared by at most two tets, and a face of
     only one is a constrained triangle); every region lies in one piece and has the input's
     volume `expected` {region: volume}; a constrained triangle is in a piece exactly when
-    one of its sides is a region of that piece, with the same coordinates in each. whole:
-    the one-piece (tets, triangles), which the union must equal tet by tet."""
+    one of its sides is a region of that piece, with the same coordinates in each.
+    Returns the union's tet count."""
     coord = {}
     gid_tets, regions_of, tri_keys = [], [], []
     volumes = {}
@@ -184,6 +190,8 @@ def check_pieces(name, pieces, expected, whole=None):
                 return
         t = cells(tets, 4)
         region = cell_array(tets, "RegionId")
+        if region is None and len(t) == 0:  # an empty piece may lack the cell arrays
+            region = np.zeros(0, dtype=np.int32)
         gid_tets.append((gc, gp[t]))
         regions_of.append(set(np.unique(region).tolist()))
         for r, v in tet_volumes(pts, t, region)[0].items():
@@ -191,6 +199,9 @@ def check_pieces(name, pieces, expected, whole=None):
         tp = point_array(tris, "GlobalPointIds")
         check(tp is not None and np.array_equal(tp, gp),
               "%s piece %d: the triangles' points are not the tets' points" % (name, k))
+        if tris.GetNumberOfCells() == 0:
+            tri_keys.append({})
+            continue
         tri = np.sort(gp[cells(tris, 3)], axis=1)
         side = np.stack([cell_array(tris, "RegionPositive"), cell_array(tris, "RegionNegative")], 1)
         tri_keys.append({tuple(x): tuple(s) for x, s in zip(tri.tolist(), side.tolist())})
@@ -199,8 +210,8 @@ def check_pieces(name, pieces, expected, whole=None):
             check(not (regions_of[a] & regions_of[b]), "%s: regions %s in pieces %d and %d"
                   % (name, sorted(regions_of[a] & regions_of[b]), a, b))
     cell_ids = np.concatenate([g for g, _ in gid_tets])
-    check(np.array_equal(np.sort(cell_ids), np.arange(len(cell_ids))),
-          "%s: the pieces' GlobalCellIds are not 0..%d once each" % (name, len(cell_ids) - 1))
+    check(len(np.unique(cell_ids)) == len(cell_ids),
+          "%s: %d of the pieces' GlobalCellIds repeat" % (name, len(cell_ids) - len(np.unique(cell_ids))))
     for r, v in expected.items():
         check(near(volumes.get(r, 0.0), v), "%s: region %d volume %r over the pieces, input %r"
               % (name, r, volumes.get(r), v))
@@ -225,16 +236,6 @@ def check_pieces(name, pieces, expected, whole=None):
         if not check(holders == found, "%s: triangle %s (regions %d/%d) in pieces %s, expected %s"
                      % (name, key, pos, neg, sorted(found), sorted(holders))):
             break
-    if whole is not None:
-        wt, _ = whole
-        wp, wc = vtk_points(wt), cells(wt, 4)
-        check(len(cell_ids) == len(wc), "%s: %d tets over the pieces, %d in one piece"
-              % (name, len(cell_ids), len(wc)))
-        for gc, t in gid_tets:
-            if not check(np.array_equal(wc[gc], t), "%s: a piece's tets differ from the "
-                         "whole mesh's tets of the same global ids" % name):
-                break
-        check(all(coord[g] == tuple(wp[g].tolist()) for g in coord),
-              "%s: a global point's coordinates differ from the whole mesh's" % name)
     print("%s: %d pieces, tets %s, regions %s" % (name, len(pieces),
           [len(g) for g, _ in gid_tets], [sorted(r) for r in regions_of]), flush=True)
+    return len(cell_ids)

@@ -88,6 +88,8 @@ if rank == 0:
           % (sum(t.GetNumberOfCells() for t, _ in pieces), total))
     print("%d ranks: %d tets in all" % (ranks, total))
     fmtest.check_pieces("%s on %d ranks" % (name, ranks), pieces, expected)
+    print("meshed in parts (1) or cut from the whole mesh (0), per rank: %s"
+          % [fmtest.field_value(t, "MeshedInParts") for t, _ in pieces])
     check(all(t.GetNumberOfCells() > 0 for t, _ in pieces), "a rank got no tets")
 failed = 1 if fmtest.FAILURES else 0
 # every rank exits with the same code, so mpirun reports the failure of any of them

@@ -141,12 +141,12 @@ fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
     if (!out)
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1, "no output handle given");
     *out = NULL;
-    if (!model || !part_of_region || num_regions < 1)
+    if (!model || (part_of_region && num_regions < 1))
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "the interface stage needs a model and a part for each of its "
                        "regions (%d given)", (int)num_regions);
-    int32_t parts = 0;
-    for (int32_t r = 0; r < num_regions; r++) {
+    int32_t parts = part_of_region ? 0 : 1;
+    for (int32_t r = 0; part_of_region && r < num_regions; r++) {
         if (part_of_region[r] < 0)
             return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, r,
                            "region %d has part %d; parts are numbered from 0", (int)r,
@@ -169,7 +169,9 @@ fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
     if (s != FM_OK)
         return s;
     const int32_t found = mesh_regions(m);
-    if (found != num_regions) {
+    if (!part_of_region)
+        num_regions = found;
+    if (found != num_regions || found < 1) {
         fm_mesh_free(m);
         return fm_fail(error, FM_ERR_ARGUMENT, -1, -1, -1, -1, -1,
                        "the model has %d regions, a part was given for %d", (int)found,
@@ -183,7 +185,11 @@ fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
         fm_interfaces_free(ifc);
         return fm_fail(error, FM_ERR_MEMORY, -1, -1, -1, -1, -1, "out of memory");
     }
-    memcpy(ifc->part_of_region, part_of_region, (size_t)num_regions * sizeof *part_of_region);
+    if (part_of_region)
+        memcpy(ifc->part_of_region, part_of_region,
+               (size_t)num_regions * sizeof *part_of_region);
+    else
+        memset(ifc->part_of_region, 0, (size_t)num_regions * sizeof *part_of_region);
     ifc->num_parts = parts;
     ifc->num_regions = num_regions;
     ifc->lattice = o.lattice;

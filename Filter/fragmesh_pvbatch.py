@@ -83,4 +83,7 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    # pvbatch finalizes MPI when the script ends; sys.exit(0) would skip that and make
+    # mpirun report an abnormal termination
+    if main(sys.argv[1:]):
+        sys.exit(1)

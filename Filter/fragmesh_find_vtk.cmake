@@ -4,7 +4,7 @@
 # imported targets cannot be made global: some refer to HDF5/NetCDF targets it does not load).
 macro(fragmesh_find_vtk)
   set(_fragmesh_vtk_components
-    CommonCore CommonDataModel CommonExecutionModel CommonMisc IOCore
+    CommonCore CommonDataModel CommonExecutionModel CommonMisc IOCore ParallelCore
     IOXML IOLegacy IOGeometry IOPLY vtksys)
   if(FRAGMESH_WITH_PARAVIEW)
     set(FRAGMESH_FLAVOUR paraview)

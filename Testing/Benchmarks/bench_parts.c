@@ -18,7 +18,10 @@
  * of the building thread (this machine's cores are shared). Prints one line per part and
  * a summary: critical path = interface stage + slowest part; expected speedup on P ranks
  * = one-process time / (interface + the largest sum of part times on one rank, parts
- * dealt to the ranks greedily, largest first); efficiency = speedup / P.
+ * dealt to the ranks greedily, largest first); efficiency = speedup / P, and the same
+ * with the work in parts (interface + every part) in place of the one-process time,
+ * which tells the load balance and the serial interface stage apart from the parts doing
+ * less (or more) work than the one-process build.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -44,6 +47,7 @@ typedef struct run_figures {
     double cpu;          /* seconds */
     long max_rss_kb;
     int64_t tets, points, shared, bad, protected_edges;
+    double seconds_improve, seconds_recovery;  /* the core's wall seconds of the stages */
     int attempts;
     char message[FM_ERROR_MESSAGE_SIZE];
 } run_figures;
@@ -83,6 +87,8 @@ static run_figures run_child(const fm_model *model, const fm_interfaces *ifc, in
             f.tets = st.tets;
             f.points = st.points;
             f.bad = st.bad_after;
+            f.seconds_improve = st.seconds_improve;
+            f.seconds_recovery = st.seconds_edges + st.seconds_faces;
             f.shared = part >= 0 ? fm_part_num_shared_points(ifc, part) : 0;
         } else {
             snprintf(f.message, sizeof f.message, "%s", e.message);
@@ -281,16 +287,21 @@ int main(int argc, char **argv)
         if (f.status != FM_OK) {
             printf("one-process build FAILED: %s\n", f.message);
         } else {
-            printf("one-process build: %.3f s CPU  peak %.1f MB  tets %lld (parts/one = %.4f)\n",
-                   f.cpu, f.max_rss_kb / 1024.0, (long long)f.tets,
-                   (double)total_tets / (double)f.tets);
+            printf("one-process build: %.3f s CPU (recovery %.3f s, improvement %.3f s wall)  "
+                   "peak %.1f MB  tets %lld (parts/one = %.4f)\n",
+                   f.cpu, f.seconds_recovery, f.seconds_improve, f.max_rss_kb / 1024.0,
+                   (long long)f.tets, (double)total_tets / (double)f.tets);
+            printf("work in parts: interface stage + all parts = %.3f s (%.2f x the one-process "
+                   "build)\n", t_ifc + sum, (t_ifc + sum) / f.cpu);
             const int ranks[] = {made, 16, 64};
             for (int i = 0; i < 3; i++) {
                 if (i > 0 && ranks[i] == made)
                     continue;
                 const double path = t_ifc + longest_rank(times, made, ranks[i]);
-                printf("expected on %2d ranks: %.3f s, speedup %.2f, efficiency %.3f\n",
-                       ranks[i], path, f.cpu / path, f.cpu / path / ranks[i]);
+                printf("expected on %2d ranks: %.3f s, speedup %.2f, efficiency %.3f (of the "
+                       "work in parts: %.3f)\n",
+                       ranks[i], path, f.cpu / path, f.cpu / path / ranks[i],
+                       (t_ifc + sum) / path / ranks[i]);
             }
         }
     }

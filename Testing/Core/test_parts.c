@@ -399,8 +399,45 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     fm_model_free(model);
 }
 
+/* The refusals: a wrong region count, a negative part, a part out of range, the global
+ * ids of another part's mesh. */
+static void api_errors(void)
+{
+    fm_model *model = NULL;
+    char err[512];
+    if (read_fragment_vtp(FRAGMESH_DATA_DIR "/two_cubes.vtp", &model, err, sizeof err) != 0) {
+        CHECK(0, "two_cubes: %s", err);
+        return;
+    }
+    fm_options o;
+    fm_options_default(&o);
+    o.lattice = FM_LATTICE_HEXAGONAL;
+    fm_interfaces *ifc = NULL;
+    fm_error e;
+    const int32_t one[1] = {0}, negative[2] = {0, -1}, two[2] = {0, 1};
+    CHECK(fm_interfaces_build(model, &o, one, 1, &ifc, &e) == FM_ERR_ARGUMENT && !ifc,
+          "one part for a two-region model was accepted");
+    CHECK(fm_interfaces_build(model, &o, negative, 2, &ifc, &e) == FM_ERR_ARGUMENT && !ifc,
+          "a negative part was accepted");
+    CHECK(fm_interfaces_build(model, &o, two, 2, &ifc, &e) == FM_OK, "two_cubes: %s", e.message);
+    fm_mesh *m = NULL;
+    CHECK(fm_part_build(ifc, 2, &o, NULL, &m, &e) == FM_ERR_ARGUMENT && !m,
+          "part 2 of 2 was built");
+    CHECK(fm_part_build(ifc, 0, &o, NULL, &m, &e) == FM_OK, "two_cubes part 0: %s", e.message);
+    int64_t *ids = malloc((size_t)(fm_mesh_num_points(m) + 1) * sizeof *ids);
+    CHECK(fm_part_global_ids(ifc, 1, m, fm_interfaces_num_points(ifc), ids, &e) ==
+              FM_ERR_ARGUMENT,
+          "part 1's global ids were given to part 0's mesh");
+    printf("api errors: %s\n", e.message);
+    free(ids);
+    fm_mesh_free(m);
+    fm_interfaces_free(ifc);
+    fm_model_free(model);
+}
+
 int main(void)
 {
+    api_errors();
     for (int K = 2; K <= 3; K++)
         run("layered_fault_box", FRAGMESH_DATA_DIR "/layered_fault_box.vtp",
             FRAGMESH_DATA_DIR "/layered_fault_box.json", K);

@@ -169,7 +169,27 @@ static void tri_model_free(tri_model *m)
     free(m->negative);
 }
 
-static void run(const char *name, const char *vtp, const char *json, int K)
+/* The one-process build's tet count for the model at vtp, with the options of run. */
+static int64_t whole_tets(const char *vtp)
+{
+    fm_model *model = NULL;
+    char err[512];
+    if (read_fragment_vtp(vtp, &model, err, sizeof err) != 0)
+        return 0;
+    fm_options o;
+    fm_options_default(&o);
+    o.lattice = FM_LATTICE_HEXAGONAL;
+    fm_mesh *whole = NULL;
+    fm_error e;
+    const fm_status s = fm_mesh_build(model, &o, &whole, &e);
+    CHECK(s == FM_OK, "%s: one-process build: %s", vtp, e.message);
+    const int64_t n = fm_mesh_num_tets(whole);
+    fm_mesh_free(whole);
+    fm_model_free(model);
+    return n;
+}
+
+static void run(const char *name, const char *vtp, const char *json, int K, int64_t one)
 {
     fm_model *model = NULL;
     char err[512];
@@ -187,10 +207,8 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     fm_options o;
     fm_options_default(&o);
     o.lattice = FM_LATTICE_HEXAGONAL;
-    fm_mesh *whole = NULL;
     fm_error e;
-    fm_status s = fm_mesh_build(model, &o, &whole, &e);
-    CHECK(s == FM_OK, "%s: one-process build: %s", name, e.message);
+    fm_status s;
     int32_t part_of[64];
     for (int r = 0; r < R; r++)
         part_of[r] = (int32_t)(r * K / R);
@@ -198,7 +216,6 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     s = fm_interfaces_build(model, &o, part_of, R, &ifc, &e);
     CHECK(s == FM_OK, "%s: interface stage: %s", name, e.message);
     if (s != FM_OK) {
-        fm_mesh_free(whole);
         fm_model_free(model);
         return;
     }
@@ -379,7 +396,6 @@ static void run(const char *name, const char *vtp, const char *json, int K)
         free(utets);
         free(uregion);
     }
-    const int64_t one = fm_mesh_num_tets(whole);
     printf("%s, %d parts: %lld interface points, %lld interface triangles; union %lld tets, "
            "one process %lld (ratio %.3f); %d builds for %d parts\n",
            name, K, (long long)ni, (long long)nt, (long long)total_tets, (long long)one,
@@ -395,7 +411,6 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     free(keep);
     free(table);
     fm_interfaces_free(ifc);
-    fm_mesh_free(whole);
     fm_model_free(model);
 }
 
@@ -438,15 +453,17 @@ static void api_errors(void)
 int main(void)
 {
     api_errors();
+    const int64_t box = whole_tets(FRAGMESH_DATA_DIR "/layered_fault_box.vtp");
     for (int K = 2; K <= 3; K++)
         run("layered_fault_box", FRAGMESH_DATA_DIR "/layered_fault_box.vtp",
-            FRAGMESH_DATA_DIR "/layered_fault_box.json", K);
+            FRAGMESH_DATA_DIR "/layered_fault_box.json", K, box);
     FILE *f = fopen(FRAGMESH_SHARED_DATA "/layers_fault.vtp", "rb");
     if (f) {
         fclose(f);
+        const int64_t layers = whole_tets(FRAGMESH_SHARED_DATA "/layers_fault.vtp");
         for (int K = 2; K <= 3; K++)
             run("layers_fault", FRAGMESH_SHARED_DATA "/layers_fault.vtp",
-                FRAGMESH_SHARED_DATA "/layers_fault.json", K);
+                FRAGMESH_SHARED_DATA "/layers_fault.json", K, layers);
     } else {
         printf("layers_fault: %s/layers_fault.vtp is absent, skipped\n", FRAGMESH_SHARED_DATA);
     }

@@ -433,10 +433,12 @@ void fm_mesh_tet_dihedral_range(const fm_mesh *mesh, double *min_degrees, double
  * (so each face's triangles are about the lattice's local spacing), and the recovered
  * triangles of the faces are kept with their points. A part build (fm_part_build) then
  * meshes one part alone, taking the triangles of every face that bounds one of its
- * regions as frozen: its lattice keeps the guard distance from them, recovery and the
- * improvement may add and move points inside the part's regions only, and the build
- * fails (FM_ERR_RECOVERY_FAILED, naming the frozen triangle's input face and the point)
- * rather than split a frozen triangle. The union of the part meshes is then one
+ * regions as frozen: its lattice keeps the guard distance from them and out of a ball
+ * around each frozen edge, recovery and the improvement may add and move points inside
+ * the part's regions only, a build that could not recover a frozen edge or triangle
+ * without a split is run again with the lattice kept farther from it (fm_part_report),
+ * and the part fails (FM_ERR_RECOVERY_FAILED, naming the frozen triangle's input face and
+ * the point) rather than split a frozen triangle. The union of the part meshes is then one
  * conforming mesh: a triangle between two parts is a face of both, with the same three
  * points (bit-identical coordinates), and each region's volume is the one its frozen
  * triangles enclose. Parts may be built in any order, in separate processes, each with

@@ -169,7 +169,27 @@ static void tri_model_free(tri_model *m)
     free(m->negative);
 }
 
-static void run(const char *name, const char *vtp, const char *json, int K)
+/* The one-process build's tet count for the model at vtp, with the options of run. */
+static int64_t whole_tets(const char *vtp)
+{
+    fm_model *model = NULL;
+    char err[512];
+    if (read_fragment_vtp(vtp, &model, err, sizeof err) != 0)
+        return 0;
+    fm_options o;
+    fm_options_default(&o);
+    o.lattice = FM_LATTICE_HEXAGONAL;
+    fm_mesh *whole = NULL;
+    fm_error e;
+    const fm_status s = fm_mesh_build(model, &o, &whole, &e);
+    CHECK(s == FM_OK, "%s: one-process build: %s", vtp, e.message);
+    const int64_t n = fm_mesh_num_tets(whole);
+    fm_mesh_free(whole);
+    fm_model_free(model);
+    return n;
+}
+
+static void run(const char *name, const char *vtp, const char *json, int K, int64_t one)
 {
     fm_model *model = NULL;
     char err[512];
@@ -187,10 +207,8 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     fm_options o;
     fm_options_default(&o);
     o.lattice = FM_LATTICE_HEXAGONAL;
-    fm_mesh *whole = NULL;
     fm_error e;
-    fm_status s = fm_mesh_build(model, &o, &whole, &e);
-    CHECK(s == FM_OK, "%s: one-process build: %s", name, e.message);
+    fm_status s;
     int32_t part_of[64];
     for (int r = 0; r < R; r++)
         part_of[r] = (int32_t)(r * K / R);
@@ -198,7 +216,6 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     s = fm_interfaces_build(model, &o, part_of, R, &ifc, &e);
     CHECK(s == FM_OK, "%s: interface stage: %s", name, e.message);
     if (s != FM_OK) {
-        fm_mesh_free(whole);
         fm_model_free(model);
         return;
     }
@@ -379,7 +396,6 @@ static void run(const char *name, const char *vtp, const char *json, int K)
         free(utets);
         free(uregion);
     }
-    const int64_t one = fm_mesh_num_tets(whole);
     printf("%s, %d parts: %lld interface points, %lld interface triangles; union %lld tets, "
            "one process %lld (ratio %.3f); %d builds for %d parts\n",
            name, K, (long long)ni, (long long)nt, (long long)total_tets, (long long)one,
@@ -395,21 +411,59 @@ static void run(const char *name, const char *vtp, const char *json, int K)
     free(keep);
     free(table);
     fm_interfaces_free(ifc);
-    fm_mesh_free(whole);
+    fm_model_free(model);
+}
+
+/* The refusals: a wrong region count, a negative part, a part out of range, the global
+ * ids of another part's mesh. */
+static void api_errors(void)
+{
+    fm_model *model = NULL;
+    char err[512];
+    if (read_fragment_vtp(FRAGMESH_DATA_DIR "/two_cubes.vtp", &model, err, sizeof err) != 0) {
+        CHECK(0, "two_cubes: %s", err);
+        return;
+    }
+    fm_options o;
+    fm_options_default(&o);
+    o.lattice = FM_LATTICE_HEXAGONAL;
+    fm_interfaces *ifc = NULL;
+    fm_error e;
+    const int32_t one[1] = {0}, negative[2] = {0, -1}, two[2] = {0, 1};
+    CHECK(fm_interfaces_build(model, &o, one, 1, &ifc, &e) == FM_ERR_ARGUMENT && !ifc,
+          "one part for a two-region model was accepted");
+    CHECK(fm_interfaces_build(model, &o, negative, 2, &ifc, &e) == FM_ERR_ARGUMENT && !ifc,
+          "a negative part was accepted");
+    CHECK(fm_interfaces_build(model, &o, two, 2, &ifc, &e) == FM_OK, "two_cubes: %s", e.message);
+    fm_mesh *m = NULL;
+    CHECK(fm_part_build(ifc, 2, &o, NULL, &m, &e) == FM_ERR_ARGUMENT && !m,
+          "part 2 of 2 was built");
+    CHECK(fm_part_build(ifc, 0, &o, NULL, &m, &e) == FM_OK, "two_cubes part 0: %s", e.message);
+    int64_t *ids = malloc((size_t)(fm_mesh_num_points(m) + 1) * sizeof *ids);
+    CHECK(fm_part_global_ids(ifc, 1, m, fm_interfaces_num_points(ifc), ids, &e) ==
+              FM_ERR_ARGUMENT,
+          "part 1's global ids were given to part 0's mesh");
+    printf("api errors: %s\n", e.message);
+    free(ids);
+    fm_mesh_free(m);
+    fm_interfaces_free(ifc);
     fm_model_free(model);
 }
 
 int main(void)
 {
+    api_errors();
+    const int64_t box = whole_tets(FRAGMESH_DATA_DIR "/layered_fault_box.vtp");
     for (int K = 2; K <= 3; K++)
         run("layered_fault_box", FRAGMESH_DATA_DIR "/layered_fault_box.vtp",
-            FRAGMESH_DATA_DIR "/layered_fault_box.json", K);
+            FRAGMESH_DATA_DIR "/layered_fault_box.json", K, box);
     FILE *f = fopen(FRAGMESH_SHARED_DATA "/layers_fault.vtp", "rb");
     if (f) {
         fclose(f);
+        const int64_t layers = whole_tets(FRAGMESH_SHARED_DATA "/layers_fault.vtp");
         for (int K = 2; K <= 3; K++)
             run("layers_fault", FRAGMESH_SHARED_DATA "/layers_fault.vtp",
-                FRAGMESH_SHARED_DATA "/layers_fault.json", K);
+                FRAGMESH_SHARED_DATA "/layers_fault.json", K, layers);
     } else {
         printf("layers_fault: %s/layers_fault.vtp is absent, skipped\n", FRAGMESH_SHARED_DATA);
     }

@@ -434,8 +434,8 @@ int vtkFragmentMesher::RequestData(
 // every process) splits the regions into parts of about equal work (fm_interfaces_balance).
 // Under MPI with one process per piece, each process meshes its part alone with its
 // interface triangles frozen (fm_part_build); interface points keep their interface-stage
-// index as global id, interior points and tets are numbered from piece * 2^32, unique across
-// pieces without the processes exchanging counts. When a part cannot be built that way (a
+// index as global id, interior points and tets follow part after part (one gather of every
+// process's counts), so the ids are dense. When a part cannot be built that way (a
 // frozen edge that recovery had to split), every process learns it (one reduction) and all
 // fall back to the whole mesh, of which each keeps its part (fragmeshPiece.h) - as a single
 // process asked for pieces one by one always does, since it could not share the work.
@@ -478,22 +478,38 @@ void vtkFragmentMesher::Internals::MeshPiece(vtkFragmentMesher* self, ConvertedM
     fm_mesh* part = nullptr;
     status = empty ? FM_OK : fm_part_build(ifc.get(), piece, &options, &report, &part, &error);
     std::unique_ptr<fm_mesh, MeshDeleter> mesh(part);
-    const int64_t base = static_cast<int64_t>(piece) << 32;
-    std::vector<int64_t> ids(static_cast<size_t>(part ? fm_mesh_num_points(part) : 0));
-    if (status == FM_OK && part)
+    // every process's outcome and counts, so that all agree on the fallback and number the
+    // interior points and the tets densely, part after part
+    vtkIdType mine[3] = { status == FM_OK ? 1 : 0,
+      part ? fm_mesh_num_points(part) - fm_part_num_shared_points(ifc.get(), piece) : 0,
+      part ? fm_mesh_num_tets(part) : 0 };
+    std::vector<vtkIdType> all(3 * static_cast<size_t>(pieces));
+    controller->AllGather(mine, all.data(), 3);
+    int everyOk = 1;
+    int64_t firstInterior = fm_interfaces_num_points(ifc.get()), firstTet = 0;
+    for (int p = 0; p < pieces; ++p)
     {
-      status = fm_part_global_ids(
-        ifc.get(), piece, part, fm_interfaces_num_points(ifc.get()) + base, ids.data(), &error);
+      everyOk &= all[3 * p] == 1;
+      firstInterior += p < piece ? all[3 * p + 1] : 0;
+      firstTet += p < piece ? all[3 * p + 2] : 0;
     }
-    const int ok = status == FM_OK ? 1 : 0;
-    int everyOk = 0;
-    controller->AllReduce(&ok, &everyOk, 1, vtkCommunicator::MIN_OP);
+    std::vector<int64_t> ids(static_cast<size_t>(part ? fm_mesh_num_points(part) : 0));
+    if (everyOk && part)
+    {
+      status = fm_part_global_ids(ifc.get(), piece, part, firstInterior, ids.data(), &error);
+      if (status != FM_OK)
+      {
+        FailCore(self, status, error); // the part's own mesh: cannot fail once it was built
+        return;
+      }
+    }
+    const int ok = static_cast<int>(mine[0]);
     if (everyOk)
     {
       if (part)
       {
         model.MeshToModelVertex = ids;
-        ConvertPart(part, model, ids, base, tets, triangles);
+        ConvertPart(part, model, ids, firstTet, tets, triangles);
         AddCount(tets, "PartBuilds", report.attempts);
       }
       AddCount(tets, fragmesh::MeshedInPartsName, 1);

@@ -33,8 +33,8 @@
  * each process meshes its part alone with the interface triangles frozen (fm_part_build);
  * if any part cannot be built that way, or in one process, each piece is cut from the
  * whole mesh instead (field data MeshedInParts: 1 or 0). Each piece carries the point and
- * cell GlobalIds attributes (GlobalPointIds, GlobalCellIds: unique across pieces, the same
- * for a point shared by pieces; not dense when the parts were meshed alone), its status
+ * cell GlobalIds attributes (GlobalPointIds, GlobalCellIds: dense over the union, the
+ * same for a point shared by pieces), its status
  * (field data FragmeshStatus) and its statistics. Seed points are refused in pieces. With
  * one piece the output is the whole mesh, without global ids.
  *

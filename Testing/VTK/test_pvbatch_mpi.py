@@ -9,6 +9,8 @@ import shutil
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import numpy as np  # noqa: E402
+
 import fmtest  # noqa: E402
 from fmtest import check  # noqa: E402
 
@@ -90,6 +92,14 @@ if rank == 0:
     fmtest.check_pieces("%s on %d ranks" % (name, ranks), pieces, expected)
     print("meshed in parts (1) or cut from the whole mesh (0), per rank: %s"
           % [fmtest.field_value(t, "MeshedInParts") for t, _ in pieces])
+    # the ids are dense either way: 0..n-1 over the union
+    cell_ids = np.concatenate([fmtest.cell_array(t, "GlobalCellIds") for t, _ in pieces])
+    point_ids = np.unique(np.concatenate([fmtest.point_array(t, "GlobalPointIds")
+                                          for t, _ in pieces]))
+    check(np.array_equal(np.sort(cell_ids), np.arange(len(cell_ids))),
+          "the GlobalCellIds are not 0..%d" % (len(cell_ids) - 1))
+    check(np.array_equal(point_ids, np.arange(len(point_ids))),
+          "the GlobalPointIds are not 0..%d" % (len(point_ids) - 1))
     check(all(t.GetNumberOfCells() > 0 for t, _ in pieces), "a rank got no tets")
 failed = 1 if fmtest.FAILURES else 0
 # every rank exits with the same code, so mpirun reports the failure of any of them

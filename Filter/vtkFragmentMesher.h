@@ -24,6 +24,20 @@
  * Output port 1: vtkPolyData of the constrained triangles with cell data FragmentId,
  * RegionPositive, RegionNegative, InputFaceId.
  *
+ * Pieces (a distributed pipeline, pvbatch under MPI, or UpdatePiece): every piece reads the
+ * whole input; the core's interface stage triangulates every input face once and splits
+ * the regions into as many parts of whole regions as there are pieces
+ * (fm_interfaces_balance), and piece p holds part p: its tets and their points, and the
+ * constrained triangles with one of its regions on a side, so that a triangle between two
+ * parts is in both pieces with the same coordinates. Under MPI with one process per piece
+ * each process meshes its part alone with the interface triangles frozen (fm_part_build);
+ * if any part cannot be built that way, or in one process, each piece is cut from the
+ * whole mesh instead (field data MeshedInParts: 1 or 0). Each piece carries the point and
+ * cell GlobalIds attributes (GlobalPointIds, GlobalCellIds: dense over the union, the
+ * same for a point shared by pieces), its status
+ * (field data FragmeshStatus) and its statistics. Seed points are refused in pieces. With
+ * one piece the output is the whole mesh, without global ids.
+ *
  * Errors of the input or of the core are reported with vtkErrorMacro carrying the core's
  * message; the outputs are then empty and GetLastStatus() returns the fm_status.
  */
@@ -175,6 +189,8 @@ protected:
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int Lattice;

@@ -53,6 +53,10 @@ set(FRAGMESH_CORE_SOURCES
   src/improve/stats.c
   src/improve/forced.c
   src/pipeline.c
+  src/parts/frozen.c
+  src/parts/interfaces.c
+  src/parts/part.c
+  src/parts/balance.c
   src/result/locate.c
   src/result/seeds.c
 )

@@ -128,6 +128,12 @@ def dihedral_range(points, tets):
     return lo, hi
 
 
+def field_value(dataset, name):
+    """The first value of a field-data array, None when absent."""
+    a = dataset.GetFieldData().GetArray(name)
+    return None if a is None else a.GetTuple1(0)
+
+
 def near(a, b, rel=1e-9):
     return abs(a - b) <= rel * max(1.0, abs(a), abs(b))
 
@@ -158,3 +164,78 @@ def write_off_cube(path, size=1.0):
         for t in tris:
             f.write("3 %d %d %d\n" % t)
     return v, tris
+
+
+def check_pieces(name, pieces, expected):
+    """The pieces of a distributed mesh, [(tets, triangles)] (vtkUnstructuredGrid, vtkPolyData
+    with GlobalPointIds, GlobalCellIds), against properties computed here: the tets' global
+    ids are unique over the union; a global point id means one coordinate triple in every
+    piece; the union is conforming (a tet face is shared by at most two tets, and a face of
+    only one is a constrained triangle); every region lies in one piece and has the input's
+    volume `expected` {region: volume}; a constrained triangle is in a piece exactly when
+    one of its sides is a region of that piece, with the same coordinates in each.
+    Returns the union's tet count."""
+    coord = {}
+    gid_tets, regions_of, tri_keys = [], [], []
+    volumes = {}
+    for k, (tets, tris) in enumerate(pieces):
+        gp, gc = point_array(tets, "GlobalPointIds"), cell_array(tets, "GlobalCellIds")
+        if not check(gp is not None and gc is not None, "%s piece %d: no global ids" % (name, k)):
+            return
+        pts = vtk_points(tets)
+        for g, p in zip(gp.tolist(), map(tuple, pts.tolist())):
+            if not check(coord.setdefault(g, p) == p,
+                         "%s piece %d: global point %d at %r here, %r elsewhere"
+                         % (name, k, g, p, coord[g])):
+                return
+        t = cells(tets, 4)
+        region = cell_array(tets, "RegionId")
+        if region is None and len(t) == 0:  # an empty piece may lack the cell arrays
+            region = np.zeros(0, dtype=np.int32)
+        gid_tets.append((gc, gp[t]))
+        regions_of.append(set(np.unique(region).tolist()))
+        for r, v in tet_volumes(pts, t, region)[0].items():
+            volumes[r] = volumes.get(r, 0.0) + v
+        tp = point_array(tris, "GlobalPointIds")
+        check(tp is not None and np.array_equal(tp, gp),
+              "%s piece %d: the triangles' points are not the tets' points" % (name, k))
+        if tris.GetNumberOfCells() == 0:
+            tri_keys.append({})
+            continue
+        tri = np.sort(gp[cells(tris, 3)], axis=1)
+        side = np.stack([cell_array(tris, "RegionPositive"), cell_array(tris, "RegionNegative")], 1)
+        tri_keys.append({tuple(x): tuple(s) for x, s in zip(tri.tolist(), side.tolist())})
+    for a in range(len(pieces)):
+        for b in range(a + 1, len(pieces)):
+            check(not (regions_of[a] & regions_of[b]), "%s: regions %s in pieces %d and %d"
+                  % (name, sorted(regions_of[a] & regions_of[b]), a, b))
+    cell_ids = np.concatenate([g for g, _ in gid_tets])
+    check(len(np.unique(cell_ids)) == len(cell_ids),
+          "%s: %d of the pieces' GlobalCellIds repeat" % (name, len(cell_ids) - len(np.unique(cell_ids))))
+    for r, v in expected.items():
+        check(near(volumes.get(r, 0.0), v), "%s: region %d volume %r over the pieces, input %r"
+              % (name, r, volumes.get(r), v))
+    # conformity of the union, by global point ids
+    union = np.concatenate([t for _, t in gid_tets])
+    faces = np.sort(np.concatenate([union[:, [1, 2, 3]], union[:, [0, 2, 3]], union[:, [0, 1, 3]],
+                                    union[:, [0, 1, 2]]]), axis=1)
+    uniq, count = np.unique(faces, axis=0, return_counts=True)
+    check(count.max() <= 2, "%s: a face is shared by %d tets" % (name, count.max()))
+    constrained = set().union(*[set(keys) for keys in tri_keys])
+    open_faces = [tuple(f) for f in uniq[count == 1].tolist()]
+    missing = [f for f in open_faces if f not in constrained]
+    check(not missing, "%s: %d faces of one tet are no constrained triangle (first %s)"
+          % (name, len(missing), missing[:1]))
+    # each constrained triangle in exactly the pieces of its sides' regions
+    all_tris = {}
+    for keys in tri_keys:
+        all_tris.update(keys)
+    for key, (pos, neg) in all_tris.items():
+        holders = {k for k, regs in enumerate(regions_of) if pos in regs or neg in regs}
+        found = {k for k, keys in enumerate(tri_keys) if key in keys}
+        if not check(holders == found, "%s: triangle %s (regions %d/%d) in pieces %s, expected %s"
+                     % (name, key, pos, neg, sorted(found), sorted(holders))):
+            break
+    print("%s: %d pieces, tets %s, regions %s" % (name, len(pieces),
+          [len(g) for g, _ in gid_tets], [sorted(r) for r in regions_of]), flush=True)
+    return len(cell_ids)

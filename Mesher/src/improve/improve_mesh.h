@@ -292,6 +292,10 @@ int fm_im_insert(fm_im_mesh *m, int64_t t);
 int fm_im_split_boundary(fm_im_mesh *m, int64_t t, int *kind);
 
 /* ---- polish.c ---- */
+/* The interior operators on tet t, the first that helps: smoothing of its vertices, flips
+ * 3-2, 4-4, 2-3, point insertion (those in enables). 1 when one was applied, 0 when none
+ * helped, -1 out of memory. The schedule follows them with boundary splits and peel-off. */
+int fm_im_interior_ops(fm_im_mesh *m, const fm_improve_input *in, int64_t t);
 /* After the schedule (when in->polish): rounds over the worst good tets with smoothing,
  * flips and point insertion, with m->keep_bad set, so that no bad tet is touched; at most
  * a number of attempts proportional to the live tets, and none after in->seconds_budget

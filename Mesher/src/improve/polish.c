@@ -50,8 +50,7 @@ static int by_quality(const void *a, const void *b)
     return x->t < y->t ? -1 : (x->t > y->t);
 }
 
-/* The operators on tet t: 1 when one was applied, 0 when none helped, -1 out of memory. */
-static int polish_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
+int fm_im_interior_ops(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
 {
     int r;
     if (in->smooth) {
@@ -182,7 +181,7 @@ fm_status fm_im_polish(fm_im_mesh *m, const fm_improve_input *in, double t_start
             if (!candidate(m, t, target, &q))
                 continue;
             work--;
-            const int s = polish_tet(m, in, t);
+            const int s = fm_im_interior_ops(m, in, t);
             if (s < 0) {
                 r = -1;
                 break;

@@ -80,49 +80,16 @@ static int out_of_time(run_state *rs)
     return rs->stopped;
 }
 
-/* One attempt on bad tet t: smoothing, flips 3-2, 4-4 and 2-3, point insertion, a Steiner
- * point on the constraints (after the interior operations: it adds boundary points, and a
- * split is worth it only where they fail), and last peel-off (it changes the meshed volume). Returns 1 when something was applied, 0 when nothing
+/* One attempt on bad tet t: the interior operators (smoothing, flips 3-2, 4-4 and 2-3,
+ * point insertion: fm_im_interior_ops), a Steiner point on the constraints (after them: it
+ * adds boundary points, and a split is worth it only where they fail), and last peel-off
+ * (it changes the meshed volume). Returns 1 when something was applied, 0 when nothing
  * helped, -1 out of memory. */
 static int improve_tet(fm_im_mesh *m, const fm_improve_input *in, int64_t t)
 {
-    int r;
-    if (in->smooth) {
-        int64_t v[4];
-        for (int i = 0; i < 4; i++)
-            v[i] = fm_im_tv(m, t)[i];
-        for (int i = 0; i < 4; i++)
-            if ((r = fm_im_smooth_vertex(m, v[i])) != 0) {
-                if (r > 0)
-                    m->stats->smoothed++;
-                return r;
-            }
-    }
-    if (in->flip) {
-        for (int e = 0; e < 6; e++)
-            if ((r = fm_im_flip32(m, t, fm_tet_edge[e][0], fm_tet_edge[e][1])) != 0) {
-                if (r > 0)
-                    m->stats->flips32++;
-                return r;
-            }
-        for (int e = 0; e < 6; e++)
-            if ((r = fm_im_flip44(m, t, fm_tet_edge[e][0], fm_tet_edge[e][1])) != 0) {
-                if (r > 0)
-                    m->stats->flips44++;
-                return r;
-            }
-        for (int f = 0; f < 4; f++)
-            if ((r = fm_im_flip23(m, t, f)) != 0) {
-                if (r > 0)
-                    m->stats->flips23++;
-                return r;
-            }
-    }
-    if (in->insert && (r = fm_im_insert(m, t)) != 0) {
-        if (r > 0)
-            m->stats->inserted++;
+    int r = fm_im_interior_ops(m, in, t);
+    if (r != 0)
         return r;
-    }
     if (m->splits_left > 0 && m->split_tries_left > 0) {
         int kind = 0;
         if ((r = fm_im_split_boundary(m, t, &kind)) == 0)

@@ -148,7 +148,8 @@ static int64_t candidates(fm_im_mesh *m, int full, int64_t n, double target, ran
     }
     m->ndirty = 0;
     m->dirty_lost = 0;
-    qsort(*list, (size_t)k, sizeof **list, by_quality);
+    if (k > 1)
+        qsort(*list, (size_t)k, sizeof **list, by_quality);
     return k;
 }
 

@@ -40,6 +40,8 @@ constexpr const char* GlobalCellIdsName = "GlobalCellIds";
 // Field data of a piece: 1 when its part was meshed alone (frozen interfaces), 0 when it was
 // cut from the whole mesh.
 constexpr const char* MeshedInPartsName = "MeshedInParts";
+// Field data of a piece meshed alone: the builds its part needed (fm_part_report.attempts).
+constexpr const char* PartBuildsName = "PartBuilds";
 // Field data of the tet output: the core's status of the run (0 = ok) and its message.
 constexpr const char* StatusName = "FragmeshStatus";
 constexpr const char* StatusMessageName = "FragmeshMessage";

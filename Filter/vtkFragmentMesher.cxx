@@ -37,6 +37,7 @@
 #include <cstring>
 #include <memory>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 vtkStandardNewMacro(vtkFragmentMesher);
@@ -281,11 +282,19 @@ struct vtkFragmentMesher::Internals
   static void CopySeedAttributes(vtkFragmentMesher* self, vtkPointSet* seeds,
     const RegionSeeds& seedOf, vtkUnstructuredGrid* tets);
   static void AddStatistics(const fm_mesh* mesh, vtkUnstructuredGrid* tets);
+  // The three above: a built mesh as the two outputs with the run's statistics.
+  static void ConvertMesh(fm_mesh* mesh, const ConvertedModel& model, vtkUnstructuredGrid* tets,
+    vtkPolyData* triangles)
+  {
+    ConvertTets(mesh, model, tets);
+    ConvertTriangles(mesh, model, tets, triangles);
+    AddStatistics(mesh, tets);
+  }
   static bool FailCore(vtkFragmentMesher* self, fm_status status, const fm_error& error);
   static void MeshPiece(vtkFragmentMesher* self, ConvertedModel& model, vtkPointSet* seeds,
     int piece, int pieces, vtkUnstructuredGrid* tets, vtkPolyData* triangles);
-  static void ConvertPart(fm_mesh* part, const ConvertedModel& model,
-    const std::vector<int64_t>& ids, int64_t base, vtkUnstructuredGrid* tets,
+  static void ConvertPart(fm_mesh* part, const ConvertedModel& model, int64_t base,
+    vtkUnstructuredGrid* tets,
     vtkPolyData* triangles);
   static void MakeEmpty(vtkUnstructuredGrid* tets, vtkPolyData* triangles);
 };
@@ -421,10 +430,8 @@ int vtkFragmentMesher::RequestData(
   {
     return 1;
   }
-  Internals::ConvertTets(mesh.get(), model, tets);
-  Internals::ConvertTriangles(mesh.get(), model, tets, triangles);
+  Internals::ConvertMesh(mesh.get(), model, tets, triangles);
   Internals::CopySeedAttributes(this, seeds, seedOf, tets);
-  Internals::AddStatistics(mesh.get(), tets);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -508,9 +515,9 @@ void vtkFragmentMesher::Internals::MeshPiece(vtkFragmentMesher* self, ConvertedM
     {
       if (part)
       {
-        model.MeshToModelVertex = ids;
-        ConvertPart(part, model, ids, firstTet, tets, triangles);
-        AddCount(tets, "PartBuilds", report.attempts);
+        model.MeshToModelVertex = std::move(ids);
+        ConvertPart(part, model, firstTet, tets, triangles);
+        AddCount(tets, fragmesh::PartBuildsName, report.attempts);
       }
       AddCount(tets, fragmesh::MeshedInPartsName, 1);
       AddEmptyGlobalIds(tets, triangles);
@@ -533,24 +540,22 @@ void vtkFragmentMesher::Internals::MeshPiece(vtkFragmentMesher* self, ConvertedM
       FailCore(self, status, error);
       return;
     }
-    ConvertTets(whole, model, tets);
-    ConvertTriangles(whole, model, tets, triangles);
-    AddStatistics(whole, tets);
+    ConvertMesh(whole, model, tets, triangles);
     fragmesh::ExtractPiece(tets, triangles, regionPart, piece);
   }
   AddCount(tets, fragmesh::MeshedInPartsName, 0);
   AddEmptyGlobalIds(tets, triangles);
 }
 
-// A part mesh as the two outputs, with its global ids (ids per point; cells from base).
+// A part mesh as the two outputs, with its global ids: the points' are model.MeshToModelVertex
+// (interface points below the model's vertex count are its vertices), the tets' follow base.
 void vtkFragmentMesher::Internals::ConvertPart(fm_mesh* part, const ConvertedModel& model,
-  const std::vector<int64_t>& ids, int64_t base, vtkUnstructuredGrid* tets, vtkPolyData* triangles)
+  int64_t base, vtkUnstructuredGrid* tets, vtkPolyData* triangles)
 {
-  ConvertTets(part, model, tets);
-  ConvertTriangles(part, model, tets, triangles);
-  AddStatistics(part, tets);
+  ConvertMesh(part, model, tets, triangles);
   vtkNew<vtkIdTypeArray> pointIds;
   pointIds->SetName(fragmesh::GlobalPointIdsName);
+  const std::vector<int64_t>& ids = model.MeshToModelVertex; // the global ids
   pointIds->SetNumberOfValues(static_cast<vtkIdType>(ids.size()));
   std::copy(ids.begin(), ids.end(), pointIds->GetPointer(0));
   tets->GetPointData()->SetGlobalIds(pointIds);

@@ -36,47 +36,51 @@ static int compare_heaviest(const void *pa, const void *pb)
 }
 
 /* weight[r] for every region of ifc (num_regions entries); triangles: num_regions
- * entries of scratch. */
+ * entries of scratch. The volumes are summed in cubes of the spacing h, from coordinates
+ * taken relative to the points' centre and divided by h: these stay within the lattice's
+ * extent in spacings, so their cubes neither overflow nor underflow whatever the model's
+ * units. Without a lattice (h = 0) only the triangles count. */
 static void region_weights(const fm_interfaces *ifc, double *weight, int64_t *triangles)
 {
     const int32_t nr = ifc->num_regions;
+    const double h = ifc->spacing;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int64_t i = 0; i < ifc->num_points; i++)
+    for (int64_t i = 0; i < ifc->num_points && h > 0; i++)
         for (int k = 0; k < 3; k++) {
             lo[k] = fmin(lo[k], ifc->xyz[3 * i + k]);
             hi[k] = fmax(hi[k], ifc->xyz[3 * i + k]);
         }
     const double c[3] = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
-    double *volume = weight; /* the volumes first, turned into weights below */
+    double *cubes = weight; /* the volumes first, turned into weights below */
     for (int32_t r = 0; r < nr; r++) {
-        volume[r] = 0;
+        cubes[r] = 0;
         triangles[r] = 0;
     }
     for (int64_t t = 0; t < ifc->num_triangles; t++) {
         const int32_t pos = ifc->triangle_positive[t], neg = ifc->triangle_negative[t];
-        double p[3][3];
-        for (int j = 0; j < 3; j++)
-            for (int k = 0; k < 3; k++)
-                p[j][k] = ifc->xyz[3 * ifc->triangles[3 * t + j] + k] - c[k];
-        const double det = (p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) -
-                            p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
-                            p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0])) / 6.0;
         if (pos == neg)
             continue; /* inside one region: no boundary of it */
+        double det = 0;
+        if (h > 0) {
+            double p[3][3];
+            for (int j = 0; j < 3; j++)
+                for (int k = 0; k < 3; k++)
+                    p[j][k] = (ifc->xyz[3 * ifc->triangles[3 * t + j] + k] - c[k]) / h;
+            det = (p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) -
+                   p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
+                   p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0])) / 6.0;
+        }
         if (neg >= 0 && neg < nr) {
-            volume[neg] += det;
+            cubes[neg] += det;
             triangles[neg]++;
         }
         if (pos >= 0 && pos < nr) {
-            volume[pos] -= det;
+            cubes[pos] -= det;
             triangles[pos]++;
         }
     }
-    const double h = ifc->spacing;
-    for (int32_t r = 0; r < nr; r++) {
-        const double cubes = h > 0 ? fmax(volume[r], 0) / (h * h * h) : 0;
-        weight[r] = TETS_PER_CUBE * cubes + TETS_PER_TRIANGLE * (double)triangles[r];
-    }
+    for (int32_t r = 0; r < nr; r++)
+        weight[r] = TETS_PER_CUBE * fmax(cubes[r], 0) + TETS_PER_TRIANGLE * (double)triangles[r];
 }
 
 fm_status fm_interfaces_balance(fm_interfaces *ifc, int32_t parts, fm_error *error)
@@ -115,9 +119,4 @@ fm_status fm_interfaces_balance(fm_interfaces *ifc, int32_t parts, fm_error *err
     free(order);
     free(triangles);
     return FM_OK;
-}
-
-const int32_t *fm_interfaces_part_of_region(const fm_interfaces *ifc)
-{
-    return ifc ? ifc->part_of_region : NULL;
 }

@@ -211,6 +211,10 @@ fm_status fm_interfaces_build(const fm_model *model, const fm_options *options,
 
 int32_t fm_interfaces_num_parts(const fm_interfaces *i) { return i ? i->num_parts : 0; }
 int32_t fm_interfaces_num_regions(const fm_interfaces *i) { return i ? i->num_regions : 0; }
+const int32_t *fm_interfaces_part_of_region(const fm_interfaces *i)
+{
+    return i ? i->part_of_region : NULL;
+}
 int64_t fm_interfaces_num_points(const fm_interfaces *i) { return i ? i->num_points : 0; }
 const double *fm_interfaces_points(const fm_interfaces *i) { return i ? i->xyz : NULL; }
 const uint8_t *fm_interfaces_point_kinds(const fm_interfaces *i) { return i ? i->kind : NULL; }
